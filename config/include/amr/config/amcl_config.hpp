@@ -1,0 +1,41 @@
+#pragma once
+
+#include <string>
+
+namespace amr::config {
+
+class MapReader;
+
+/// Adaptive Monte Carlo localization. Names and defaults follow nav2_amcl so a Nav2 tuning
+/// carries over unchanged.
+struct AmclConfig {
+  double alpha1 = 0.2;  ///< rotation noise from rotation
+  double alpha2 = 0.2;  ///< rotation noise from translation
+  double alpha3 = 0.2;  ///< translation noise from translation
+  double alpha4 = 0.2;  ///< translation noise from rotation
+  double alpha5 = 0.2;  ///< omni only (kept for compatibility)
+  int min_particles = 500;
+  int max_particles = 2000;
+  double pf_err = 0.05;
+  double pf_z = 0.99;
+  double z_hit = 0.5;
+  double z_rand = 0.5;
+  double z_short = 0.05;
+  double z_max = 0.05;
+  double lambda_short = 0.1;
+  double sigma_hit = 0.2;                  ///< [m]
+  double laser_likelihood_max_dist = 2.0;  ///< [m]
+  double laser_max_range = 100.0;          ///< [m]; -1 = use the scan's
+  double laser_min_range = -1.0;           ///< [m]; -1 = use the scan's
+  int max_beams = 60;
+  std::string laser_model_type = "likelihood_field";  ///< likelihood_field | beam
+  int resample_interval = 1;
+  double recovery_alpha_slow = 0.0;
+  double recovery_alpha_fast = 0.0;
+  double update_min_d = 0.25;  ///< [m]
+  double update_min_a = 0.2;   ///< [rad]
+};
+
+void read_section(MapReader& reader, AmclConfig& config);
+
+}  // namespace amr::config

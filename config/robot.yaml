@@ -1,0 +1,117 @@
+# Robot configuration read by amrd at start-up. Units are in the key names or noted.
+# Every key is optional; the values shown are the defaults. Unknown keys are errors.
+
+can:
+  interface: can0
+  bitrate_bps: 500000          # set with `ip link set can0 type can bitrate 500000`
+  left_node_id: 1
+  right_node_id: 2
+  heartbeat_producer_ms: 100   # written to each module's 0x1017
+  heartbeat_consumer_ms: 300   # 0x1016: a module quick-stops when the master is silent this long
+  boot_timeout_s: 5.0
+  sdo_timeout_s: 0.1
+  profile_acceleration: 2000   # 0x6083, module velocity unit per second
+  profile_deceleration: 3000   # 0x6084
+  abort_connection_option: 3   # 0x6007: 3 = quick stop on heartbeat / RPDO loss
+
+wheels:
+  radius_m: 0.08
+  track_width_m: 0.45
+  gear_ratio: 20.0
+  encoder_counts_per_rev: 4096  # per motor revolution
+  velocity_unit: rpm            # rpm | 0.1rpm | counts_per_s
+  max_wheel_speed_rad_s: 20.0
+  left_inverted: false
+  right_inverted: true
+
+control:
+  rate_hz: 100.0
+  rt_priority: 80
+  cpu_affinity: -1
+  lock_memory: true
+  cmd_timeout_s: 0.5
+  tpdo_miss_limit: 3
+  max_vel_x: 1.0
+  min_vel_x: -0.3
+  max_vel_theta: 1.5
+  acc_lim_x: 1.0
+  decel_lim_x: 1.5
+  acc_lim_theta: 3.0
+  decel_lim_theta: 4.0
+  jerk_lim_x: 0.0               # 0 = no jerk limit
+
+amcl:                           # names and defaults as nav2_amcl
+  alpha1: 0.2
+  alpha2: 0.2
+  alpha3: 0.2
+  alpha4: 0.2
+  alpha5: 0.2
+  min_particles: 500
+  max_particles: 2000
+  pf_err: 0.05
+  pf_z: 0.99
+  z_hit: 0.5
+  z_rand: 0.5
+  z_short: 0.05
+  z_max: 0.05
+  lambda_short: 0.1
+  sigma_hit: 0.2
+  laser_likelihood_max_dist: 2.0
+  laser_max_range: 100.0
+  laser_min_range: -1.0
+  max_beams: 60
+  laser_model_type: likelihood_field
+  resample_interval: 1
+  recovery_alpha_slow: 0.0
+  recovery_alpha_fast: 0.0
+  update_min_d: 0.25
+  update_min_a: 0.2
+
+costmap:
+  layers: [static, obstacle, inflation, prohibition, lane, fleet, region]
+  robot_radius_m: 0.3
+  local_width_m: 10.0
+  local_height_m: 10.0
+  local_resolution_m: 0.05
+  max_compose_rate_hz: 50.0
+  track_unknown: true
+  obstacle: { max_obstacle_range_m: 2.5, raytrace_max_range_m: 3.0 }
+  inflation: { inflation_radius_m: 0.55, cost_scaling_factor: 3.0 }
+  prohibition: { cost: 254 }
+  lane: { forward_cos: 0.4, backward_cos: -0.4, cost_with: 0, cost_across: 128,
+          cost_against: 254, yaw_step_rad: 0.05 }
+  fleet: { stale_timeout_s: 1.0, inflation_radius_m: 0.6, cost_scaling_factor: 5.0 }
+
+dwa:                            # names as Nav2 DWB / dwa_local_planner
+  max_vel_x: 0.5
+  min_vel_x: 0.0
+  max_vel_theta: 1.0
+  min_speed_theta: 0.0
+  acc_lim_x: 2.5
+  decel_lim_x: 2.5
+  acc_lim_theta: 3.2
+  decel_lim_theta: 3.2
+  vx_samples: 20
+  vth_samples: 20
+  sim_time: 1.7
+  sim_granularity: 0.025
+  controller_frequency: 10.0
+  xy_goal_tolerance: 0.25
+  yaw_goal_tolerance: 0.25
+  critics:
+    obstacle_scale: 0.02
+    path_distance_bias: 32.0
+    path_align_scale: 32.0
+    goal_distance_bias: 24.0
+    goal_align_scale: 24.0
+    oscillation_scale: 1.0
+    prefer_forward_scale: 5.0
+    rotate_to_goal_scale: 32.0
+
+comm:
+  domain_id: 0
+  transport: local              # local (shared memory + 127.0.0.1) | network
+  interfaces: []
+  discovery_server: ""
+  secure: false
+  keystore: ""

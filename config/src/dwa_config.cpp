@@ -1,0 +1,42 @@
+#include "amr/config/dwa_config.hpp"
+
+#include "amr/config/yaml_reader.hpp"
+
+namespace amr::config {
+
+void read_section(MapReader& r, DwaConfig& c) {
+  const Check positive = greater_than(0.0);
+  const Check non_negative = at_least(0.0);
+  r.field("max_vel_x", c.max_vel_x, non_negative)
+      .field("min_vel_x", c.min_vel_x)
+      .field("max_vel_theta", c.max_vel_theta, non_negative)
+      .field("min_speed_theta", c.min_speed_theta, non_negative)
+      .field("acc_lim_x", c.acc_lim_x, positive)
+      .field("decel_lim_x", c.decel_lim_x, positive)
+      .field("acc_lim_theta", c.acc_lim_theta, positive)
+      .field("decel_lim_theta", c.decel_lim_theta, positive)
+      .field("vx_samples", c.vx_samples, in_range(1, 1000))
+      .field("vth_samples", c.vth_samples, in_range(1, 1000))
+      .field("sim_time", c.sim_time, positive)
+      .field("sim_granularity", c.sim_granularity, positive)
+      .field("controller_frequency", c.controller_frequency, in_range(0.1, 1000.0))
+      .field("xy_goal_tolerance", c.xy_goal_tolerance, positive)
+      .field("yaw_goal_tolerance", c.yaw_goal_tolerance, positive);
+  if (c.min_vel_x > c.max_vel_x) {
+    r.report("min_vel_x", "expected a number <= max_vel_x (" + std::to_string(c.max_vel_x) +
+                              "), got " + std::to_string(c.min_vel_x));
+  }
+  auto critics = r.section("critics");
+  critics.field("obstacle_scale", c.critics.obstacle_scale, non_negative)
+      .field("path_distance_bias", c.critics.path_distance_bias, non_negative)
+      .field("path_align_scale", c.critics.path_align_scale, non_negative)
+      .field("goal_distance_bias", c.critics.goal_distance_bias, non_negative)
+      .field("goal_align_scale", c.critics.goal_align_scale, non_negative)
+      .field("oscillation_scale", c.critics.oscillation_scale, non_negative)
+      .field("prefer_forward_scale", c.critics.prefer_forward_scale, non_negative)
+      .field("rotate_to_goal_scale", c.critics.rotate_to_goal_scale, non_negative);
+  critics.finish();
+  r.finish();
+}
+
+}  // namespace amr::config

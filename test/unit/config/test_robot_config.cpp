@@ -1,0 +1,122 @@
+#include "amr/config/robot_config.hpp"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "amr/config/config_error.hpp"
+#include "amr/test_support/temp_dir.hpp"
+
+namespace amr::config {
+namespace {
+
+using test_support::TempDir;
+using ::testing::HasSubstr;
+
+std::string error_of(const std::filesystem::path& file) {
+  try {
+    (void)load_robot_config(file);
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(RobotConfig, ShippedFileLoadsAndMatchesTheDefaults) {
+  const RobotConfig shipped = load_robot_config(test_support::source_dir() / "config/robot.yaml");
+  const RobotConfig defaults;
+  EXPECT_EQ(shipped.can.interface, defaults.can.interface);
+  EXPECT_EQ(shipped.can.left_node_id, 1);
+  EXPECT_EQ(shipped.can.right_node_id, 2);
+  EXPECT_DOUBLE_EQ(shipped.wheels.radius_m, defaults.wheels.radius_m);
+  EXPECT_DOUBLE_EQ(shipped.control.rate_hz, 100.0);
+  EXPECT_DOUBLE_EQ(shipped.control.cmd_timeout_s, 0.5);
+  EXPECT_EQ(shipped.amcl.max_particles, defaults.amcl.max_particles);
+  EXPECT_EQ(shipped.costmap.layers, defaults.costmap.layers);
+  EXPECT_DOUBLE_EQ(shipped.costmap.lane.forward_cos, 0.4);
+  EXPECT_EQ(shipped.costmap.lane.cost_against, 254);
+  EXPECT_EQ(shipped.dwa.vx_samples, 20);
+  EXPECT_DOUBLE_EQ(shipped.dwa.critics.path_distance_bias, 32.0);
+  EXPECT_EQ(shipped.comm.transport, "local");
+}
+
+TEST(RobotConfig, EmptyFileGivesDefaults) {
+  TempDir dir;
+  const auto config = load_robot_config(dir.write("robot.yaml", ""));
+  EXPECT_DOUBLE_EQ(config.dwa.max_vel_x, DwaConfig{}.max_vel_x);
+}
+
+TEST(RobotConfig, PartialOverrideKeepsOtherDefaults) {
+  TempDir dir;
+  const auto config = load_robot_config(
+      dir.write("robot.yaml", "dwa:\n  max_vel_x: 0.8\ncan: {interface: vcan0}\n"));
+  EXPECT_DOUBLE_EQ(config.dwa.max_vel_x, 0.8);
+  EXPECT_EQ(config.can.interface, "vcan0");
+  EXPECT_EQ(config.dwa.vth_samples, 20);
+}
+
+TEST(RobotConfig, WrongTypeMessageMatchesTheDocumentedFormat) {
+  TempDir dir;
+  const auto file = dir.write("config/robot.yaml", "dwa:\n  max_vel_x: fast\n");
+  EXPECT_THAT(error_of(file), HasSubstr("robot.yaml: dwa.max_vel_x: expected a number >= 0, "
+                                        "got \"fast\" (line 2)"));
+}
+
+TEST(RobotConfig, OutOfRange) {
+  TempDir dir;
+  EXPECT_THAT(error_of(dir.write("r.yaml", "control:\n  rate_hz: 5000\n")),
+              HasSubstr("control.rate_hz: expected a number in [1, 1000], got 5000"));
+}
+
+TEST(RobotConfig, CrossFieldChecks) {
+  TempDir dir;
+  const auto message =
+      error_of(dir.write("r.yaml",
+                         "can: {left_node_id: 3, right_node_id: 3}\namcl: {min_particles: 5000}\n"
+                         "costmap: {layers: [static, static]}\n"));
+  EXPECT_THAT(message, HasSubstr("can.right_node_id: expected a node id different"));
+  EXPECT_THAT(message, HasSubstr("amcl.min_particles: expected at most max_particles"));
+  EXPECT_THAT(message, HasSubstr("costmap.layers: expected each layer at most once"));
+}
+
+TEST(RobotConfig, UnknownKeyAndUnknownSection) {
+  TempDir dir;
+  const auto message = error_of(dir.write("r.yaml", "dwa:\n  max_vel: 0.3\nplanner: {}\n"));
+  EXPECT_THAT(message, HasSubstr("dwa.max_vel: unknown key (did you mean 'max_vel_x'?)"));
+  EXPECT_THAT(message, HasSubstr("planner: unknown key"));
+}
+
+TEST(RobotConfig, AllProblemsAreReportedAtOnce) {
+  TempDir dir;
+  try {
+    (void)load_robot_config(
+        dir.write("r.yaml", "dwa: {max_vel_x: -1, vx_samples: 0}\nwheels: {radius_m: 0}\n"));
+    FAIL() << "expected ConfigError";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.issues().size(), 3U);
+  }
+}
+
+TEST(RobotConfig, NotYamlAtAll) {
+  TempDir dir;
+  EXPECT_THAT(error_of(dir.write("r.yaml", "dwa: [1, 2\n  : : {\n")),
+              HasSubstr("r.yaml: not valid YAML"));
+  EXPECT_THAT(error_of(dir.write("s.yaml", "- just\n- a list\n")),
+              HasSubstr("expected a mapping (key: value) at the top level"));
+}
+
+TEST(RobotConfig, MissingFile) {
+  TempDir dir;
+  EXPECT_THAT(error_of(dir.path() / "absent.yaml"),
+              HasSubstr("absent.yaml: cannot open file: No such file or directory"));
+}
+
+TEST(RobotConfig, TryLoadReturnsAnErrorInsteadOfThrowing) {
+  TempDir dir;
+  const auto result = try_load_robot_config(dir.write("r.yaml", "dwa: {sim_time: 0}\n"));
+  ASSERT_FALSE(result.ok());
+  EXPECT_EQ(result.error().code, core::ErrorCode::parse_error);
+  EXPECT_THAT(result.error().message, HasSubstr("dwa.sim_time"));
+}
+
+}  // namespace
+}  // namespace amr::config

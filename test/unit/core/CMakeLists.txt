@@ -1,0 +1,7 @@
+amr_add_test(test_core_angles SOURCES test_angles.cpp LIBS amr_core LABELS unit)
+amr_add_test(test_core_pose SOURCES test_pose.cpp LIBS amr_core LABELS unit)
+amr_add_test(test_core_polygon SOURCES test_polygon.cpp LIBS amr_core LABELS unit)
+amr_add_test(test_core_grid SOURCES test_grid.cpp LIBS amr_core LABELS unit)
+amr_add_test(test_core_result SOURCES test_result.cpp LIBS amr_core LABELS unit)
+amr_add_test(test_core_clock SOURCES test_clock.cpp LIBS amr_core LABELS unit THREADED)
+amr_add_test(test_core_seqlock SOURCES test_seqlock.cpp LIBS amr_core LABELS unit THREADED)
