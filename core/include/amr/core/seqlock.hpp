@@ -29,9 +29,10 @@ class SeqLock {
     std::memcpy(words.data(), &value, sizeof(T));
     const std::uint64_t seq = sequence_.load(std::memory_order_relaxed);
     sequence_.store(seq + 1, std::memory_order_relaxed);  // odd: write in progress
-    std::atomic_thread_fence(std::memory_order_release);
+    // Release stores (not a fence: TSan does not model fences) keep the odd sequence ahead of
+    // every word, so a reader that sees a new word also sees the write in progress.
     for (std::size_t i = 0; i < kWords; ++i) {
-      words_[i].store(words[i], std::memory_order_relaxed);
+      words_[i].store(words[i], std::memory_order_release);
     }
     sequence_.store(seq + 2, std::memory_order_release);
   }
@@ -43,10 +44,10 @@ class SeqLock {
     std::uint64_t after = 0;
     do {
       before = sequence_.load(std::memory_order_acquire);
+      // Acquire loads keep the second sequence read after every word read.
       for (std::size_t i = 0; i < kWords; ++i) {
-        words[i] = words_[i].load(std::memory_order_relaxed);
+        words[i] = words_[i].load(std::memory_order_acquire);
       }
-      std::atomic_thread_fence(std::memory_order_acquire);
       after = sequence_.load(std::memory_order_relaxed);
     } while ((before & 1U) != 0 || before != after);
     T value{};
