@@ -1,13 +1,18 @@
-# Tests mirror the source tree: unit/<module>/, plus integration/, hil/, fuzz/ and bench/.
-# Each folder joins as soon as it has a CMakeLists.txt.
+# Tests mirror the source tree: unit/<module>/, plus integration/<topic>/, hil/<topic>/,
+# fuzz/<module>/ and bench/<module>/. Each folder joins as soon as it has a CMakeLists.txt.
 add_subdirectory(support)
 foreach(module IN LISTS AMR_MODULES)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/unit/${module}/CMakeLists.txt)
     add_subdirectory(unit/${module})
   endif()
 endforeach()
-foreach(folder integration hil fuzz bench lint)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/CMakeLists.txt)
-    add_subdirectory(${folder})
-  endif()
+foreach(kind integration hil fuzz bench)
+  file(GLOB children LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/${kind}/*)
+  list(SORT children)
+  foreach(child IN LISTS children)
+    if(EXISTS ${child}/CMakeLists.txt)
+      add_subdirectory(${child})
+    endif()
+  endforeach()
 endforeach()
+add_subdirectory(lint)

@@ -1,0 +1,20 @@
+# The executables. `amr` is one binary with subcommands: each tools/amr/cmd_<name>.cpp
+# registers itself (compiled into the executable, so static registration survives linking).
+# Each executable links only what it uses; the amr tool belt links every module that exists.
+file(GLOB amr_commands CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/amr/cmd_*.cpp)
+add_executable(amr amr/main.cpp amr/command_registry.cpp amr/args.cpp ${amr_commands})
+target_include_directories(amr PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/amr)
+target_link_libraries(amr PRIVATE amr_warnings)
+foreach(module IN LISTS AMR_MODULES)
+  if(TARGET amr_${module} AND NOT module STREQUAL "tools")
+    target_link_libraries(amr PRIVATE amr_${module})
+  endif()
+endforeach()
+
+# Other executables (amrd, amr-traffic-server, ...) live in tools/<name>/ with a CMakeLists.txt.
+file(GLOB tool_dirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
+foreach(dir IN LISTS tool_dirs)
+  if(IS_DIRECTORY ${dir} AND EXISTS ${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()
