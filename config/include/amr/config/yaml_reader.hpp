@@ -230,6 +230,10 @@ std::string type_text() {
   } else if constexpr (detail::IsStdArray<T>::value) {
     return "a list of " + std::to_string(std::tuple_size_v<T>) + " " +
            (std::is_same_v<typename T::value_type, std::string> ? "strings" : "numbers");
+  } else if constexpr (detail::IsStdArray<typename T::value_type>::value) {
+    return "a list of [" +
+           std::string(std::tuple_size_v<typename T::value_type> == 2 ? "x, y" : "...") +
+           "] points";
   } else {
     return std::is_same_v<typename T::value_type, std::string> ? "a list of strings"
                                                                : "a list of numbers";
@@ -262,7 +266,7 @@ void MapReader::read(std::string_view key, T& out, const Check& check, bool is_r
       for (const auto& element : parsed) {
         if constexpr (std::is_arithmetic_v<typename T::value_type>) {
           ok = ok && detail::passes(static_cast<double>(element), check);
-        } else {
+        } else if constexpr (std::is_same_v<typename T::value_type, std::string>) {
           ok = ok && detail::passes(element, check);
         }
       }
