@@ -1,0 +1,7 @@
+amr_add_test(test_control_diff_drive SOURCES test_diff_drive.cpp test_odometry.cpp
+             LIBS amr_control LABELS unit)
+amr_add_test(test_control_twist_limiter SOURCES test_twist_limiter.cpp LIBS amr_control LABELS unit)
+amr_add_test(test_control_safety SOURCES test_safety_supervisor.cpp LIBS amr_control LABELS unit)
+amr_add_test(test_control_timing SOURCES test_timing_stats.cpp test_periodic_loop.cpp
+             LIBS amr_control LABELS unit THREADED)
+amr_add_test(test_control_no_alloc SOURCES test_no_allocation.cpp LIBS amr_control LABELS unit)
