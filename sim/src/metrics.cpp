@@ -1,0 +1,176 @@
+#include "amr/sim/metrics.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+
+#include "amr/core/cost_values.hpp"
+#include "amr/core/lane_rule.hpp"
+
+namespace amr::sim {
+
+namespace {
+
+constexpr double kMovingSpeed = 0.05;     // [m/s] DESIGN.md: "while moving (|v| > 0.05 m/s)"
+constexpr double kAgainstLaneCos = -0.4;  // DESIGN.md: cos(heading - lane) <= -0.4
+
+}  // namespace
+
+MetricsRecorder::MetricsRecorder(Inputs inputs) : in_(std::move(inputs)) {
+  metrics_.scenario = in_.scenario;
+  for (const auto& region : in_.regions) {
+    metrics_.regions[region.id] = {};
+  }
+}
+
+bool MetricsRecorder::touches_world(const core::Grid<std::uint8_t>& world, core::Vec2 centre,
+                                    double radius_m) noexcept {
+  const auto& g = world.geometry();
+  const double reach_cells = radius_m / g.resolution_m + 1.5;
+  const core::Vec2 c = g.world_to_grid(centre);
+  const int x0 = static_cast<int>(std::floor(c.x - reach_cells));
+  const int x1 = static_cast<int>(std::ceil(c.x + reach_cells));
+  const int y0 = static_cast<int>(std::floor(c.y - reach_cells));
+  const int y1 = static_cast<int>(std::ceil(c.y + reach_cells));
+  const double r_cells = radius_m / g.resolution_m;
+  for (int y = std::max(y0, 0); y <= std::min(y1, g.height - 1); ++y) {
+    for (int x = std::max(x0, 0); x <= std::min(x1, g.width - 1); ++x) {
+      if (world.at({x, y}) != core::kLethalCost) {
+        continue;
+      }
+      // Distance from the centre to the cell square, in cell units.
+      const double dx = std::max({static_cast<double>(x) - c.x, 0.0, c.x - (x + 1.0)});
+      const double dy = std::max({static_cast<double>(y) - c.y, 0.0, c.y - (y + 1.0)});
+      if (dx * dx + dy * dy <= r_cells * r_cells) {
+        return true;
+      }
+    }
+  }
+  return false;
+}
+
+void MetricsRecorder::record(double sim_time_s, double dt_s,
+                             const std::vector<RobotSample>& robots) {
+  metrics_.sim_time_s = sim_time_s;
+  for (const auto& r : robots) {
+    auto& m = metrics_.robots[r.id];
+    const core::Vec2 p = r.pose.position();
+    if (const auto it = last_pose_.find(r.id); it != last_pose_.end()) {
+      m.path_length_m += core::distance(it->second.position(), p);
+    }
+    last_pose_[r.id] = r.pose;
+    const bool moving = std::abs(r.speed_m_s) > kMovingSpeed;
+    if (r.plan_done && !m.reached) {
+      m.reached = true;
+      m.time_s = sim_time_s;
+    }
+    if (!r.plan_done && !r.dwelling && !moving) {
+      m.wait_s += dt_s;
+    }
+    if (in_.prohibition != nullptr) {
+      const auto v = in_.prohibition->value_at(p);
+      if (v && *v == core::kLethalCost) {
+        m.prohibited_s += dt_s;
+      }
+    }
+    if (in_.lanes != nullptr && moving) {
+      const auto lane = in_.lanes->value_at(p);
+      if (lane && *lane <= core::kMaxLanePixel) {
+        const double heading = r.speed_m_s >= 0.0 ? r.pose.yaw : r.pose.yaw + M_PI;
+        if (std::cos(heading - core::lane_pixel_to_rad(*lane)) <= kAgainstLaneCos) {
+          m.lane_violation_s += dt_s;
+        }
+      }
+    }
+    if (r.estimate) {
+      squared_error_sum_[r.id] += std::pow(core::distance(r.estimate->position(), p), 2);
+      ++estimate_count_[r.id];
+    }
+    // World contact events.
+    const bool touching = touches_world(*in_.world, p, r.radius_m);
+    bool& was = touching_world_[r.id];
+    if (touching && !was) {
+      ++metrics_.collisions;
+    }
+    was = touching;
+    // Regions: entries by centre inside the polygon.
+    for (const auto& region : in_.regions) {
+      bool& inside = inside_region_[region.id][r.id];
+      const bool now_inside = region.contains(p);
+      if (now_inside && !inside) {
+        metrics_.regions[region.id].entries.push_back(r.id);
+      }
+      inside = now_inside;
+    }
+  }
+  for (const auto& region : in_.regions) {
+    int occupancy = 0;
+    for (const auto& [id, inside] : inside_region_[region.id]) {
+      occupancy += inside ? 1 : 0;
+    }
+    auto& rm = metrics_.regions[region.id];
+    rm.max_occupancy = std::max(rm.max_occupancy, occupancy);
+  }
+  // Robot pairs: separation and contact events.
+  for (std::size_t i = 0; i < robots.size(); ++i) {
+    for (std::size_t j = i + 1; j < robots.size(); ++j) {
+      const double gap = core::distance(robots[i].pose.position(), robots[j].pose.position()) -
+                         robots[i].radius_m - robots[j].radius_m;
+      if (!have_separation_ || gap < metrics_.min_separation_m) {
+        metrics_.min_separation_m = gap;
+        have_separation_ = true;
+      }
+      bool& was = touching_pair_[{robots[i].id, robots[j].id}];
+      const bool touching = gap <= 0.0;
+      if (touching && !was) {
+        ++metrics_.collisions;
+      }
+      was = touching;
+    }
+  }
+}
+
+Metrics MetricsRecorder::finish(double wall_time_s, bool time_limit_hit) {
+  metrics_.wall_time_s = wall_time_s;
+  bool all_reached = !metrics_.robots.empty();
+  for (auto& [id, m] : metrics_.robots) {
+    all_reached = all_reached && m.reached;
+    const auto n = estimate_count_[id];
+    m.loc_rmse_m = n > 0 ? std::sqrt(squared_error_sum_[id] / static_cast<double>(n)) : 0.0;
+  }
+  metrics_.completed = all_reached;
+  metrics_.deadlock = time_limit_hit && !all_reached;
+  if (!have_separation_) {
+    metrics_.min_separation_m = 0.0;  // a single robot has no pair
+  }
+  return metrics_;
+}
+
+std::string to_json(const Metrics& m) {
+  nlohmann::ordered_json j;
+  j["scenario"] = m.scenario;
+  j["completed"] = m.completed;
+  j["deadlock"] = m.deadlock;
+  j["sim_time_s"] = m.sim_time_s;
+  j["wall_time_s"] = m.wall_time_s;
+  j["collisions"] = m.collisions;
+  j["min_separation_m"] = m.min_separation_m;
+  j["robots"] = nlohmann::ordered_json::object();
+  for (const auto& [id, r] : m.robots) {
+    j["robots"][id] = {{"reached", r.reached},
+                       {"time_s", r.time_s},
+                       {"path_length_m", r.path_length_m},
+                       {"prohibited_s", r.prohibited_s},
+                       {"lane_violation_s", r.lane_violation_s},
+                       {"wait_s", r.wait_s},
+                       {"loc_rmse_m", r.loc_rmse_m}};
+  }
+  j["regions"] = nlohmann::ordered_json::object();
+  for (const auto& [id, r] : m.regions) {
+    j["regions"][id] = {{"max_occupancy", r.max_occupancy}, {"entries", r.entries}};
+  }
+  return j.dump(2) + "\n";
+}
+
+}  // namespace amr::sim

@@ -1,0 +1,2 @@
+amr_add_test(test_sim_scenario SOURCES test_scenario.cpp LIBS amr_sim amr_test_support LABELS unit)
+amr_add_test(test_sim_metrics SOURCES test_metrics.cpp LIBS amr_sim LABELS unit)
