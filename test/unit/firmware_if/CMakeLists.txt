@@ -1,0 +1,2 @@
+amr_add_test(test_firmware_if_codec SOURCES test_canopen_codec.cpp LIBS amr_firmware_if
+             LABELS unit)
