@@ -1,2 +1,4 @@
 amr_add_test(test_firmware_if_codec SOURCES test_canopen_codec.cpp LIBS amr_firmware_if
              LABELS unit)
+amr_add_test(test_firmware_if_driver SOURCES test_wheel_module_driver.cpp ../hal/alloc_counter.cpp
+             LIBS amr_firmware_if LABELS unit)
