@@ -98,6 +98,11 @@ dwa:                            # names as Nav2 DWB / dwa_local_planner
   controller_frequency: 10.0
   xy_goal_tolerance: 0.25
   yaw_goal_tolerance: 0.25
+  angular_sim_granularity: 0.1  # [rad]
+  trans_stopped_velocity: 0.05  # [m/s]
+  forward_point_distance: 0.325 # [m] alignment critics look this far ahead
+  oscillation_reset_dist: 0.05  # [m]
+  oscillation_reset_angle: 0.2  # [rad]
   critics:
     obstacle_scale: 0.02
     path_distance_bias: 32.0
@@ -107,6 +112,22 @@ dwa:                            # names as Nav2 DWB / dwa_local_planner
     oscillation_scale: 1.0
     prefer_forward_scale: 5.0
     rotate_to_goal_scale: 32.0
+
+planner:                        # global planner (names as ROS global_planner), regions, recovery
+  neutral_cost: 50.0
+  cost_factor: 3.0
+  lethal_cost: 253              # cells at or above are not traversable
+  allow_unknown: true
+  unknown_cost: 128
+  lane_aware: true              # lane rule per edge direction (paper, Algorithm 1)
+  smooth_path: true
+  region_policy: stop           # stop | avoid: what to do with a region the robot does not hold
+  region_stop_distance_m: 0.3
+  ticket_request_distance_m: 1.0
+  stop_tolerance_m: 0.15
+  recovery: { max_tries: 3, rotate_angle_rad: 1.57, rotate_speed_rad_s: 0.5,
+              backup_distance_m: 0.25, backup_speed_m_s: 0.1, wait_s: 3.0,
+              blocked_lookahead_m: 3.0 }
 
 comm:
   domain_id: 0

@@ -19,12 +19,22 @@ void read_section(MapReader& r, DwaConfig& c) {
       .field("vth_samples", c.vth_samples, in_range(1, 1000))
       .field("sim_time", c.sim_time, positive)
       .field("sim_granularity", c.sim_granularity, positive)
+      .field("angular_sim_granularity", c.angular_sim_granularity, positive)
       .field("controller_frequency", c.controller_frequency, in_range(0.1, 1000.0))
       .field("xy_goal_tolerance", c.xy_goal_tolerance, positive)
-      .field("yaw_goal_tolerance", c.yaw_goal_tolerance, positive);
+      .field("yaw_goal_tolerance", c.yaw_goal_tolerance, positive)
+      .field("trans_stopped_velocity", c.trans_stopped_velocity, non_negative)
+      .field("forward_point_distance", c.forward_point_distance, non_negative)
+      .field("oscillation_reset_dist", c.oscillation_reset_dist, non_negative)
+      .field("oscillation_reset_angle", c.oscillation_reset_angle, non_negative);
   if (c.min_vel_x > c.max_vel_x) {
     r.report("min_vel_x", "expected a number <= max_vel_x (" + std::to_string(c.max_vel_x) +
                               "), got " + std::to_string(c.min_vel_x));
+  }
+  if (c.min_speed_theta > c.max_vel_theta) {
+    r.report("min_speed_theta", "expected a number <= max_vel_theta (" +
+                                    std::to_string(c.max_vel_theta) + "), got " +
+                                    std::to_string(c.min_speed_theta));
   }
   auto critics = r.section("critics");
   critics.field("obstacle_scale", c.critics.obstacle_scale, non_negative)
@@ -37,6 +47,31 @@ void read_section(MapReader& r, DwaConfig& c) {
       .field("rotate_to_goal_scale", c.critics.rotate_to_goal_scale, non_negative);
   critics.finish();
   r.finish();
+}
+
+DwaConfig load_dwa_file(const std::filesystem::path& path) {
+  const YAML::Node root = load_yaml_file(path);
+  IssueSink sink(path.string());
+  DwaConfig config;
+  if (root.IsMap() && root.size() == 1 && root["dwa"].IsDefined()) {
+    MapReader top(root, "", sink);
+    auto section = top.section("dwa");
+    read_section(section, config);
+    top.finish();
+  } else {
+    MapReader reader(root, "", sink);
+    read_section(reader, config);
+  }
+  sink.throw_if_any();
+  return config;
+}
+
+core::Result<DwaConfig> try_load_dwa_file(const std::filesystem::path& path) {
+  try {
+    return load_dwa_file(path);
+  } catch (const ConfigError& e) {
+    return core::make_error(core::ErrorCode::parse_error, e.what());
+  }
 }
 
 }  // namespace amr::config

@@ -1,5 +1,9 @@
 #pragma once
 
+#include <filesystem>
+
+#include "amr/core/result.hpp"
+
 namespace amr::config {
 
 class MapReader;
@@ -18,9 +22,18 @@ struct DwaConfig {
   int vth_samples = 20;
   double sim_time = 1.7;               ///< [s]
   double sim_granularity = 0.025;      ///< [m] step along a simulated trajectory
+  double angular_sim_granularity = 0.1;  ///< [rad] step of heading along a trajectory
   double controller_frequency = 10.0;  ///< [Hz]
   double xy_goal_tolerance = 0.25;     ///< [m]
   double yaw_goal_tolerance = 0.25;    ///< [rad]
+  /// Below this |v| [m/s] the robot counts as stopped (rotate-to-goal, min_speed_theta).
+  double trans_stopped_velocity = 0.05;
+  /// Path / goal alignment are scored at a point this far [m] ahead of a trajectory's end.
+  double forward_point_distance = 0.325;
+  /// The oscillation critic forgets the last motion direction after the robot moved this far
+  /// [m] or turned this much [rad].
+  double oscillation_reset_dist = 0.05;
+  double oscillation_reset_angle = 0.2;
 
   struct Critics {
     double obstacle_scale = 0.02;
@@ -34,6 +47,16 @@ struct DwaConfig {
   } critics;
 };
 
+/// Reads the `dwa` keys (robot.yaml's section, or a whole config/dwa.yaml). Cross-field
+/// checks: min_vel_x <= max_vel_x, min_speed_theta <= max_vel_theta.
 void read_section(MapReader& reader, DwaConfig& config);
+
+/// Loads a DWA parameter file: the dwa section's keys at the top level, or the same under a
+/// single top-level `dwa:` key (a section copied out of robot.yaml). Throws ConfigError listing
+/// every problem (file, key, expected, got).
+DwaConfig load_dwa_file(const std::filesystem::path& path);
+
+/// The same for reload paths: a bad file is an Error and the caller keeps its running values.
+core::Result<DwaConfig> try_load_dwa_file(const std::filesystem::path& path);
 
 }  // namespace amr::config

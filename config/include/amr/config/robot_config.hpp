@@ -9,6 +9,7 @@
 #include "amr/config/control_config.hpp"
 #include "amr/config/costmap_config.hpp"
 #include "amr/config/dwa_config.hpp"
+#include "amr/config/planner_config.hpp"
 #include "amr/config/wheels_config.hpp"
 #include "amr/core/result.hpp"
 
@@ -23,6 +24,7 @@ struct RobotConfig {
   AmclConfig amcl;
   CostmapConfig costmap;
   DwaConfig dwa;
+  PlannerConfig planner;
   CommConfig comm;
 };
 

@@ -1,0 +1,111 @@
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "amr/config/planner_config.hpp"
+#include "amr/core/lane_rule.hpp"
+#include "amr/planning/global_plan.hpp"
+
+namespace amr::planning {
+
+/// Cost model of the global planner (ROS global_planner / NavFn names).
+///
+/// An edge from cell a to its 8-neighbour b of length `len` (1 or sqrt 2 cells) costs
+///   len * (neutral_cost + cost_factor * max(cell_cost(b), lane_cost(a, b)))
+/// where cell_cost is the master cost (unknown -> unknown_cost when allowed) and lane_cost is
+/// the larger of core::lane_pixel_cost(edge direction, lane[a]) and (..., lane[b]): the
+/// paper's Algorithm 1 evaluated for the direction of travel along the edge, not the robot's
+/// yaw. The edge is blocked when b's cost or the lane cost reaches lethal_cost, and a diagonal
+/// edge also when either cell it squeezes past is blocked.
+struct GlobalPlannerParams {
+  double neutral_cost = 50.0;
+  double cost_factor = 3.0;
+  int lethal_cost = 253;
+  bool allow_unknown = true;
+  int unknown_cost = 128;
+  bool lane_aware = true;
+  bool smooth_path = true;
+  RegionPolicy region_policy = RegionPolicy::stop;
+  double region_stop_distance_m = 0.3;  ///< [m] stop point clearance from the inflation region
+  int max_shortcut_cells = 200;         ///< longest straight segment the smoother tries
+  core::LaneRule lane_rule{};
+
+  /// The lane rule is the lane filter's (costmap.lane), so both evaluate the same Algorithm 1.
+  static GlobalPlannerParams from_config(const config::PlannerConfig& config,
+                                         const core::LaneRule& lane_rule);
+};
+
+/// A* on the global master costmap: 8-connected, octile heuristic (admissible: neutral_cost
+/// times the octile distance), ties broken towards the goal.
+///
+/// The costs handed in must not already contain the yaw-dependent lane filter layer: the
+/// planner evaluates the lane rule itself, per edge direction, from the lane mask.
+///
+/// No allocation per query once reserve() (or a first query) has sized the work arrays for
+/// the grid and the output plan has grown to the path length; the work arrays are stamped
+/// per query so nothing is cleared cell by cell. Not thread-safe: one planner per thread.
+class GlobalPlanner {
+ public:
+  explicit GlobalPlanner(GlobalPlannerParams params = {});
+
+  const GlobalPlannerParams& params() const noexcept { return params_; }
+  void set_params(const GlobalPlannerParams& params);
+
+  /// Sizes the work arrays for grids of this many cells (warm-up, allocates).
+  void reserve(std::size_t cell_count);
+
+  /// Plans from request.start to request.goal into `out` (cleared first; its capacity is
+  /// reused). On failure `out` is empty and the status says why.
+  PlanStatus plan(const PlanRequest& request, GlobalPlan& out);
+
+ private:
+  struct HeapEntry {
+    float f = 0.0F;
+    float g = 0.0F;
+    std::uint32_t cell = 0;
+  };
+
+  void rebuild_lane_table(double origin_yaw_rad);
+  void mark_avoided_regions(const PlanRequest& request);
+  bool search(const PlanRequest& request, std::uint32_t start, std::uint32_t goal,
+              GlobalPlan& out);
+  void smooth_and_emit(const PlanRequest& request, GlobalPlan& out);
+  void emit_grid_path(const PlanRequest& request, GlobalPlan& out);
+  void find_region_stops(const PlanRequest& request, GlobalPlan& out) const;
+
+  // Cost helpers (see GlobalPlannerParams). kBlocked marks a cell that cannot be entered.
+  int cell_cost(const core::Grid<std::uint8_t>& costs, std::uint32_t cell) const noexcept;
+  int lane_cost(const PlanRequest& request, int direction, std::uint32_t from,
+                std::uint32_t to) const noexcept;
+  bool line_ok(const PlanRequest& request, std::uint32_t from_cell, std::uint32_t to_cell,
+               int max_cost) const noexcept;
+
+  // Indexed binary heap over heap_ with positions in pos_.
+  void heap_push_or_decrease(std::uint32_t cell, float f, float g);
+  HeapEntry heap_pop();
+  void sift_up(std::size_t i);
+  void sift_down(std::size_t i);
+  static bool before(const HeapEntry& a, const HeapEntry& b) noexcept {
+    return a.f < b.f || (a.f == b.f && a.g > b.g);
+  }
+
+  GlobalPlannerParams params_;
+  std::vector<float> g_;
+  std::vector<std::uint32_t> parent_;
+  std::vector<std::uint32_t> stamp_;  ///< 2*generation: seen this query; +1: closed
+  std::vector<std::uint32_t> pos_;    ///< heap position of an open cell
+  std::vector<HeapEntry> heap_;
+  std::vector<std::uint8_t> avoided_;  ///< 1 inside an avoided region's inflation region
+  bool any_avoided_ = false;
+  std::vector<std::uint8_t> effective_;  ///< per grid_path cell: the cost it was entered with
+  std::vector<std::size_t> waypoints_;   ///< grid_path indices kept by the smoother
+  std::uint32_t generation_ = 0;
+  /// lane_table_[d][pixel]: core::lane_pixel_cost for direction d; index 36000 = no lane.
+  std::array<std::vector<std::uint8_t>, 8> lane_table_;
+  double lane_table_yaw_ = 0.0;
+  bool lane_table_valid_ = false;
+};
+
+}  // namespace amr::planning

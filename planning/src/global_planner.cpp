@@ -1,0 +1,407 @@
+#include "amr/planning/global_planner.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "amr/core/angles.hpp"
+#include "amr/core/cost_values.hpp"
+
+namespace amr::planning {
+
+namespace {
+
+constexpr int kBlocked = std::numeric_limits<int>::max();
+constexpr std::uint32_t kNoPos = std::numeric_limits<std::uint32_t>::max();
+constexpr std::size_t kLaneTableSize = static_cast<std::size_t>(core::kMaxLanePixel) + 2;
+constexpr std::array<int, 8> kDx{1, 1, 0, -1, -1, -1, 0, 1};
+constexpr std::array<int, 8> kDy{0, 1, 1, 1, 0, -1, -1, -1};
+constexpr double kSqrt2 = 1.4142135623730951;
+constexpr std::array<double, 8> kLen{1.0, kSqrt2, 1.0, kSqrt2, 1.0, kSqrt2, 1.0, kSqrt2};
+
+float octile(int dx, int dy) noexcept {
+  const int ax = std::abs(dx);
+  const int ay = std::abs(dy);
+  const int lo = std::min(ax, ay);
+  const int hi = std::max(ax, ay);
+  return static_cast<float>(static_cast<double>(hi) + (kSqrt2 - 1.0) * static_cast<double>(lo));
+}
+
+int direction_of(int dx, int dy) noexcept {
+  for (int d = 0; d < 8; ++d) {
+    if (kDx[static_cast<std::size_t>(d)] == dx && kDy[static_cast<std::size_t>(d)] == dy) {
+      return d;
+    }
+  }
+  return -1;
+}
+
+}  // namespace
+
+std::string_view to_string(PlanStatus status) noexcept {
+  switch (status) {
+    case PlanStatus::ok:
+      return "ok";
+    case PlanStatus::invalid_input:
+      return "invalid input (non-finite pose, empty costmap or lane mask of another geometry)";
+    case PlanStatus::start_outside_map:
+      return "start outside the costmap";
+    case PlanStatus::goal_outside_map:
+      return "goal outside the costmap";
+    case PlanStatus::goal_blocked:
+      return "goal cell is not traversable";
+    case PlanStatus::no_path:
+      return "no traversable route to the goal";
+  }
+  return "unknown";
+}
+
+GlobalPlannerParams GlobalPlannerParams::from_config(const config::PlannerConfig& config,
+                                                     const core::LaneRule& lane_rule) {
+  GlobalPlannerParams p;
+  p.neutral_cost = config.neutral_cost;
+  p.cost_factor = config.cost_factor;
+  p.lethal_cost = config.lethal_cost;
+  p.allow_unknown = config.allow_unknown;
+  p.unknown_cost = config.unknown_cost;
+  p.lane_aware = config.lane_aware;
+  p.smooth_path = config.smooth_path;
+  p.region_policy = config.region_policy == "avoid" ? RegionPolicy::avoid : RegionPolicy::stop;
+  p.region_stop_distance_m = config.region_stop_distance_m;
+  p.lane_rule = lane_rule;
+  return p;
+}
+
+GlobalPlanner::GlobalPlanner(GlobalPlannerParams params) : params_(params) {
+  for (auto& table : lane_table_) {
+    table.resize(kLaneTableSize, core::kFreeCost);
+  }
+}
+
+void GlobalPlanner::set_params(const GlobalPlannerParams& params) {
+  params_ = params;
+  lane_table_valid_ = false;
+}
+
+void GlobalPlanner::reserve(std::size_t cell_count) {
+  if (g_.size() >= cell_count) {
+    return;
+  }
+  g_.resize(cell_count);
+  parent_.resize(cell_count);
+  stamp_.assign(cell_count, 0);
+  pos_.resize(cell_count, kNoPos);
+  avoided_.assign(cell_count, 0);
+  heap_.reserve(cell_count);
+  effective_.reserve(cell_count);
+  waypoints_.reserve(cell_count);
+  generation_ = 0;
+  any_avoided_ = false;
+}
+
+void GlobalPlanner::rebuild_lane_table(double origin_yaw_rad) {
+  for (std::size_t d = 0; d < 8; ++d) {
+    const double yaw = origin_yaw_rad + std::atan2(static_cast<double>(kDy[d]),
+                                                   static_cast<double>(kDx[d]));
+    for (std::size_t pixel = 0; pixel < kLaneTableSize; ++pixel) {
+      const auto value = pixel + 1 < kLaneTableSize ? static_cast<std::uint16_t>(pixel)
+                                                     : core::kNoLane;
+      lane_table_[d][pixel] = core::lane_pixel_cost(yaw, value, params_.lane_rule);
+    }
+  }
+  lane_table_yaw_ = origin_yaw_rad;
+  lane_table_valid_ = true;
+}
+
+int GlobalPlanner::cell_cost(const core::Grid<std::uint8_t>& costs,
+                             std::uint32_t cell) const noexcept {
+  if (any_avoided_ && avoided_[cell] != 0) {
+    return kBlocked;
+  }
+  const int raw = costs[cell];
+  if (raw == core::kUnknownCost) {
+    return params_.allow_unknown ? params_.unknown_cost : kBlocked;
+  }
+  return raw >= params_.lethal_cost ? kBlocked : raw;
+}
+
+int GlobalPlanner::lane_cost(const PlanRequest& request, int direction, std::uint32_t from,
+                             std::uint32_t to) const noexcept {
+  if (!params_.lane_aware || request.lanes == nullptr) {
+    return 0;
+  }
+  const auto& table = lane_table_[static_cast<std::size_t>(direction)];
+  const auto index = [](std::uint16_t pixel) {
+    return pixel <= core::kMaxLanePixel ? static_cast<std::size_t>(pixel) : kLaneTableSize - 1;
+  };
+  const auto& lanes = *request.lanes;
+  return std::max(table[index(lanes[from])], table[index(lanes[to])]);
+}
+
+void GlobalPlanner::mark_avoided_regions(const PlanRequest& request) {
+  if (any_avoided_) {
+    std::fill(avoided_.begin(), avoided_.end(), std::uint8_t{0});
+    any_avoided_ = false;
+  }
+  if (params_.region_policy != RegionPolicy::avoid) {
+    return;
+  }
+  const core::GridGeometry& geo = request.costs->geometry();
+  for (const RegionView& view : request.regions) {
+    if (view.held || view.region == nullptr) {
+      continue;
+    }
+    const core::Region& region = *view.region;
+    const core::Bounds2 b = region.hull.bounds();
+    // Cell range of the grown bounding box, taken over all four corners (the grid may rotate).
+    int x0 = geo.width;
+    int y0 = geo.height;
+    int x1 = -1;
+    int y1 = -1;
+    const double m = region.margin_m + geo.resolution_m;
+    for (const core::Vec2 corner : {core::Vec2{b.min.x - m, b.min.y - m},
+                                    core::Vec2{b.max.x + m, b.min.y - m},
+                                    core::Vec2{b.min.x - m, b.max.y + m},
+                                    core::Vec2{b.max.x + m, b.max.y + m}}) {
+      const core::Cell c = geo.world_to_cell_unchecked(corner);
+      x0 = std::min(x0, c.x);
+      y0 = std::min(y0, c.y);
+      x1 = std::max(x1, c.x);
+      y1 = std::max(y1, c.y);
+    }
+    x0 = std::max(x0, 0);
+    y0 = std::max(y0, 0);
+    x1 = std::min(x1, geo.width - 1);
+    y1 = std::min(y1, geo.height - 1);
+    for (int y = y0; y <= y1; ++y) {
+      for (int x = x0; x <= x1; ++x) {
+        if (region.in_inflation_region(geo.cell_center({x, y}))) {
+          avoided_[geo.index({x, y})] = 1;
+          any_avoided_ = true;
+        }
+      }
+    }
+  }
+}
+
+PlanStatus GlobalPlanner::plan(const PlanRequest& request, GlobalPlan& out) {
+  out.clear();
+  if (request.costs == nullptr || request.costs->size() == 0 ||
+      !core::is_finite(request.start) || !core::is_finite(request.goal)) {
+    return PlanStatus::invalid_input;
+  }
+  const core::Grid<std::uint8_t>& costs = *request.costs;
+  const core::GridGeometry& geo = costs.geometry();
+  if (request.lanes != nullptr && !request.lanes->geometry().same_as(geo)) {
+    return PlanStatus::invalid_input;
+  }
+  const auto start_cell = geo.world_to_cell(request.start.position());
+  if (!start_cell) {
+    return PlanStatus::start_outside_map;
+  }
+  const auto goal_cell = geo.world_to_cell(request.goal.position());
+  if (!goal_cell) {
+    return PlanStatus::goal_outside_map;
+  }
+  reserve(costs.size());
+  if (params_.lane_aware && request.lanes != nullptr &&
+      (!lane_table_valid_ || lane_table_yaw_ != geo.origin.yaw)) {
+    rebuild_lane_table(geo.origin.yaw);
+  }
+  mark_avoided_regions(request);
+  const auto start = static_cast<std::uint32_t>(geo.index(*start_cell));
+  const auto goal = static_cast<std::uint32_t>(geo.index(*goal_cell));
+  if (cell_cost(costs, goal) == kBlocked) {
+    return PlanStatus::goal_blocked;
+  }
+  if (!search(request, start, goal, out)) {
+    out.grid_path.clear();
+    return PlanStatus::no_path;
+  }
+  if (params_.smooth_path) {
+    smooth_and_emit(request, out);
+  } else {
+    emit_grid_path(request, out);
+  }
+  find_region_stops(request, out);
+  return PlanStatus::ok;
+}
+
+bool GlobalPlanner::search(const PlanRequest& request, std::uint32_t start, std::uint32_t goal,
+                           GlobalPlan& out) {
+  const core::Grid<std::uint8_t>& costs = *request.costs;
+  const int width = costs.width();
+  const int height = costs.height();
+  if (generation_ >= (std::numeric_limits<std::uint32_t>::max() / 2) - 1) {
+    std::fill(stamp_.begin(), stamp_.end(), 0U);
+    generation_ = 0;
+  }
+  ++generation_;
+  const std::uint32_t seen = 2 * generation_;
+  const std::uint32_t closed = seen + 1;
+  const int gx = static_cast<int>(goal % static_cast<std::uint32_t>(width));
+  const int gy = static_cast<int>(goal / static_cast<std::uint32_t>(width));
+  const auto neutral = static_cast<float>(params_.neutral_cost);
+  const auto heuristic = [&](int x, int y) { return neutral * octile(x - gx, y - gy); };
+  std::array<float, 8> step_base{};
+  std::array<float, 8> step_factor{};
+  for (std::size_t d = 0; d < 8; ++d) {
+    step_base[d] = static_cast<float>(kLen[d] * params_.neutral_cost);
+    step_factor[d] = static_cast<float>(kLen[d] * params_.cost_factor);
+  }
+
+  heap_.clear();
+  g_[start] = 0.0F;
+  parent_[start] = start;
+  stamp_[start] = seen;
+  pos_[start] = kNoPos;
+  const int sx = static_cast<int>(start % static_cast<std::uint32_t>(width));
+  const int sy = static_cast<int>(start / static_cast<std::uint32_t>(width));
+  heap_push_or_decrease(start, heuristic(sx, sy), 0.0F);
+  std::size_t expanded = 0;
+  bool found = false;
+  while (!heap_.empty()) {
+    const HeapEntry top = heap_pop();
+    const std::uint32_t c = top.cell;
+    stamp_[c] = closed;
+    ++expanded;
+    if (c == goal) {
+      found = true;
+      break;
+    }
+    const int cx = static_cast<int>(c % static_cast<std::uint32_t>(width));
+    const int cy = static_cast<int>(c / static_cast<std::uint32_t>(width));
+    for (int d = 0; d < 8; ++d) {
+      const auto du = static_cast<std::size_t>(d);
+      const int nx = cx + kDx[du];
+      const int ny = cy + kDy[du];
+      if (nx < 0 || ny < 0 || nx >= width || ny >= height) {
+        continue;
+      }
+      const auto n = static_cast<std::uint32_t>(ny * width + nx);
+      if (stamp_[n] == closed) {
+        continue;
+      }
+      const int ncost = cell_cost(costs, n);
+      if (ncost == kBlocked) {
+        continue;
+      }
+      if ((d & 1) != 0) {
+        const auto side_a = static_cast<std::uint32_t>(cy * width + nx);
+        const auto side_b = static_cast<std::uint32_t>(ny * width + cx);
+        if (cell_cost(costs, side_a) == kBlocked || cell_cost(costs, side_b) == kBlocked) {
+          continue;
+        }
+      }
+      const int lane = lane_cost(request, d, c, n);
+      if (lane >= params_.lethal_cost) {
+        continue;
+      }
+      const int effective = std::max(ncost, lane);
+      const float g = top.g + step_base[du] + step_factor[du] * static_cast<float>(effective);
+      if (stamp_[n] != seen || g < g_[n]) {
+        g_[n] = g;
+        parent_[n] = c;
+        const bool is_new = stamp_[n] != seen;
+        stamp_[n] = seen;
+        if (is_new) {
+          pos_[n] = kNoPos;
+        }
+        heap_push_or_decrease(n, g + heuristic(nx, ny), g);
+      }
+    }
+  }
+  out.expanded = expanded;
+  if (!found) {
+    return false;
+  }
+  out.cost = static_cast<double>(g_[goal]);
+  for (std::uint32_t c = goal;; c = parent_[c]) {
+    out.grid_path.push_back(c);
+    if (c == start) {
+      break;
+    }
+  }
+  std::reverse(out.grid_path.begin(), out.grid_path.end());
+  // The cost each path cell was entered with, for the smoother's "never cut through higher
+  // cost" rule.
+  effective_.clear();
+  effective_.push_back(static_cast<std::uint8_t>(
+      std::min(cell_cost(costs, start), static_cast<int>(core::kLethalCost))));
+  for (std::size_t k = 1; k < out.grid_path.size(); ++k) {
+    const std::uint32_t a = out.grid_path[k - 1];
+    const std::uint32_t b = out.grid_path[k];
+    const int d = direction_of(static_cast<int>(b % static_cast<std::uint32_t>(width)) -
+                                   static_cast<int>(a % static_cast<std::uint32_t>(width)),
+                               static_cast<int>(b / static_cast<std::uint32_t>(width)) -
+                                   static_cast<int>(a / static_cast<std::uint32_t>(width)));
+    const int e = std::max(cell_cost(costs, b), lane_cost(request, d, a, b));
+    effective_.push_back(static_cast<std::uint8_t>(std::min(e, 255)));
+  }
+  return true;
+}
+
+void GlobalPlanner::heap_push_or_decrease(std::uint32_t cell, float f, float g) {
+  std::size_t i = pos_[cell];
+  if (i == kNoPos) {
+    i = heap_.size();
+    heap_.push_back({f, g, cell});
+    pos_[cell] = static_cast<std::uint32_t>(i);
+  } else {
+    heap_[i].f = f;
+    heap_[i].g = g;
+  }
+  sift_up(i);
+}
+
+GlobalPlanner::HeapEntry GlobalPlanner::heap_pop() {
+  const HeapEntry top = heap_.front();
+  pos_[top.cell] = kNoPos;
+  const HeapEntry last = heap_.back();
+  heap_.pop_back();
+  if (!heap_.empty()) {
+    heap_[0] = last;
+    pos_[last.cell] = 0;
+    sift_down(0);
+  }
+  return top;
+}
+
+void GlobalPlanner::sift_up(std::size_t i) {
+  const HeapEntry e = heap_[i];
+  while (i > 0) {
+    const std::size_t parent = (i - 1) / 2;
+    if (!before(e, heap_[parent])) {
+      break;
+    }
+    heap_[i] = heap_[parent];
+    pos_[heap_[i].cell] = static_cast<std::uint32_t>(i);
+    i = parent;
+  }
+  heap_[i] = e;
+  pos_[e.cell] = static_cast<std::uint32_t>(i);
+}
+
+void GlobalPlanner::sift_down(std::size_t i) {
+  const HeapEntry e = heap_[i];
+  const std::size_t n = heap_.size();
+  for (;;) {
+    std::size_t child = 2 * i + 1;
+    if (child >= n) {
+      break;
+    }
+    if (child + 1 < n && before(heap_[child + 1], heap_[child])) {
+      ++child;
+    }
+    if (!before(heap_[child], e)) {
+      break;
+    }
+    heap_[i] = heap_[child];
+    pos_[heap_[i].cell] = static_cast<std::uint32_t>(i);
+    i = child;
+  }
+  heap_[i] = e;
+  pos_[e.cell] = static_cast<std::uint32_t>(i);
+}
+
+}  // namespace amr::planning

@@ -1,0 +1,5 @@
+add_library(amr_planning_test_alloc STATIC alloc_counter.cpp)
+target_link_libraries(amr_planning_test_alloc PRIVATE amr_warnings)
+
+amr_add_test(test_planning_global_planner SOURCES test_global_planner.cpp
+             LIBS amr_planning amr_planning_test_alloc LABELS unit)
