@@ -103,6 +103,7 @@ dwa:                            # names as Nav2 DWB / dwa_local_planner
   forward_point_distance: 0.325 # [m] alignment critics look this far ahead
   oscillation_reset_dist: 0.05  # [m]
   oscillation_reset_angle: 0.2  # [rad]
+  forward_prune_distance: 2.0  # [m] local goal this far along the plan
   critics:
     obstacle_scale: 0.02
     path_distance_bias: 32.0

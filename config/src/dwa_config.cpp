@@ -26,6 +26,7 @@ void read_section(MapReader& r, DwaConfig& c) {
       .field("trans_stopped_velocity", c.trans_stopped_velocity, non_negative)
       .field("forward_point_distance", c.forward_point_distance, non_negative)
       .field("oscillation_reset_dist", c.oscillation_reset_dist, non_negative)
+      .field("forward_prune_distance", c.forward_prune_distance, positive)
       .field("oscillation_reset_angle", c.oscillation_reset_angle, non_negative);
   if (c.min_vel_x > c.max_vel_x) {
     r.report("min_vel_x", "expected a number <= max_vel_x (" + std::to_string(c.max_vel_x) +

@@ -3,3 +3,5 @@ target_link_libraries(amr_planning_test_alloc PRIVATE amr_warnings)
 
 amr_add_test(test_planning_global_planner SOURCES test_global_planner.cpp
              LIBS amr_planning amr_planning_test_alloc LABELS unit)
+amr_add_test(test_planning_dwa SOURCES test_dwa_planner.cpp
+             LIBS amr_planning amr_planning_test_alloc LABELS unit)

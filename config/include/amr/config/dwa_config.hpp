@@ -33,6 +33,9 @@ struct DwaConfig {
   /// The oscillation critic forgets the last motion direction after the robot moved this far
   /// [m] or turned this much [rad].
   double oscillation_reset_dist = 0.05;
+  /// The local goal is the plan pose this far [m] along the plan ahead of the robot (or the
+  /// last one inside the local costmap), as Nav2 DWB's forward_prune_distance.
+  double forward_prune_distance = 2.0;
   double oscillation_reset_angle = 0.2;
 
   struct Critics {

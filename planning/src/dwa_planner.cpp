@@ -1,0 +1,457 @@
+#include "amr/planning/dwa_planner.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "amr/core/angles.hpp"
+#include "amr/core/cost_values.hpp"
+
+namespace amr::planning {
+
+namespace {
+
+constexpr std::uint16_t kUnreachable = std::numeric_limits<std::uint16_t>::max();
+
+int sign_of(double v, double dead_band) noexcept {
+  return v > dead_band ? 1 : (v < -dead_band ? -1 : 0);
+}
+
+double sample_at(const VelocityRange& range, int samples, int i, double single) noexcept {
+  if (samples <= 1 || range.hi - range.lo < 1e-12) {
+    return single;
+  }
+  return range.lo + (range.hi - range.lo) * static_cast<double>(i) /
+                        static_cast<double>(samples - 1);
+}
+
+bool traversable(std::uint8_t cost) noexcept {
+  return cost < core::kInscribedCost;
+}
+
+}  // namespace
+
+std::string_view to_string(DwaStatus status) noexcept {
+  switch (status) {
+    case DwaStatus::ok:
+      return "ok";
+    case DwaStatus::goal_reached:
+      return "goal reached";
+    case DwaStatus::no_admissible_trajectory:
+      return "no admissible trajectory";
+    case DwaStatus::empty_path:
+      return "no path pose inside the local costmap";
+    case DwaStatus::pose_outside_costmap:
+      return "robot outside the local costmap";
+    case DwaStatus::invalid_input:
+      return "invalid input (no costmap, or non-finite pose or velocity)";
+  }
+  return "unknown";
+}
+
+std::string_view to_string(Rejection reason) noexcept {
+  switch (reason) {
+    case Rejection::collision:
+      return "collide with an obstacle";
+    case Rejection::off_map:
+      return "leave the local costmap";
+    case Rejection::unknown:
+      return "cross unknown space";
+    case Rejection::unreachable:
+      return "end where the path or goal cannot be reached";
+    case Rejection::not_moving:
+      return "do not move";
+    case Rejection::count_:
+      break;
+  }
+  return "unknown";
+}
+
+Rejection DwaResult::main_rejection() const noexcept {
+  std::size_t best = 0;
+  for (std::size_t i = 1; i < rejected.size(); ++i) {
+    if (rejected[i] > rejected[best]) {
+      best = i;
+    }
+  }
+  return static_cast<Rejection>(best);
+}
+
+std::string describe(const DwaResult& result) {
+  std::string text(to_string(result.status));
+  if (result.evaluated > 0 && result.status != DwaStatus::goal_reached) {
+    text += ": " + std::to_string(result.admissible) + " of " +
+            std::to_string(result.evaluated) + " trajectories admissible";
+    for (std::size_t i = 0; i < result.rejected.size(); ++i) {
+      if (result.rejected[i] > 0) {
+        text += ", " + std::to_string(result.rejected[i]) + " " +
+                std::string(to_string(static_cast<Rejection>(i)));
+      }
+    }
+  }
+  return text;
+}
+
+DwaPlanner::DwaPlanner(const config::DwaConfig& params, double robot_radius_m)
+    : params_(params), robot_radius_m_(robot_radius_m) {}
+
+void DwaPlanner::set_params(const config::DwaConfig& params) noexcept {
+  params_ = params;
+}
+
+void DwaPlanner::reset() noexcept {
+  v_sign_ = 0;
+  w_sign_ = 0;
+  flip_active_ = false;
+  latched_ = false;
+}
+
+AxisLimits DwaPlanner::linear_limits() const noexcept {
+  return {params_.min_vel_x, params_.max_vel_x, params_.acc_lim_x, params_.decel_lim_x};
+}
+
+AxisLimits DwaPlanner::angular_limits() const noexcept {
+  return {-params_.max_vel_theta, params_.max_vel_theta, params_.acc_lim_theta,
+          params_.decel_lim_theta};
+}
+
+void DwaPlanner::prepare_footprint(double resolution_m) {
+  if (resolution_m == footprint_resolution_m_) {
+    return;
+  }
+  footprint_resolution_m_ = resolution_m;
+  ring_.clear();
+  const double r_cells = robot_radius_m_ / resolution_m;
+  const int steps = std::max(16, static_cast<int>(std::ceil(core::kTwoPi * r_cells * 2.0)));
+  for (int i = 0; i < steps; ++i) {
+    const double a = core::kTwoPi * static_cast<double>(i) / static_cast<double>(steps);
+    const core::Cell c{static_cast<int>(std::lround(r_cells * std::cos(a))),
+                       static_cast<int>(std::lround(r_cells * std::sin(a)))};
+    if (std::find(ring_.begin(), ring_.end(), c) == ring_.end() && !(c == core::Cell{0, 0})) {
+      ring_.push_back(c);
+    }
+  }
+}
+
+int DwaPlanner::footprint_cost(const core::Grid<std::uint8_t>& costs,
+                               core::Cell c) const noexcept {
+  const core::GridGeometry& geo = costs.geometry();
+  int worst = costs.at(c);
+  for (const core::Cell off : ring_) {
+    const core::Cell p{c.x + off.x, c.y + off.y};
+    if (!geo.in_bounds(p)) {
+      continue;
+    }
+    const int cost = costs.at(p);
+    if (cost == core::kUnknownCost) {
+      continue;  // unknown around the robot is the sensor's blind spot, not an obstacle
+    }
+    worst = std::max(worst, cost);
+  }
+  return worst;
+}
+
+void DwaPlanner::wavefront(const core::Grid<std::uint8_t>& costs,
+                           std::vector<std::uint16_t>& dist, std::size_t seeds) {
+  const int width = costs.width();
+  const int height = costs.height();
+  std::size_t head = 0;
+  std::size_t tail = seeds;
+  while (head < tail) {
+    const std::uint32_t i = queue_[head++];
+    const int x = static_cast<int>(i % static_cast<std::uint32_t>(width));
+    const int y = static_cast<int>(i / static_cast<std::uint32_t>(width));
+    const auto next = static_cast<std::uint16_t>(dist[i] + 1);
+    const auto visit = [&](int nx, int ny) {
+      if (nx < 0 || ny < 0 || nx >= width || ny >= height) {
+        return;
+      }
+      const auto n = static_cast<std::uint32_t>(ny * width + nx);
+      if (dist[n] != kUnreachable || !traversable(costs[n])) {
+        return;
+      }
+      dist[n] = next;
+      queue_[tail++] = n;
+    };
+    visit(x + 1, y);
+    visit(x - 1, y);
+    visit(x, y + 1);
+    visit(x, y - 1);
+  }
+}
+
+void DwaPlanner::prepare_maps(const DwaInput& input, std::size_t first, std::size_t local_goal) {
+  const core::Grid<std::uint8_t>& costs = *input.costs;
+  const core::GridGeometry& geo = costs.geometry();
+  if (path_dist_.size() != costs.size()) {
+    path_dist_.assign(costs.size(), kUnreachable);
+    goal_dist_.assign(costs.size(), kUnreachable);
+    queue_.assign(costs.size(), 0);
+  }
+  std::fill(path_dist_.begin(), path_dist_.end(), kUnreachable);
+  std::fill(goal_dist_.begin(), goal_dist_.end(), kUnreachable);
+
+  // Path cells: each pose, and points in between where poses are more than a cell apart.
+  std::size_t seeds = 0;
+  const auto seed_path = [&](core::Vec2 p) {
+    const auto c = geo.world_to_cell(p);
+    if (!c) {
+      return;
+    }
+    const auto i = static_cast<std::uint32_t>(geo.index(*c));
+    if (path_dist_[i] == 0 || !traversable(costs[i])) {
+      return;
+    }
+    path_dist_[i] = 0;
+    queue_[seeds++] = i;
+  };
+  for (std::size_t k = first; k <= local_goal; ++k) {
+    const core::Vec2 p = input.path[k].position();
+    if (k > first) {
+      const core::Vec2 q = input.path[k - 1].position();
+      const double gap = core::distance(p, q);
+      const int n = static_cast<int>(std::ceil(gap / (0.5 * geo.resolution_m)));
+      for (int s = 1; s < n; ++s) {
+        const double t = static_cast<double>(s) / static_cast<double>(n);
+        seed_path(q + t * (p - q));
+      }
+    }
+    seed_path(p);
+  }
+  wavefront(costs, path_dist_, seeds);
+
+  const core::Cell goal_cell = *geo.world_to_cell(input.path[local_goal].position());
+  const auto g = static_cast<std::uint32_t>(geo.index(goal_cell));
+  goal_dist_[g] = 0;
+  queue_[0] = g;
+  wavefront(costs, goal_dist_, 1);
+}
+
+double DwaPlanner::oscillation_term(Sample s) const noexcept {
+  if (!flip_active_) {
+    return 0.0;
+  }
+  const double stopped = params_.trans_stopped_velocity;
+  const int sv = sign_of(s.v, stopped);
+  if (sv != 0 && v_sign_ != 0 && sv != v_sign_) {
+    return 1.0;
+  }
+  if (sv == 0) {
+    const int sw = sign_of(s.w, 1e-6);
+    if (sw != 0 && w_sign_ != 0 && sw != w_sign_) {
+      return 1.0;
+    }
+  }
+  return 0.0;
+}
+
+void DwaPlanner::remember_motion(const core::Pose2& pose, Sample chosen) noexcept {
+  if (flip_active_ &&
+      (core::distance(pose.position(), flip_pose_.position()) >= params_.oscillation_reset_dist ||
+       std::abs(core::shortest_angular_distance(flip_pose_.yaw, pose.yaw)) >=
+           params_.oscillation_reset_angle)) {
+    flip_active_ = false;
+  }
+  const int sv = sign_of(chosen.v, params_.trans_stopped_velocity);
+  const int sw = sign_of(chosen.w, 1e-6);
+  bool flipped = false;
+  if (sv != 0) {
+    flipped = v_sign_ != 0 && sv != v_sign_;
+    v_sign_ = sv;
+  } else if (sw != 0) {
+    flipped = w_sign_ != 0 && sw != w_sign_;
+    w_sign_ = sw;
+  }
+  if (flipped) {
+    flip_active_ = true;
+    flip_pose_ = pose;
+  }
+}
+
+bool DwaPlanner::score(const DwaInput& input, Sample s, bool near_goal, bool align,
+                       const core::Pose2& goal, DwaResult& result, double& total,
+                       CriticTerms& terms) const {
+  const auto reject = [&](Rejection r) {
+    ++result.rejected[static_cast<std::size_t>(r)];
+    return false;
+  };
+  const config::DwaConfig& p = params_;
+  if (std::abs(s.v) < p.trans_stopped_velocity &&
+      (std::abs(s.w) < p.min_speed_theta || std::abs(s.w) < 1e-6)) {
+    return reject(Rejection::not_moving);
+  }
+  const core::Grid<std::uint8_t>& costs = *input.costs;
+  const core::GridGeometry& geo = costs.geometry();
+  const double horizon = p.sim_time;
+  const auto steps = static_cast<int>(std::max(
+      1.0, std::ceil(std::max(std::abs(s.v) * horizon / p.sim_granularity,
+                              std::abs(s.w) * horizon / p.angular_sim_granularity))));
+  const double dt = horizon / static_cast<double>(steps);
+  double x = input.pose.x;
+  double y = input.pose.y;
+  double c = std::cos(input.pose.yaw);
+  double sn = std::sin(input.pose.yaw);
+  const double dc = std::cos(s.w * dt);
+  const double ds = std::sin(s.w * dt);
+  terms = CriticTerms{};
+  core::Cell last{-1, -1};
+  core::Cell cell{};
+  for (int k = 0; k < steps; ++k) {
+    x += s.v * c * dt;
+    y += s.v * sn * dt;
+    const double c2 = c * dc - sn * ds;
+    sn = sn * dc + c * ds;
+    c = c2;
+    cell = geo.world_to_cell_unchecked({x, y});
+    if (cell == last) {
+      continue;  // a circular footprint costs the same wherever its centre cell is the same
+    }
+    last = cell;
+    if (!geo.in_bounds(cell)) {
+      return reject(Rejection::off_map);
+    }
+    const int centre = costs.at(cell);
+    if (centre == core::kUnknownCost) {
+      return reject(Rejection::unknown);
+    }
+    if (centre >= core::kInscribedCost) {
+      return reject(Rejection::collision);
+    }
+    const int footprint = footprint_cost(costs, cell);
+    if (footprint >= core::kLethalCost) {
+      return reject(Rejection::collision);
+    }
+    terms.obstacle = std::max(terms.obstacle, static_cast<double>(footprint));
+  }
+  const double end_yaw = std::atan2(sn, c);
+  const double res = geo.resolution_m;
+  if (near_goal) {
+    terms.rotate_to_goal = std::abs(core::shortest_angular_distance(end_yaw, goal.yaw));
+  } else {
+    const std::size_t end = geo.index(cell);
+    if (path_dist_[end] == kUnreachable || goal_dist_[end] == kUnreachable) {
+      return reject(Rejection::unreachable);
+    }
+    terms.path_distance = res * static_cast<double>(path_dist_[end]);
+    terms.goal_distance = res * static_cast<double>(goal_dist_[end]);
+    if (align) {
+      const core::Cell f = geo.world_to_cell_unchecked(
+          {x + p.forward_point_distance * c, y + p.forward_point_distance * sn});
+      const std::size_t fi = geo.in_bounds(f) ? geo.index(f) : end;
+      const bool ok = path_dist_[fi] != kUnreachable && goal_dist_[fi] != kUnreachable;
+      terms.path_align = res * static_cast<double>(ok ? path_dist_[fi] : path_dist_[end]);
+      terms.goal_align = res * static_cast<double>(ok ? goal_dist_[fi] : goal_dist_[end]);
+    }
+  }
+  terms.oscillation = oscillation_term(s);
+  terms.prefer_forward = s.v < 0.0 ? 1.0 : 0.0;
+  const auto& k = p.critics;
+  total = k.obstacle_scale * terms.obstacle + k.path_distance_bias * terms.path_distance +
+          k.path_align_scale * terms.path_align + k.goal_distance_bias * terms.goal_distance +
+          k.goal_align_scale * terms.goal_align + k.oscillation_scale * terms.oscillation +
+          k.prefer_forward_scale * terms.prefer_forward +
+          k.rotate_to_goal_scale * terms.rotate_to_goal;
+  return true;
+}
+
+DwaResult DwaPlanner::compute(const DwaInput& input) {
+  DwaResult result;
+  if (input.costs == nullptr || input.costs->size() == 0 || !core::is_finite(input.pose) ||
+      !core::is_finite(input.velocity)) {
+    return result;
+  }
+  const config::DwaConfig& p = params_;
+  const double period = 1.0 / p.controller_frequency;
+  result.v_window = dynamic_window(input.velocity.v, period, linear_limits());
+  result.w_window = dynamic_window(input.velocity.w, period, angular_limits());
+  result.cmd = {result.v_window.nearest_zero(), result.w_window.nearest_zero()};
+  const core::Grid<std::uint8_t>& costs = *input.costs;
+  const core::GridGeometry& geo = costs.geometry();
+  if (!geo.world_to_cell(input.pose.position())) {
+    result.status = DwaStatus::pose_outside_costmap;
+    return result;
+  }
+  prepare_footprint(geo.resolution_m);
+
+  // Prune the plan: from the pose nearest the robot to the last pose still in the window.
+  std::size_t first = input.path.size();
+  double nearest = std::numeric_limits<double>::infinity();
+  for (std::size_t k = 0; k < input.path.size(); ++k) {
+    if (!geo.world_to_cell(input.path[k].position())) {
+      continue;
+    }
+    const double d = core::distance(input.path[k].position(), input.pose.position());
+    if (d < nearest) {
+      nearest = d;
+      first = k;
+    }
+  }
+  if (first == input.path.size()) {
+    result.status = DwaStatus::empty_path;
+    return result;
+  }
+  std::size_t local_goal = first;
+  double along = 0.0;
+  while (local_goal + 1 < input.path.size() && along < p.forward_prune_distance &&
+         geo.world_to_cell(input.path[local_goal + 1].position())) {
+    along += core::distance(input.path[local_goal].position(),
+                            input.path[local_goal + 1].position());
+    ++local_goal;
+  }
+  const core::Pose2& goal = input.path.back();
+  const bool goal_in_window = local_goal + 1 == input.path.size();
+  if (latched_ && !(latched_goal_ == goal)) {
+    latched_ = false;
+  }
+  const double to_goal = core::distance(input.pose.position(), goal.position());
+  if (goal_in_window && to_goal <= p.xy_goal_tolerance) {
+    latched_ = true;
+    latched_goal_ = goal;
+  }
+  result.near_goal = latched_;
+  if (latched_ &&
+      std::abs(core::shortest_angular_distance(input.pose.yaw, goal.yaw)) <=
+          p.yaw_goal_tolerance) {
+    result.status = DwaStatus::goal_reached;
+    return result;
+  }
+  const bool align = !(goal_in_window && to_goal <= p.forward_point_distance);
+  if (!latched_) {
+    prepare_maps(input, first, local_goal);
+  }
+
+  const int v_samples = latched_ ? 1 : p.vx_samples;
+  double best = std::numeric_limits<double>::infinity();
+  Sample chosen{};
+  CriticTerms terms;
+  for (int i = 0; i < v_samples; ++i) {
+    const double v = latched_ ? result.v_window.nearest_zero()
+                              : sample_at(result.v_window, v_samples, i, result.v_window.hi);
+    for (int j = 0; j < p.vth_samples; ++j) {
+      const Sample s{v, sample_at(result.w_window, p.vth_samples, j,
+                                  result.w_window.nearest_zero())};
+      ++result.evaluated;
+      double total = 0.0;
+      if (!score(input, s, latched_, align, goal, result, total, terms)) {
+        continue;
+      }
+      ++result.admissible;
+      if (total < best) {
+        best = total;
+        chosen = s;
+        result.terms = terms;
+      }
+    }
+  }
+  if (result.admissible == 0) {
+    result.status = DwaStatus::no_admissible_trajectory;
+    return result;
+  }
+  result.status = DwaStatus::ok;
+  result.score = best;
+  result.cmd = {chosen.v, chosen.w};
+  remember_motion(input.pose, chosen);
+  return result;
+}
+
+}  // namespace amr::planning
