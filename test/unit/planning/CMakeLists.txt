@@ -5,3 +5,5 @@ amr_add_test(test_planning_global_planner SOURCES test_global_planner.cpp
              LIBS amr_planning amr_planning_test_alloc LABELS unit)
 amr_add_test(test_planning_dwa SOURCES test_dwa_planner.cpp
              LIBS amr_planning amr_planning_test_alloc LABELS unit)
+amr_add_test(test_planning_dwa_params_watcher SOURCES test_dwa_params_watcher.cpp
+             LIBS amr_planning amr_test_support LABELS unit THREADED TIMEOUT 120)
