@@ -151,6 +151,16 @@ int DwaPlanner::footprint_cost(const core::Grid<std::uint8_t>& costs,
   return worst;
 }
 
+int DwaPlanner::cached_footprint_cost(const core::Grid<std::uint8_t>& costs,
+                                      core::Cell c) const noexcept {
+  const std::size_t i = costs.geometry().index(c);
+  if (footprint_stamp_[i] != cycle_) {
+    footprint_stamp_[i] = cycle_;
+    footprint_memo_[i] = static_cast<std::uint8_t>(footprint_cost(costs, c));
+  }
+  return footprint_memo_[i];
+}
+
 void DwaPlanner::wavefront(const core::Grid<std::uint8_t>& costs,
                            std::vector<std::uint16_t>& dist, std::size_t seeds) {
   const int width = costs.width();
@@ -287,22 +297,26 @@ bool DwaPlanner::score(const DwaInput& input, Sample s, bool near_goal, bool ali
       1.0, std::ceil(std::max(std::abs(s.v) * horizon / p.sim_granularity,
                               std::abs(s.w) * horizon / p.angular_sim_granularity))));
   const double dt = horizon / static_cast<double>(steps);
-  double x = input.pose.x;
-  double y = input.pose.y;
-  double c = std::cos(input.pose.yaw);
-  double sn = std::sin(input.pose.yaw);
+  // Simulate in the grid frame, in cell units: no world <-> grid transform per step.
+  const core::Vec2 start = geo.world_to_grid(input.pose.position());
+  const double inv_res = 1.0 / geo.resolution_m;
+  const double step = s.v * dt * inv_res;  // [cells] per step
+  double x = start.x;
+  double y = start.y;
+  double c = std::cos(input.pose.yaw - geo.origin.yaw);
+  double sn = std::sin(input.pose.yaw - geo.origin.yaw);
   const double dc = std::cos(s.w * dt);
   const double ds = std::sin(s.w * dt);
   terms = CriticTerms{};
   core::Cell last{-1, -1};
   core::Cell cell{};
   for (int k = 0; k < steps; ++k) {
-    x += s.v * c * dt;
-    y += s.v * sn * dt;
+    x += step * c;
+    y += step * sn;
     const double c2 = c * dc - sn * ds;
     sn = sn * dc + c * ds;
     c = c2;
-    cell = geo.world_to_cell_unchecked({x, y});
+    cell = {static_cast<int>(std::floor(x)), static_cast<int>(std::floor(y))};
     if (cell == last) {
       continue;  // a circular footprint costs the same wherever its centre cell is the same
     }
@@ -317,13 +331,13 @@ bool DwaPlanner::score(const DwaInput& input, Sample s, bool near_goal, bool ali
     if (centre >= core::kInscribedCost) {
       return reject(Rejection::collision);
     }
-    const int footprint = footprint_cost(costs, cell);
+    const int footprint = cached_footprint_cost(costs, cell);
     if (footprint >= core::kLethalCost) {
       return reject(Rejection::collision);
     }
     terms.obstacle = std::max(terms.obstacle, static_cast<double>(footprint));
   }
-  const double end_yaw = std::atan2(sn, c);
+  const double end_yaw = std::atan2(sn, c) + geo.origin.yaw;
   const double res = geo.resolution_m;
   if (near_goal) {
     terms.rotate_to_goal = std::abs(core::shortest_angular_distance(end_yaw, goal.yaw));
@@ -335,8 +349,9 @@ bool DwaPlanner::score(const DwaInput& input, Sample s, bool near_goal, bool ali
     terms.path_distance = res * static_cast<double>(path_dist_[end]);
     terms.goal_distance = res * static_cast<double>(goal_dist_[end]);
     if (align) {
-      const core::Cell f = geo.world_to_cell_unchecked(
-          {x + p.forward_point_distance * c, y + p.forward_point_distance * sn});
+      const double ahead = p.forward_point_distance * inv_res;
+      const core::Cell f{static_cast<int>(std::floor(x + ahead * c)),
+                         static_cast<int>(std::floor(y + ahead * sn))};
       const std::size_t fi = geo.in_bounds(f) ? geo.index(f) : end;
       const bool ok = path_dist_[fi] != kUnreachable && goal_dist_[fi] != kUnreachable;
       terms.path_align = res * static_cast<double>(ok ? path_dist_[fi] : path_dist_[end]);
@@ -372,6 +387,15 @@ DwaResult DwaPlanner::compute(const DwaInput& input) {
     return result;
   }
   prepare_footprint(geo.resolution_m);
+  if (footprint_stamp_.size() != costs.size()) {
+    footprint_stamp_.assign(costs.size(), 0);
+    footprint_memo_.assign(costs.size(), 0);
+    cycle_ = 0;
+  }
+  if (++cycle_ == 0) {  // wrapped: forget every stamp
+    std::fill(footprint_stamp_.begin(), footprint_stamp_.end(), 0U);
+    cycle_ = 1;
+  }
 
   // Prune the plan: from the pose nearest the robot to the last pose still in the window.
   std::size_t first = input.path.size();

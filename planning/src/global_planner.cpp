@@ -84,13 +84,10 @@ void GlobalPlanner::set_params(const GlobalPlannerParams& params) {
 }
 
 void GlobalPlanner::reserve(std::size_t cell_count) {
-  if (g_.size() >= cell_count) {
+  if (nodes_.size() >= cell_count) {
     return;
   }
-  g_.resize(cell_count);
-  parent_.resize(cell_count);
-  stamp_.assign(cell_count, 0);
-  pos_.resize(cell_count, kNoPos);
+  nodes_.assign(cell_count, Node{0.0F, 0, 0, kNoPos});
   avoided_.assign(cell_count, 0);
   heap_.reserve(cell_count);
   effective_.reserve(cell_count);
@@ -233,7 +230,9 @@ bool GlobalPlanner::search(const PlanRequest& request, std::uint32_t start, std:
   const int width = costs.width();
   const int height = costs.height();
   if (generation_ >= (std::numeric_limits<std::uint32_t>::max() / 2) - 1) {
-    std::fill(stamp_.begin(), stamp_.end(), 0U);
+    for (Node& n : nodes_) {
+      n.stamp = 0;
+    }
     generation_ = 0;
   }
   ++generation_;
@@ -251,10 +250,10 @@ bool GlobalPlanner::search(const PlanRequest& request, std::uint32_t start, std:
   }
 
   heap_.clear();
-  g_[start] = 0.0F;
-  parent_[start] = start;
-  stamp_[start] = seen;
-  pos_[start] = kNoPos;
+  nodes_[start].g = 0.0F;
+  nodes_[start].parent = start;
+  nodes_[start].stamp = seen;
+  nodes_[start].pos = kNoPos;
   const int sx = static_cast<int>(start % static_cast<std::uint32_t>(width));
   const int sy = static_cast<int>(start / static_cast<std::uint32_t>(width));
   heap_push_or_decrease(start, heuristic(sx, sy), 0.0F);
@@ -263,7 +262,7 @@ bool GlobalPlanner::search(const PlanRequest& request, std::uint32_t start, std:
   while (!heap_.empty()) {
     const HeapEntry top = heap_pop();
     const std::uint32_t c = top.cell;
-    stamp_[c] = closed;
+    nodes_[c].stamp = closed;
     ++expanded;
     if (c == goal) {
       found = true;
@@ -279,7 +278,7 @@ bool GlobalPlanner::search(const PlanRequest& request, std::uint32_t start, std:
         continue;
       }
       const auto n = static_cast<std::uint32_t>(ny * width + nx);
-      if (stamp_[n] == closed) {
+      if (nodes_[n].stamp == closed) {
         continue;
       }
       const int ncost = cell_cost(costs, n);
@@ -299,13 +298,13 @@ bool GlobalPlanner::search(const PlanRequest& request, std::uint32_t start, std:
       }
       const int effective = std::max(ncost, lane);
       const float g = top.g + step_base[du] + step_factor[du] * static_cast<float>(effective);
-      if (stamp_[n] != seen || g < g_[n]) {
-        g_[n] = g;
-        parent_[n] = c;
-        const bool is_new = stamp_[n] != seen;
-        stamp_[n] = seen;
+      if (nodes_[n].stamp != seen || g < nodes_[n].g) {
+        nodes_[n].g = g;
+        nodes_[n].parent = c;
+        const bool is_new = nodes_[n].stamp != seen;
+        nodes_[n].stamp = seen;
         if (is_new) {
-          pos_[n] = kNoPos;
+          nodes_[n].pos = kNoPos;
         }
         heap_push_or_decrease(n, g + heuristic(nx, ny), g);
       }
@@ -315,8 +314,8 @@ bool GlobalPlanner::search(const PlanRequest& request, std::uint32_t start, std:
   if (!found) {
     return false;
   }
-  out.cost = static_cast<double>(g_[goal]);
-  for (std::uint32_t c = goal;; c = parent_[c]) {
+  out.cost = static_cast<double>(nodes_[goal].g);
+  for (std::uint32_t c = goal;; c = nodes_[c].parent) {
     out.grid_path.push_back(c);
     if (c == start) {
       break;
@@ -342,11 +341,11 @@ bool GlobalPlanner::search(const PlanRequest& request, std::uint32_t start, std:
 }
 
 void GlobalPlanner::heap_push_or_decrease(std::uint32_t cell, float f, float g) {
-  std::size_t i = pos_[cell];
+  std::size_t i = nodes_[cell].pos;
   if (i == kNoPos) {
     i = heap_.size();
     heap_.push_back({f, g, cell});
-    pos_[cell] = static_cast<std::uint32_t>(i);
+    nodes_[cell].pos = static_cast<std::uint32_t>(i);
   } else {
     heap_[i].f = f;
     heap_[i].g = g;
@@ -356,12 +355,12 @@ void GlobalPlanner::heap_push_or_decrease(std::uint32_t cell, float f, float g) 
 
 GlobalPlanner::HeapEntry GlobalPlanner::heap_pop() {
   const HeapEntry top = heap_.front();
-  pos_[top.cell] = kNoPos;
+  nodes_[top.cell].pos = kNoPos;
   const HeapEntry last = heap_.back();
   heap_.pop_back();
   if (!heap_.empty()) {
     heap_[0] = last;
-    pos_[last.cell] = 0;
+    nodes_[last.cell].pos = 0;
     sift_down(0);
   }
   return top;
@@ -375,11 +374,11 @@ void GlobalPlanner::sift_up(std::size_t i) {
       break;
     }
     heap_[i] = heap_[parent];
-    pos_[heap_[i].cell] = static_cast<std::uint32_t>(i);
+    nodes_[heap_[i].cell].pos = static_cast<std::uint32_t>(i);
     i = parent;
   }
   heap_[i] = e;
-  pos_[e.cell] = static_cast<std::uint32_t>(i);
+  nodes_[e.cell].pos = static_cast<std::uint32_t>(i);
 }
 
 void GlobalPlanner::sift_down(std::size_t i) {
@@ -397,11 +396,11 @@ void GlobalPlanner::sift_down(std::size_t i) {
       break;
     }
     heap_[i] = heap_[child];
-    pos_[heap_[i].cell] = static_cast<std::uint32_t>(i);
+    nodes_[heap_[i].cell].pos = static_cast<std::uint32_t>(i);
     i = child;
   }
   heap_[i] = e;
-  pos_[e.cell] = static_cast<std::uint32_t>(i);
+  nodes_[e.cell].pos = static_cast<std::uint32_t>(i);
 }
 
 }  // namespace amr::planning

@@ -123,6 +123,8 @@ class DwaPlanner {
   void wavefront(const core::Grid<std::uint8_t>& costs, std::vector<std::uint16_t>& dist,
                  std::size_t seeds);
   int footprint_cost(const core::Grid<std::uint8_t>& costs, core::Cell c) const noexcept;
+  /// footprint_cost, memoised per cell for the current cycle (trajectories share cells).
+  int cached_footprint_cost(const core::Grid<std::uint8_t>& costs, core::Cell c) const noexcept;
   /// Simulates and scores one sample; false (and the reason counted) when it is rejected.
   bool score(const DwaInput& input, Sample s, bool near_goal, bool align, const core::Pose2& goal,
              DwaResult& result, double& total, CriticTerms& terms) const;
@@ -136,6 +138,9 @@ class DwaPlanner {
   std::vector<std::uint16_t> path_dist_;  ///< [cells], kUnreachable when cut off
   std::vector<std::uint16_t> goal_dist_;
   std::vector<std::uint32_t> queue_;
+  mutable std::vector<std::uint8_t> footprint_memo_;   ///< per cell, valid when stamped
+  mutable std::vector<std::uint32_t> footprint_stamp_;
+  std::uint32_t cycle_ = 0;
   // Oscillation memory (DWB): the last commanded directions, and where the last reversal
   // happened; another reversal is penalised until the robot moved or turned away from it.
   int v_sign_ = 0;

@@ -91,11 +91,16 @@ class GlobalPlanner {
     return a.f < b.f || (a.f == b.f && a.g > b.g);
   }
 
+  /// Per-cell search state in one record, so relaxing a neighbour touches one cache line.
+  struct Node {
+    float g = 0.0F;              ///< cost from the start
+    std::uint32_t stamp = 0;     ///< 2*generation: seen this query; +1: closed
+    std::uint32_t parent = 0;    ///< cell index
+    std::uint32_t pos = 0;       ///< heap position while open
+  };
+
   GlobalPlannerParams params_;
-  std::vector<float> g_;
-  std::vector<std::uint32_t> parent_;
-  std::vector<std::uint32_t> stamp_;  ///< 2*generation: seen this query; +1: closed
-  std::vector<std::uint32_t> pos_;    ///< heap position of an open cell
+  std::vector<Node> nodes_;
   std::vector<HeapEntry> heap_;
   std::vector<std::uint8_t> avoided_;  ///< 1 inside an avoided region's inflation region
   bool any_avoided_ = false;

@@ -1,0 +1,1 @@
+amr_add_benchmark(bench_planning SOURCES bench_planning.cpp LIBS amr_planning)
