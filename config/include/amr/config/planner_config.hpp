@@ -34,7 +34,7 @@ struct PlannerConfig {
   double stop_tolerance_m = 0.15;
 
   struct Recovery {
-    int max_tries = 3;                 ///< recovery sequences before reporting failure
+    int max_tries = 3;  ///< recovery steps (rotate, back up, wait, ...) before failure
     double rotate_angle_rad = 1.57;    ///< in-place rotation of the "rotate" step
     double rotate_speed_rad_s = 0.5;   ///< [rad/s]
     double backup_distance_m = 0.25;   ///< [m] straight back of the "back up" step
