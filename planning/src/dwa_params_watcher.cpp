@@ -70,7 +70,14 @@ core::Status DwaParamsWatcher::reload_now() {
 bool DwaParamsWatcher::poll() {
   const std::lock_guard lock(reload_mutex_);
   const bool requested = requested_.exchange(false, std::memory_order_acq_rel);
-  if (!requested && stamp_now() == stamp_) {
+  const Stamp now = stamp_now();
+  if (!requested && now == stamp_) {
+    return false;
+  }
+  // Debounce: a file still being written (editor saving in place) changes between polls;
+  // reload once its stamp held still for one poll. Requests skip the wait.
+  if (!requested && !(now == settling_)) {
+    settling_ = now;
     return false;
   }
   (void)reload_locked();

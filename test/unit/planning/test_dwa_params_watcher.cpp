@@ -115,6 +115,7 @@ TEST(DwaParamsWatcher, PollReloadsOnlyOnChangeOrRequest) {
   DwaParamsWatcher watcher(file);
   EXPECT_FALSE(watcher.poll());
   dir.write("dwa.yaml", params_text(0.45, 200));  // different size: always a new stamp
+  EXPECT_FALSE(watcher.poll());  // changed: waits one poll for the writer to finish
   EXPECT_TRUE(watcher.poll());
   EXPECT_DOUBLE_EQ(watcher.current().max_vel_x, 0.45);
   EXPECT_FALSE(watcher.poll());
@@ -146,7 +147,9 @@ TEST(DwaParamsWatcher, WatcherThreadSwapsWhileAPlannerReads) {
   });
   watcher.start(std::chrono::milliseconds(5));
   for (int k = 11; k <= 15; ++k) {
-    dir.write("dwa.yaml", params_text(k / 100.0, k) + "# revision " + std::to_string(k) + "\n");
+    // Written aside and renamed over the file, as editors and deployment tools do.
+    const auto tmp = dir.write("dwa.yaml.new", params_text(k / 100.0, k));
+    std::filesystem::rename(tmp, file);
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
     while (std::lround(watcher.current().max_vel_x * 100.0) != k &&
            std::chrono::steady_clock::now() < deadline) {

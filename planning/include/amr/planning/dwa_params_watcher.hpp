@@ -54,7 +54,8 @@ class DwaParamsWatcher {
   core::Status reload_now();
   /// Async-signal-safe: the next poll() reloads even if the file did not change.
   void request_reload() noexcept { requested_.store(true, std::memory_order_release); }
-  /// Reloads when the file changed or a reload was requested; true when it tried.
+  /// Reloads when a reload was requested, or when the file changed and its stamp then held
+  /// still until this poll (so a half-written file is not read); true when it tried.
   bool poll();
 
   /// Starts a thread that calls poll() every `period`. Stopped by stop() or the destructor.
@@ -83,6 +84,7 @@ class DwaParamsWatcher {
 
   mutable std::mutex reload_mutex_;  ///< reloaders only; guards stamp_, last_error_, listener_
   Stamp stamp_{};
+  Stamp settling_{};  ///< a changed stamp seen by the last poll, not yet reloaded
   std::string last_error_;
   Listener listener_;
 
