@@ -114,7 +114,7 @@ dwa:                            # names as Nav2 DWB / dwa_local_planner
     prefer_forward_scale: 5.0
     rotate_to_goal_scale: 32.0
 
-planner:                        # global planner (names as ROS global_planner), regions, recovery
+planning:                       # global planner (names as ROS global_planner), regions, recovery
   neutral_cost: 50.0
   cost_factor: 3.0
   lethal_cost: 253              # cells at or above are not traversable

@@ -21,8 +21,8 @@ RobotConfig load_robot_config(const std::filesystem::path& path) {
   read_section(costmap, config.costmap);
   auto dwa = reader.section("dwa");
   read_section(dwa, config.dwa);
-  auto planner = reader.section("planner");
-  read_section(planner, config.planner);
+  auto planning = reader.section("planning");
+  read_section(planning, config.planning);
   auto comm = reader.section("comm");
   read_section(comm, config.comm);
   reader.finish();

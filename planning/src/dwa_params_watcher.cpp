@@ -15,8 +15,7 @@ DwaParamsWatcher::~DwaParamsWatcher() {
   stop();
 }
 
-bool DwaParamsWatcher::fetch_if_newer(std::uint64_t& seen,
-                                      config::DwaConfig& out) const noexcept {
+bool DwaParamsWatcher::fetch_if_newer(std::uint64_t& seen, config::DwaConfig& out) const noexcept {
   const std::uint64_t v = version();
   if (v == seen) {
     return false;

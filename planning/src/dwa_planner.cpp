@@ -21,8 +21,8 @@ double sample_at(const VelocityRange& range, int samples, int i, double single) 
   if (samples <= 1 || range.hi - range.lo < 1e-12) {
     return single;
   }
-  return range.lo + (range.hi - range.lo) * static_cast<double>(i) /
-                        static_cast<double>(samples - 1);
+  return range.lo +
+         (range.hi - range.lo) * static_cast<double>(i) / static_cast<double>(samples - 1);
 }
 
 bool traversable(std::uint8_t cost) noexcept {
@@ -80,8 +80,8 @@ Rejection DwaResult::main_rejection() const noexcept {
 std::string describe(const DwaResult& result) {
   std::string text(to_string(result.status));
   if (result.evaluated > 0 && result.status != DwaStatus::goal_reached) {
-    text += ": " + std::to_string(result.admissible) + " of " +
-            std::to_string(result.evaluated) + " trajectories admissible";
+    text += ": " + std::to_string(result.admissible) + " of " + std::to_string(result.evaluated) +
+            " trajectories admissible";
     for (std::size_t i = 0; i < result.rejected.size(); ++i) {
       if (result.rejected[i] > 0) {
         text += ", " + std::to_string(result.rejected[i]) + " " +
@@ -133,8 +133,7 @@ void DwaPlanner::prepare_footprint(double resolution_m) {
   }
 }
 
-int DwaPlanner::footprint_cost(const core::Grid<std::uint8_t>& costs,
-                               core::Cell c) const noexcept {
+int DwaPlanner::footprint_cost(const core::Grid<std::uint8_t>& costs, core::Cell c) const noexcept {
   const core::GridGeometry& geo = costs.geometry();
   int worst = costs.at(c);
   for (const core::Cell off : ring_) {
@@ -161,8 +160,8 @@ int DwaPlanner::cached_footprint_cost(const core::Grid<std::uint8_t>& costs,
   return footprint_memo_[i];
 }
 
-void DwaPlanner::wavefront(const core::Grid<std::uint8_t>& costs,
-                           std::vector<std::uint16_t>& dist, std::size_t seeds) {
+void DwaPlanner::wavefront(const core::Grid<std::uint8_t>& costs, std::vector<std::uint16_t>& dist,
+                           std::size_t seeds) {
   const int width = costs.width();
   const int height = costs.height();
   std::size_t head = 0;
@@ -293,9 +292,9 @@ bool DwaPlanner::score(const DwaInput& input, Sample s, bool near_goal, bool ali
   const core::Grid<std::uint8_t>& costs = *input.costs;
   const core::GridGeometry& geo = costs.geometry();
   const double horizon = p.sim_time;
-  const auto steps = static_cast<int>(std::max(
-      1.0, std::ceil(std::max(std::abs(s.v) * horizon / p.sim_granularity,
-                              std::abs(s.w) * horizon / p.angular_sim_granularity))));
+  const auto steps = static_cast<int>(
+      std::max(1.0, std::ceil(std::max(std::abs(s.v) * horizon / p.sim_granularity,
+                                       std::abs(s.w) * horizon / p.angular_sim_granularity))));
   const double dt = horizon / static_cast<double>(steps);
   // Simulate in the grid frame, in cell units: no world <-> grid transform per step.
   const core::Vec2 start = geo.world_to_grid(input.pose.position());
@@ -418,8 +417,8 @@ DwaResult DwaPlanner::compute(const DwaInput& input) {
   double along = 0.0;
   while (local_goal + 1 < input.path.size() && along < p.forward_prune_distance &&
          geo.world_to_cell(input.path[local_goal + 1].position())) {
-    along += core::distance(input.path[local_goal].position(),
-                            input.path[local_goal + 1].position());
+    along +=
+        core::distance(input.path[local_goal].position(), input.path[local_goal + 1].position());
     ++local_goal;
   }
   const core::Pose2& goal = input.path.back();
@@ -434,8 +433,7 @@ DwaResult DwaPlanner::compute(const DwaInput& input) {
   }
   result.near_goal = latched_;
   if (latched_ &&
-      std::abs(core::shortest_angular_distance(input.pose.yaw, goal.yaw)) <=
-          p.yaw_goal_tolerance) {
+      std::abs(core::shortest_angular_distance(input.pose.yaw, goal.yaw)) <= p.yaw_goal_tolerance) {
     result.status = DwaStatus::goal_reached;
     return result;
   }
@@ -452,8 +450,8 @@ DwaResult DwaPlanner::compute(const DwaInput& input) {
     const double v = latched_ ? result.v_window.nearest_zero()
                               : sample_at(result.v_window, v_samples, i, result.v_window.hi);
     for (int j = 0; j < p.vth_samples; ++j) {
-      const Sample s{v, sample_at(result.w_window, p.vth_samples, j,
-                                  result.w_window.nearest_zero())};
+      const Sample s{v,
+                     sample_at(result.w_window, p.vth_samples, j, result.w_window.nearest_zero())};
       ++result.evaluated;
       double total = 0.0;
       if (!score(input, s, latched_, align, goal, result, total, terms)) {

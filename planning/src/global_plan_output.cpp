@@ -29,8 +29,8 @@ bool walk_line(core::Cell a, core::Cell b, Visit&& visit) {
   int ix = 0;
   int iy = 0;
   while (ix < nx || iy < ny) {
-    const long long decision = static_cast<long long>(1 + 2 * ix) * ny -
-                               static_cast<long long>(1 + 2 * iy) * nx;
+    const long long decision =
+        static_cast<long long>(1 + 2 * ix) * ny - static_cast<long long>(1 + 2 * iy) * nx;
     if (decision == 0) {
       if (!visit(core::Cell{c.x + sx, c.y}) || !visit(core::Cell{c.x, c.y + sy})) {
         return false;

@@ -98,11 +98,11 @@ void GlobalPlanner::reserve(std::size_t cell_count) {
 
 void GlobalPlanner::rebuild_lane_table(double origin_yaw_rad) {
   for (std::size_t d = 0; d < 8; ++d) {
-    const double yaw = origin_yaw_rad + std::atan2(static_cast<double>(kDy[d]),
-                                                   static_cast<double>(kDx[d]));
+    const double yaw =
+        origin_yaw_rad + std::atan2(static_cast<double>(kDy[d]), static_cast<double>(kDx[d]));
     for (std::size_t pixel = 0; pixel < kLaneTableSize; ++pixel) {
-      const auto value = pixel + 1 < kLaneTableSize ? static_cast<std::uint16_t>(pixel)
-                                                     : core::kNoLane;
+      const auto value =
+          pixel + 1 < kLaneTableSize ? static_cast<std::uint16_t>(pixel) : core::kNoLane;
       lane_table_[d][pixel] = core::lane_pixel_cost(yaw, value, params_.lane_rule);
     }
   }
@@ -156,10 +156,9 @@ void GlobalPlanner::mark_avoided_regions(const PlanRequest& request) {
     int x1 = -1;
     int y1 = -1;
     const double m = region.margin_m + geo.resolution_m;
-    for (const core::Vec2 corner : {core::Vec2{b.min.x - m, b.min.y - m},
-                                    core::Vec2{b.max.x + m, b.min.y - m},
-                                    core::Vec2{b.min.x - m, b.max.y + m},
-                                    core::Vec2{b.max.x + m, b.max.y + m}}) {
+    for (const core::Vec2 corner :
+         {core::Vec2{b.min.x - m, b.min.y - m}, core::Vec2{b.max.x + m, b.min.y - m},
+          core::Vec2{b.min.x - m, b.max.y + m}, core::Vec2{b.max.x + m, b.max.y + m}}) {
       const core::Cell c = geo.world_to_cell_unchecked(corner);
       x0 = std::min(x0, c.x);
       y0 = std::min(y0, c.y);
@@ -183,8 +182,8 @@ void GlobalPlanner::mark_avoided_regions(const PlanRequest& request) {
 
 PlanStatus GlobalPlanner::plan(const PlanRequest& request, GlobalPlan& out) {
   out.clear();
-  if (request.costs == nullptr || request.costs->size() == 0 ||
-      !core::is_finite(request.start) || !core::is_finite(request.goal)) {
+  if (request.costs == nullptr || request.costs->size() == 0 || !core::is_finite(request.start) ||
+      !core::is_finite(request.goal)) {
     return PlanStatus::invalid_input;
   }
   const core::Grid<std::uint8_t>& costs = *request.costs;

@@ -11,3 +11,5 @@ amr_add_test(test_planning_recovery SOURCES test_recovery.cpp
              LIBS amr_planning amr_planning_test_alloc LABELS unit)
 amr_add_test(test_planning_region_entry SOURCES test_region_entry.cpp
              LIBS amr_planning LABELS unit)
+amr_add_test(test_planning_config SOURCES test_planning_config.cpp
+             LIBS amr_planning amr_test_support LABELS unit)

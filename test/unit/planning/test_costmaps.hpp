@@ -21,8 +21,7 @@ inline core::Grid<std::uint8_t> free_costmap(int width, int height, double resol
 }
 
 /// Marks the world rectangle [x0, x1] x [y0, y1] lethal.
-inline void add_box(core::Grid<std::uint8_t>& grid, double x0, double y0, double x1,
-                    double y1) {
+inline void add_box(core::Grid<std::uint8_t>& grid, double x0, double y0, double x1, double y1) {
   const auto& geo = grid.geometry();
   for (int y = 0; y < grid.height(); ++y) {
     for (int x = 0; x < grid.width(); ++x) {

@@ -32,7 +32,8 @@ TEST(DwaParamsWatcher, LoadsTheShippedFile) {
 
 TEST(DwaParamsWatcher, AcceptsASectionCopiedOutOfRobotYaml) {
   TempDir dir;
-  const auto file = dir.write("dwa.yaml", "dwa:\n  max_vel_x: 0.4\n  critics: {goal_align_scale: 3}\n");
+  const auto file =
+      dir.write("dwa.yaml", "dwa:\n  max_vel_x: 0.4\n  critics: {goal_align_scale: 3}\n");
   DwaParamsWatcher watcher(file);
   EXPECT_DOUBLE_EQ(watcher.current().max_vel_x, 0.4);
   EXPECT_DOUBLE_EQ(watcher.current().critics.goal_align_scale, 3.0);

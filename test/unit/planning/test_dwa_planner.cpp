@@ -105,7 +105,7 @@ TEST(DynamicWindow, ReachableVelocitiesWithinOnePeriod) {
   r = dynamic_window(0.2, 0.1, l);
   EXPECT_NEAR(r.lo, -0.2 * (0.1 - 0.05) * 10.0 * 1.0, 1e-12);  // brake 0.05 s, reverse 0.05 s
   r = dynamic_window(0.95, 0.1, l);
-  EXPECT_NEAR(r.hi, 1.0, 1e-12);  // capped by max
+  EXPECT_NEAR(r.hi, 1.0, 1e-12);    // capped by max
   r = dynamic_window(2.0, 0.1, l);  // above max after a reload: brake as hard as allowed
   EXPECT_NEAR(r.lo, 1.6, 1e-12);
   EXPECT_NEAR(r.hi, 1.6, 1e-12);

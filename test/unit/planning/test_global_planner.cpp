@@ -217,8 +217,7 @@ TEST(GlobalPlanner, GoesRoundTheLoopWhenTheStraightLineRunsAgainstTheLane) {
     params.smooth_path = smooth;
     GlobalPlanner planner(params);
     GlobalPlan plan;
-    PlanRequest request{{9.0, 1.0, core::kPi}, {1.0, 1.0, core::kPi}, &loop.costs,
-                        &loop.lanes, {}};
+    PlanRequest request{{9.0, 1.0, core::kPi}, {1.0, 1.0, core::kPi}, &loop.costs, &loop.lanes, {}};
     ASSERT_EQ(planner.plan(request, plan), PlanStatus::ok);
     expect_never_against_lane(loop, plan);
     EXPECT_GT(path_length(plan), 20.0) << "smooth " << smooth;  // round the block

@@ -20,12 +20,12 @@ struct DwaConfig {
   double decel_lim_theta = 3.2;  ///< [rad/s^2], magnitude
   int vx_samples = 20;
   int vth_samples = 20;
-  double sim_time = 1.7;               ///< [s]
-  double sim_granularity = 0.025;      ///< [m] step along a simulated trajectory
+  double sim_time = 1.7;                 ///< [s]
+  double sim_granularity = 0.025;        ///< [m] step along a simulated trajectory
   double angular_sim_granularity = 0.1;  ///< [rad] step of heading along a trajectory
-  double controller_frequency = 10.0;  ///< [Hz]
-  double xy_goal_tolerance = 0.25;     ///< [m]
-  double yaw_goal_tolerance = 0.25;    ///< [rad]
+  double controller_frequency = 10.0;    ///< [Hz]
+  double xy_goal_tolerance = 0.25;       ///< [m]
+  double yaw_goal_tolerance = 0.25;      ///< [rad]
   /// Below this |v| [m/s] the robot counts as stopped (rotate-to-goal, min_speed_theta).
   double trans_stopped_velocity = 0.05;
   /// Path / goal alignment are scored at a point this far [m] ahead of a trajectory's end.

@@ -6,7 +6,7 @@ namespace amr::config {
 
 class MapReader;
 
-/// Global planner, region-entry behaviour and recovery (robot.yaml `planner:` section).
+/// Global planner, region-entry behaviour and recovery (robot.yaml `planning:` section).
 /// Cost names follow ROS global_planner / Nav2 NavFn so tunings carry over.
 struct PlannerConfig {
   /// Cost of a step of one cell length through a free cell; the A* heuristic is this times the
@@ -34,8 +34,8 @@ struct PlannerConfig {
   double stop_tolerance_m = 0.15;
 
   struct Recovery {
-    int max_tries = 3;  ///< recovery steps (rotate, back up, wait, ...) before failure
-    double rotate_angle_rad = 1.57;    ///< in-place rotation of the "rotate" step
+    int max_tries = 3;               ///< recovery steps (rotate, back up, wait, ...) before failure
+    double rotate_angle_rad = 1.57;  ///< in-place rotation of the "rotate" step
     double rotate_speed_rad_s = 0.5;   ///< [rad/s]
     double backup_distance_m = 0.25;   ///< [m] straight back of the "back up" step
     double backup_speed_m_s = 0.1;     ///< [m/s]

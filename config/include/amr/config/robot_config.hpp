@@ -24,7 +24,7 @@ struct RobotConfig {
   AmclConfig amcl;
   CostmapConfig costmap;
   DwaConfig dwa;
-  PlannerConfig planner;
+  PlannerConfig planning;  ///< robot.yaml `planning:` (global planner, regions, recovery)
   CommConfig comm;
 };
 

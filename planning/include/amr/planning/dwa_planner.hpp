@@ -51,23 +51,23 @@ struct CriticTerms {
 };
 
 struct DwaInput {
-  core::Pose2 pose{};                         ///< robot pose in the costmap frame
-  core::Twist2 velocity{};                    ///< current (measured) velocity
+  core::Pose2 pose{};                               ///< robot pose in the costmap frame
+  core::Twist2 velocity{};                          ///< current (measured) velocity
   const core::Grid<std::uint8_t>* costs = nullptr;  ///< local costmap window
-  std::span<const core::Pose2> path{};        ///< global plan in the costmap frame; back() = goal
+  std::span<const core::Pose2> path{};  ///< global plan in the costmap frame; back() = goal
 };
 
 struct DwaResult {
   DwaStatus status = DwaStatus::invalid_input;
-  core::Twist2 cmd{};             ///< velocity command for the next control period
-  double score = 0.0;             ///< total cost of the chosen trajectory
-  CriticTerms terms{};            ///< its unscaled critic terms
-  VelocityRange v_window{};       ///< the dynamic window [m/s]
-  VelocityRange w_window{};       ///< [rad/s]
-  std::size_t evaluated = 0;      ///< trajectories sampled
-  std::size_t admissible = 0;     ///< trajectories that passed every check
+  core::Twist2 cmd{};          ///< velocity command for the next control period
+  double score = 0.0;          ///< total cost of the chosen trajectory
+  CriticTerms terms{};         ///< its unscaled critic terms
+  VelocityRange v_window{};    ///< the dynamic window [m/s]
+  VelocityRange w_window{};    ///< [rad/s]
+  std::size_t evaluated = 0;   ///< trajectories sampled
+  std::size_t admissible = 0;  ///< trajectories that passed every check
   std::array<std::size_t, static_cast<std::size_t>(Rejection::count_)> rejected{};  ///< by reason
-  bool near_goal = false;         ///< rotate-to-goal phase (within xy_goal_tolerance)
+  bool near_goal = false;  ///< rotate-to-goal phase (within xy_goal_tolerance)
 
   std::size_t rejected_for(Rejection r) const noexcept {
     return rejected[static_cast<std::size_t>(r)];
@@ -89,8 +89,9 @@ std::string describe(const DwaResult& result);
 /// configured scales; the cheapest admissible one wins. Path / goal distances are grid
 /// distances (4-connected wavefront through non-inscribed cells, as dwa_local_planner's
 /// MapGrid) from the path part inside the window and from the local goal (the plan pose
-/// forward_prune_distance along the plan, or the last inside the window). Within xy_goal_tolerance of the final goal (latched until the goal
-/// changes) the robot brakes its translation and rotates to the goal yaw.
+/// forward_prune_distance along the plan, or the last inside the window). Within xy_goal_tolerance
+/// of the final goal (latched until the goal changes) the robot brakes its translation and rotates
+/// to the goal yaw.
 ///
 /// compute() is part of the planning loop: after the first cycle on a costmap of a given size
 /// and resolution it allocates nothing and takes no lock. Not thread-safe: one per thread.
@@ -138,7 +139,7 @@ class DwaPlanner {
   std::vector<std::uint16_t> path_dist_;  ///< [cells], kUnreachable when cut off
   std::vector<std::uint16_t> goal_dist_;
   std::vector<std::uint32_t> queue_;
-  mutable std::vector<std::uint8_t> footprint_memo_;   ///< per cell, valid when stamped
+  mutable std::vector<std::uint8_t> footprint_memo_;  ///< per cell, valid when stamped
   mutable std::vector<std::uint32_t> footprint_stamp_;
   std::uint32_t cycle_ = 0;
   // Oscillation memory (DWB): the last commanded directions, and where the last reversal

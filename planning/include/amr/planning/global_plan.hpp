@@ -49,11 +49,11 @@ struct RegionStop {
 
 /// A global plan in the costmap's world frame.
 struct GlobalPlan {
-  std::vector<core::Pose2> poses;         ///< start ... goal, about one cell apart [m, rad]
-  std::vector<RegionStop> region_stops;   ///< ordered along the path
-  std::vector<std::uint32_t> grid_path;   ///< the A* cell indices before smoothing
-  double cost = 0.0;                      ///< sum of the A* edge costs along grid_path
-  std::size_t expanded = 0;               ///< cells A* closed
+  std::vector<core::Pose2> poses;        ///< start ... goal, about one cell apart [m, rad]
+  std::vector<RegionStop> region_stops;  ///< ordered along the path
+  std::vector<std::uint32_t> grid_path;  ///< the A* cell indices before smoothing
+  double cost = 0.0;                     ///< sum of the A* edge costs along grid_path
+  std::size_t expanded = 0;              ///< cells A* closed
 
   void clear() noexcept {
     poses.clear();

@@ -69,8 +69,7 @@ class GlobalPlanner {
 
   void rebuild_lane_table(double origin_yaw_rad);
   void mark_avoided_regions(const PlanRequest& request);
-  bool search(const PlanRequest& request, std::uint32_t start, std::uint32_t goal,
-              GlobalPlan& out);
+  bool search(const PlanRequest& request, std::uint32_t start, std::uint32_t goal, GlobalPlan& out);
   void smooth_and_emit(const PlanRequest& request, GlobalPlan& out);
   void emit_grid_path(const PlanRequest& request, GlobalPlan& out);
   void find_region_stops(const PlanRequest& request, GlobalPlan& out) const;
@@ -93,10 +92,10 @@ class GlobalPlanner {
 
   /// Per-cell search state in one record, so relaxing a neighbour touches one cache line.
   struct Node {
-    float g = 0.0F;              ///< cost from the start
-    std::uint32_t stamp = 0;     ///< 2*generation: seen this query; +1: closed
-    std::uint32_t parent = 0;    ///< cell index
-    std::uint32_t pos = 0;       ///< heap position while open
+    float g = 0.0F;            ///< cost from the start
+    std::uint32_t stamp = 0;   ///< 2*generation: seen this query; +1: closed
+    std::uint32_t parent = 0;  ///< cell index
+    std::uint32_t pos = 0;     ///< heap position while open
   };
 
   GlobalPlannerParams params_;

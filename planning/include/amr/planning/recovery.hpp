@@ -33,12 +33,12 @@ std::string_view to_string(RecoveryStep step) noexcept;
 
 /// What happened since the last cycle.
 struct NavTick {
-  double time_s = 0.0;                     ///< monotonic [s]
-  core::Pose2 pose{};                      ///< robot pose
-  bool path_blocked = false;               ///< see path_blocked()
-  DwaStatus dwa = DwaStatus::ok;           ///< the local planner's last status
-  std::optional<PlanStatus> replan{};      ///< result of the replan asked for, once it ran
-  bool rear_blocked = false;               ///< backing up would collide: cut the step short
+  double time_s = 0.0;                 ///< monotonic [s]
+  core::Pose2 pose{};                  ///< robot pose
+  bool path_blocked = false;           ///< see path_blocked()
+  DwaStatus dwa = DwaStatus::ok;       ///< the local planner's last status
+  std::optional<PlanStatus> replan{};  ///< result of the replan asked for, once it ran
+  bool rear_blocked = false;           ///< backing up would collide: cut the step short
 };
 
 struct NavDecision {
@@ -47,7 +47,7 @@ struct NavDecision {
   bool use_dwa = true;          ///< drive with the DWA command; else with `cmd`
   core::Twist2 cmd{};           ///< recovery motion when !use_dwa
   RecoveryStep step = RecoveryStep::rotate;
-  int tries = 0;                ///< recovery steps started since the last good plan
+  int tries = 0;  ///< recovery steps started since the last good plan
 };
 
 /// Replanning and bounded recovery as a small state machine (pure logic, no allocation).
