@@ -61,8 +61,6 @@ std::string_view to_string(Rejection reason) noexcept {
       return "end where the path or goal cannot be reached";
     case Rejection::not_moving:
       return "do not move";
-    case Rejection::count_:
-      break;
   }
   return "unknown";
 }

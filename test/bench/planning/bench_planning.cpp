@@ -84,8 +84,8 @@ struct AStarFixture {
 };
 
 const AStarFixture& astar_fixture() {
-  static const AStarFixture fixture;
-  return fixture;
+  static const AStarFixture kFixture;
+  return kFixture;
 }
 
 void run_astar(benchmark::State& state, bool lane_aware) {
@@ -111,17 +111,15 @@ void run_astar(benchmark::State& state, bool lane_aware) {
   state.counters["path_poses"] = static_cast<double>(plan.poses.size());
 }
 
-void BM_AStar(benchmark::State& state) {
+void bm_astar(benchmark::State& state) {
   run_astar(state, false);
 }
-BENCHMARK(BM_AStar)->Arg(2000)->Unit(benchmark::kMillisecond);
 
-void BM_AStarLaneAware(benchmark::State& state) {
+void bm_astar_lane_aware(benchmark::State& state) {
   run_astar(state, true);
 }
-BENCHMARK(BM_AStarLaneAware)->Arg(2000)->Unit(benchmark::kMillisecond);
 
-void BM_Bfs(benchmark::State& state) {
+void bm_bfs(benchmark::State& state) {
   const AStarFixture& f = astar_fixture();
   const int w = f.costs.width();
   const int h = f.costs.height();
@@ -155,9 +153,8 @@ void BM_Bfs(benchmark::State& state) {
     benchmark::DoNotOptimize(tail);
   }
 }
-BENCHMARK(BM_Bfs)->Arg(2000)->Unit(benchmark::kMillisecond);
 
-void BM_GridSweep(benchmark::State& state) {
+void bm_grid_sweep(benchmark::State& state) {
   const AStarFixture& f = astar_fixture();
   for (auto _ : state) {
     std::uint8_t worst = 0;
@@ -167,7 +164,6 @@ void BM_GridSweep(benchmark::State& state) {
     benchmark::DoNotOptimize(worst);
   }
 }
-BENCHMARK(BM_GridSweep)->Arg(2000)->Unit(benchmark::kMillisecond);
 
 struct DwaFixture {
   Grid<std::uint8_t> costs = obstacle_map(200, 0.05, 6, 12, 3);
@@ -184,8 +180,9 @@ struct DwaFixture {
   }
 };
 
-void BM_DwaCycle(benchmark::State& state) {
-  static const DwaFixture f;
+void bm_dwa_cycle(benchmark::State& state) {
+  static const DwaFixture kF;
+  const DwaFixture& f = kF;
   amr::config::DwaConfig params;  // defaults: 20 x 20 samples, sim_time 1.7 s, all critics on
   amr::planning::DwaPlanner planner(params, 0.3);
   const amr::planning::DwaInput input{{2.0, 5.0, 0.1}, {0.3, 0.1}, &f.costs, f.path};
@@ -201,10 +198,10 @@ void BM_DwaCycle(benchmark::State& state) {
   }
   state.counters["trajectories"] = static_cast<double>(evaluated);
 }
-BENCHMARK(BM_DwaCycle)->Unit(benchmark::kMicrosecond);
 
-void BM_DwaWindowSweep(benchmark::State& state) {
-  static const DwaFixture f;
+void bm_dwa_window_sweep(benchmark::State& state) {
+  static const DwaFixture kF;
+  const DwaFixture& f = kF;
   for (auto _ : state) {
     std::uint8_t worst = 0;
     for (std::size_t i = 0; i < f.costs.size(); ++i) {
@@ -213,8 +210,28 @@ void BM_DwaWindowSweep(benchmark::State& state) {
     benchmark::DoNotOptimize(worst);
   }
 }
-BENCHMARK(BM_DwaWindowSweep)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 
-BENCHMARK_MAIN();
+// Registered by name so the benchmark names follow the project's BM_ contract while the
+// functions follow the naming rules.
+int main(int argc, char** argv) {
+  benchmark::RegisterBenchmark("BM_AStar", bm_astar)->Arg(2000)->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("BM_AStarLaneAware", bm_astar_lane_aware)
+      ->Arg(2000)
+      ->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("BM_Bfs", bm_bfs)->Arg(2000)->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("BM_GridSweep", bm_grid_sweep)
+      ->Arg(2000)
+      ->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("BM_DwaCycle", bm_dwa_cycle)->Unit(benchmark::kMicrosecond);
+  benchmark::RegisterBenchmark("BM_DwaWindowSweep", bm_dwa_window_sweep)
+      ->Unit(benchmark::kMicrosecond);
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) {
+    return 1;
+  }
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

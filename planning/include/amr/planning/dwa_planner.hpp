@@ -32,8 +32,8 @@ enum class Rejection {
   unknown,      ///< the centre crosses unknown space
   unreachable,  ///< its end cannot reach the path / goal through free space
   not_moving,   ///< slower than trans_stopped_velocity and min_speed_theta
-  count_,       ///< number of reasons (not a reason)
 };
+inline constexpr std::size_t kRejectionCount = 5;
 
 std::string_view to_string(DwaStatus status) noexcept;
 std::string_view to_string(Rejection reason) noexcept;
@@ -66,7 +66,7 @@ struct DwaResult {
   VelocityRange w_window{};    ///< [rad/s]
   std::size_t evaluated = 0;   ///< trajectories sampled
   std::size_t admissible = 0;  ///< trajectories that passed every check
-  std::array<std::size_t, static_cast<std::size_t>(Rejection::count_)> rejected{};  ///< by reason
+  std::array<std::size_t, kRejectionCount> rejected{};  ///< by reason
   bool near_goal = false;  ///< rotate-to-goal phase (within xy_goal_tolerance)
 
   std::size_t rejected_for(Rejection r) const noexcept {
