@@ -66,6 +66,8 @@ amcl:                           # names and defaults as nav2_amcl
   recovery_alpha_fast: 0.0
   update_min_d: 0.25
   update_min_a: 0.2
+  odom_jump_max_d: 1.0             # not in nav2_amcl: a bigger odometry step is a reset [m]
+  odom_jump_max_a: 1.0             # [rad]
 
 costmap:
   layers: [static, obstacle, inflation, prohibition, lane, fleet, region]

@@ -26,12 +26,14 @@ void read_section(MapReader& r, AmclConfig& c) {
       .field("laser_max_range", c.laser_max_range)
       .field("laser_min_range", c.laser_min_range)
       .field("max_beams", c.max_beams, at_least(2))
-      .field("laser_model_type", c.laser_model_type, one_of({"likelihood_field", "beam"}))
+      .field("laser_model_type", c.laser_model_type, one_of({"likelihood_field", "likelihood_field_prob", "beam"}))
       .field("resample_interval", c.resample_interval, at_least(1))
       .field("recovery_alpha_slow", c.recovery_alpha_slow, probability)
       .field("recovery_alpha_fast", c.recovery_alpha_fast, probability)
       .field("update_min_d", c.update_min_d, non_negative)
-      .field("update_min_a", c.update_min_a, non_negative);
+      .field("update_min_a", c.update_min_a, non_negative)
+      .field("odom_jump_max_d", c.odom_jump_max_d, greater_than(0.0))
+      .field("odom_jump_max_a", c.odom_jump_max_a, greater_than(0.0));
   if (c.min_particles > c.max_particles) {
     r.report("min_particles", "expected at most max_particles (" + std::to_string(c.max_particles) +
                                   "), got " + std::to_string(c.min_particles));

@@ -28,12 +28,16 @@ struct AmclConfig {
   double laser_max_range = 100.0;          ///< [m]; -1 = use the scan's
   double laser_min_range = -1.0;           ///< [m]; -1 = use the scan's
   int max_beams = 60;
-  std::string laser_model_type = "likelihood_field";  ///< likelihood_field | beam
+  std::string laser_model_type = "likelihood_field";  ///< likelihood_field | likelihood_field_prob | beam
   int resample_interval = 1;
   double recovery_alpha_slow = 0.0;
   double recovery_alpha_fast = 0.0;
   double update_min_d = 0.25;  ///< [m]
   double update_min_a = 0.2;   ///< [rad]
+  // Not in nav2_amcl: odometry that steps further than this between two consecutive updates
+  // (a driver restart, a reset of the odom frame) is treated as a reset, not as motion.
+  double odom_jump_max_d = 1.0;  ///< [m]
+  double odom_jump_max_a = 1.0;  ///< [rad]
 };
 
 void read_section(MapReader& reader, AmclConfig& config);

@@ -1,0 +1,97 @@
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "amr/localization/beam_selection.hpp"
+#include "amr/localization/map_convention.hpp"
+#include "amr/localization/particle.hpp"
+
+namespace amr::localization {
+
+/// Euclidean distance [m] from every cell centre to the nearest occupied cell centre
+/// (is_occupied()), clamped at `max_distance_m`; exact (Felzenszwalb-Huttenlocher transform,
+/// linear in the cell count). A map without obstacles gives max_distance_m everywhere.
+core::Grid<float> obstacle_distance_field(const OccupancyGrid& map, double max_distance_m);
+
+namespace detail {
+/// Euclidean distance transform of a w x h row-major mask (non-zero = seed), times `scale`,
+/// clamped at `max_distance`.
+std::vector<float> distance_transform(const std::vector<std::uint8_t>& seeds, int w, int h,
+                                      double scale, double max_distance);
+}  // namespace detail
+
+/// How the beams' scores pz combine into a particle's likelihood.
+enum class LikelihoodCombination {
+  nav2_cube_sum,  ///< 1 + sum(pz^3): nav2_amcl "likelihood_field"; flat, forgiving
+  product,        ///< prod(pz) (Thrun's likelihood field): nav2 "likelihood_field_prob"
+                  ///< without beam skipping; sharp, converges fast
+};
+
+/// What a sensor model did to the weights.
+struct SensorWeights {
+  double total = 0.0;     ///< sum of the new (unnormalized) weights
+  /// How well the best particle explains the scan (its likelihood; per-beam geometric mean
+  /// for the product), which w_slow / w_fast average. The best rather than the mean (nav2):
+  /// injected random particles do not drag it down, so injection cannot feed on itself.
+  double best_fit = 0.0;
+};
+
+struct LikelihoodFieldParams {
+  LikelihoodCombination combination = LikelihoodCombination::nav2_cube_sum;
+  double z_hit = 0.5;
+  double z_rand = 0.5;
+  double sigma_hit_m = 0.2;                ///< [m]
+  double likelihood_max_dist_m = 2.0;      ///< [m] distance field clamp (and value off the map)
+};
+
+/// nav2_amcl's LikelihoodFieldModel: a beam end point at distance d from the nearest obstacle
+/// scores pz = z_hit exp(-d^2 / 2 sigma^2) + z_rand / range_max, and a particle's weight is
+/// multiplied by 1 + sum(pz^3) (or by prod(pz), see LikelihoodCombination). The Gaussian term is precomputed at cell corners (distance to
+/// the obstacle faces, see the constructor) and blended bilinearly, so an update costs four
+/// table reads per particle and beam and scores a beam ending on a wall face exactly.
+class LikelihoodFieldModel {
+ public:
+  /// Builds the distance field (allocates; start-up only).
+  LikelihoodFieldModel(const OccupancyGrid& map, LikelihoodFieldParams params);
+
+  /// Multiplies every particle's weight by its scan likelihood. Max-range beams are ignored.
+  /// The product combination keeps log-likelihoods in `scratch` (>= particles.size(); it
+  /// falls back to the cube sum without) and scales them by the best particle's, so 60 beams
+  /// of small pz cannot underflow. Real-time safe: no allocation.
+  SensorWeights weigh(std::span<Particle> particles, std::span<const Beam> beams,
+                      double range_max_m, std::span<double> scratch = {}) noexcept;
+
+  /// The hit term z_hit exp(-d^2 / 2 sigma^2) a beam ending at `world` [m] scores.
+  float hit_term_at(core::Vec2 world) const noexcept;
+  const LikelihoodFieldParams& params() const noexcept { return params_; }
+
+ private:
+  /// Bilinear blend of a corner table at grid position (x, y) [cells], inside the grid.
+  double lookup(const std::vector<float>& table, double x, double y) const noexcept {
+    const auto ix = static_cast<std::size_t>(x);
+    const auto iy = static_cast<std::size_t>(y);
+    const double fx = x - static_cast<double>(ix);
+    const double fy = y - static_cast<double>(iy);
+    const std::size_t stride = static_cast<std::size_t>(geometry_.width) + 1;
+    const float* row0 = table.data() + iy * stride + ix;
+    const float* row1 = row0 + stride;
+    const double bottom = row0[0] + fx * (row0[1] - row0[0]);
+    const double top = row1[0] + fx * (row1[1] - row1[0]);
+    return bottom + fy * (top - bottom);
+  }
+
+  LikelihoodFieldParams params_;
+  core::GridGeometry geometry_;
+  std::vector<float> corner_hit_term_;  ///< (width + 1) x (height + 1) cell corners, row-major
+  float outside_hit_term_ = 0.0F;
+  /// Product combination: log(hit term + z_rand / range_max) per corner, rebuilt (in place)
+  /// only when range_max changes.
+  void prepare_log_table(double rand_term) noexcept;
+  std::vector<float> log_table_;
+  double log_table_outside_ = 0.0;
+  double log_table_rand_term_ = -1.0;
+};
+
+}  // namespace amr::localization

@@ -1,0 +1,227 @@
+#include "amr/localization/likelihood_field.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+
+namespace amr::localization {
+namespace {
+
+/// 1D squared-distance transform of sampled function f (Felzenszwalb & Huttenlocher 2012).
+/// v, z: scratch of n and n + 1 entries.
+void distance_transform_1d(const double* f, int n, double* d, int* v, double* z) {
+  int k = 0;
+  v[0] = 0;
+  z[0] = -std::numeric_limits<double>::infinity();
+  z[1] = std::numeric_limits<double>::infinity();
+  for (int q = 1; q < n; ++q) {
+    const double fq = f[q] + static_cast<double>(q) * q;
+    double s = (fq - (f[v[k]] + static_cast<double>(v[k]) * v[k])) / (2.0 * (q - v[k]));
+    while (s <= z[k]) {
+      --k;
+      s = (fq - (f[v[k]] + static_cast<double>(v[k]) * v[k])) / (2.0 * (q - v[k]));
+    }
+    ++k;
+    v[k] = q;
+    z[k] = s;
+    z[k + 1] = std::numeric_limits<double>::infinity();
+  }
+  k = 0;
+  for (int q = 0; q < n; ++q) {
+    while (z[k + 1] < q) {
+      ++k;
+    }
+    const double dq = q - v[k];
+    d[q] = dq * dq + f[v[k]];
+  }
+}
+
+}  // namespace
+
+namespace detail {
+
+std::vector<float> distance_transform(const std::vector<std::uint8_t>& seeds, int w, int h,
+                                      double scale, double max_distance) {
+  std::vector<float> out(seeds.size(), static_cast<float>(max_distance));
+  if (w <= 0 || h <= 0) {
+    return out;
+  }
+  // "Far" must exceed any real squared distance but stay finite (inf - inf would be NaN).
+  const double far = 4.0 * (static_cast<double>(w) * w + static_cast<double>(h) * h) + 1.0;
+  std::vector<double> sq(seeds.size());
+  for (std::size_t i = 0; i < sq.size(); ++i) {
+    sq[i] = seeds[i] != 0 ? 0.0 : far;
+  }
+  const int n_max = std::max(w, h);
+  std::vector<double> f(static_cast<std::size_t>(n_max));
+  std::vector<double> d(static_cast<std::size_t>(n_max));
+  std::vector<int> v(static_cast<std::size_t>(n_max));
+  std::vector<double> z(static_cast<std::size_t>(n_max) + 1);
+  const auto wu = static_cast<std::size_t>(w);
+  for (std::size_t x = 0; x < wu; ++x) {  // columns
+    for (std::size_t y = 0; y < static_cast<std::size_t>(h); ++y) {
+      f[y] = sq[y * wu + x];
+    }
+    distance_transform_1d(f.data(), h, d.data(), v.data(), z.data());
+    for (std::size_t y = 0; y < static_cast<std::size_t>(h); ++y) {
+      sq[y * wu + x] = d[y];
+    }
+  }
+  for (std::size_t y = 0; y < static_cast<std::size_t>(h); ++y) {  // rows
+    double* row = sq.data() + y * wu;
+    std::copy(row, row + w, f.data());
+    distance_transform_1d(f.data(), w, row, v.data(), z.data());
+  }
+  for (std::size_t i = 0; i < sq.size(); ++i) {
+    out[i] = static_cast<float>(std::min(std::sqrt(sq[i]) * scale, max_distance));
+  }
+  return out;
+}
+
+}  // namespace detail
+
+core::Grid<float> obstacle_distance_field(const OccupancyGrid& map, double max_distance_m) {
+  const core::GridGeometry& g = map.geometry();
+  std::vector<std::uint8_t> seeds(map.size());
+  for (std::size_t i = 0; i < seeds.size(); ++i) {
+    seeds[i] = is_occupied(map[i]) ? 1 : 0;
+  }
+  core::Grid<float> out(g);
+  out.cells() = detail::distance_transform(seeds, g.width, g.height, g.resolution_m, max_distance_m);
+  return out;
+}
+
+LikelihoodFieldModel::LikelihoodFieldModel(const OccupancyGrid& map, LikelihoodFieldParams params)
+    : params_(params), geometry_(map.geometry()) {
+  // A lidar beam stops at an obstacle cell's face (cast_ray does so too), not at its centre.
+  // Scoring end points against cell centres (nav2) pulls them up to half a cell into the
+  // walls, a bias that only cancels in symmetric rooms. So the field lives on cell corners:
+  // a corner touching an occupied cell is on an obstacle surface, and the distance between
+  // two lattice points is exactly the distance to the nearest occupied square. A beam end
+  // point reads the bilinear blend of its cell's four corners.
+  const int w = geometry_.width;
+  const int h = geometry_.height;
+  const int vw = w + 1;
+  const int vh = h + 1;
+  std::vector<std::uint8_t> seeds(static_cast<std::size_t>(vw) * static_cast<std::size_t>(vh), 0);
+  for (int cy = 0; cy < h; ++cy) {
+    for (int cx = 0; cx < w; ++cx) {
+      if (!is_occupied(map.at({cx, cy}))) {
+        continue;
+      }
+      for (int dy = 0; dy <= 1; ++dy) {
+        for (int dx = 0; dx <= 1; ++dx) {
+          seeds[static_cast<std::size_t>(cy + dy) * static_cast<std::size_t>(vw) +
+                static_cast<std::size_t>(cx + dx)] = 1;
+        }
+      }
+    }
+  }
+  const std::vector<float> distance = detail::distance_transform(
+      seeds, vw, vh, geometry_.resolution_m, params.likelihood_max_dist_m);
+  const double denom = 2.0 * params.sigma_hit_m * params.sigma_hit_m;
+  const auto term = [&](double d) {
+    return static_cast<float>(params.z_hit * std::exp(-(d * d) / denom));
+  };
+  corner_hit_term_.resize(distance.size());
+  for (std::size_t i = 0; i < distance.size(); ++i) {
+    corner_hit_term_[i] = term(distance[i]);
+  }
+  outside_hit_term_ = term(params.likelihood_max_dist_m);
+  if (params.combination == LikelihoodCombination::product) {
+    log_table_.resize(corner_hit_term_.size());
+  }
+}
+
+float LikelihoodFieldModel::hit_term_at(core::Vec2 world) const noexcept {
+  const core::Vec2 p = geometry_.world_to_grid(world);
+  const auto w = static_cast<double>(geometry_.width);
+  const auto h = static_cast<double>(geometry_.height);
+  if (!(p.x >= 0.0 && p.y >= 0.0 && p.x < w && p.y < h)) {
+    return outside_hit_term_;
+  }
+  return static_cast<float>(lookup(corner_hit_term_, p.x, p.y));
+}
+
+void LikelihoodFieldModel::prepare_log_table(double rand_term) noexcept {
+  if (log_table_rand_term_ == rand_term) {
+    return;
+  }
+  for (std::size_t i = 0; i < corner_hit_term_.size(); ++i) {
+    log_table_[i] = static_cast<float>(std::log(corner_hit_term_[i] + rand_term));
+  }
+  log_table_outside_ = std::log(outside_hit_term_ + rand_term);
+  log_table_rand_term_ = rand_term;
+}
+
+SensorWeights LikelihoodFieldModel::weigh(std::span<Particle> particles,
+                                          std::span<const Beam> beams, double range_max_m,
+                                          std::span<double> scratch) noexcept {
+  const core::GridGeometry& g = geometry_;
+  const double inv_res = 1.0 / g.resolution_m;
+  const double rand_term = range_max_m > 0.0 ? params_.z_rand / range_max_m : 0.0;
+  const double w = static_cast<double>(g.width);
+  const double h = static_cast<double>(g.height);
+  const double oc = std::cos(g.origin.yaw);
+  const double os = std::sin(g.origin.yaw);
+  const bool product = params_.combination == LikelihoodCombination::product &&
+                       scratch.size() >= particles.size();
+  if (product) {
+    prepare_log_table(rand_term);  // once per range_max, so no log() per beam
+  }
+  std::size_t hits = 0;
+  for (const Beam& b : beams) {
+    hits += b.max_range ? 0U : 1U;
+  }
+  double total = 0.0;
+  double fit = 0.0;
+  double max_log = -std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < particles.size(); ++i) {
+    Particle& particle = particles[i];
+    // The particle in grid coordinates (cell units): each beam is then 4 mul + 4 add and a
+    // bilinear read.
+    const double rx = particle.pose.x - g.origin.x;
+    const double ry = particle.pose.y - g.origin.y;
+    const double gx = (oc * rx + os * ry) * inv_res;
+    const double gy = (-os * rx + oc * ry) * inv_res;
+    const double yaw = particle.pose.yaw - g.origin.yaw;
+    const double c = std::cos(yaw) * inv_res;
+    const double s = std::sin(yaw) * inv_res;
+    double p = product ? 0.0 : 1.0;
+    for (const Beam& b : beams) {
+      if (b.max_range) {
+        continue;
+      }
+      const double ex = gx + c * b.end_x_m - s * b.end_y_m;
+      const double ey = gy + s * b.end_x_m + c * b.end_y_m;
+      const bool inside = ex >= 0.0 && ey >= 0.0 && ex < w && ey < h;
+      if (product) {
+        p += inside ? lookup(log_table_, ex, ey) : log_table_outside_;
+      } else {
+        const double pz = (inside ? lookup(corner_hit_term_, ex, ey) : outside_hit_term_) +
+                          rand_term;
+        p += pz * pz * pz;
+      }
+    }
+    if (product) {
+      scratch[i] = p;  // log-likelihood; exponentiated below relative to the best
+      max_log = std::max(max_log, p);
+    } else {
+      particle.weight *= p;
+      total += particle.weight;
+      fit = std::max(fit, p);
+    }
+  }
+  if (!product) {
+    return {total, fit};
+  }
+  fit = std::exp(max_log / static_cast<double>(std::max<std::size_t>(hits, 1)));
+  for (std::size_t i = 0; i < particles.size(); ++i) {
+    particles[i].weight *= std::exp(scratch[i] - max_log);
+    total += particles[i].weight;
+  }
+  return {total, fit};
+}
+
+}  // namespace amr::localization
