@@ -225,10 +225,12 @@ TEST_F(AmclSim, KldShrinksTheSetWhenConfidentAndGrowsItWhenLost) {
   // odometry does not notice. The scans stop matching, w_fast falls below w_slow, random
   // particles come in and the histogram fills: KLD asks for many more particles.
   int most = confident;
+  Error after{};
   drive(
       amcl, lidar, odom, half, half + 300,
       [&](int update, const core::Pose2& truth) {
         most = std::max(most, amcl.estimate().particle_count);
+        after = error_of(amcl.estimate(), truth);
         if (std::getenv("AMCL_TRACE") != nullptr) {
           const Error e = error_of(amcl.estimate(), truth);
           std::printf("  update %d: %.3f m %.2f deg, %d particles, w_slow %.4g w_fast %.4g\n",
@@ -238,7 +240,6 @@ TEST_F(AmclSim, KldShrinksTheSetWhenConfidentAndGrowsItWhenLost) {
         return true;
       },
       route_.size() / 3);
-  const Error after = error_of(amcl.estimate(), route_[(half + 299 + route_.size() / 3) % route_.size()]);
   std::printf("KLD: up to %d particles after a kidnapping, %d once found again (%.3f m off)\n",
               most, amcl.estimate().particle_count, after.position_m);
   EXPECT_GT(most, 3 * confident);
