@@ -272,6 +272,9 @@ void Amcl::resample() noexcept {
   std::size_t bins_seen = 0;
   std::size_t limit = max_particles_;
   std::size_t target = 0;
+  if (min_particles_ == max_particles_) {
+    target = max_particles_;  // a fixed-size filter: nothing for KLD to decide
+  }
   while (target < max_particles_) {
     core::Pose2 pose;
     if (w_diff > 0.0 && rng_.uniform() < w_diff) {

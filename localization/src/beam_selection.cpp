@@ -57,6 +57,8 @@ std::size_t BeamSelection::select(const LaserScan& scan, RangeWindow window,
     b.end_x_m = mount.x + mc * sx - ms * sy;
     b.end_y_m = mount.y + ms * sx + mc * sy;
     b.max_range = is_max;
+    b.end_x = static_cast<float>(b.end_x_m);
+    b.end_y = static_cast<float>(b.end_y_m);
   }
   return count_;
 }

@@ -141,7 +141,7 @@ float LikelihoodFieldModel::hit_term_at(core::Vec2 world) const noexcept {
   if (!(p.x >= 0.0 && p.y >= 0.0 && p.x < w && p.y < h)) {
     return outside_hit_term_;
   }
-  return static_cast<float>(lookup(corner_hit_term_, p.x, p.y));
+  return lookup(corner_hit_term_, static_cast<float>(p.x), static_cast<float>(p.y));
 }
 
 void LikelihoodFieldModel::prepare_log_table(double rand_term) noexcept {
@@ -155,21 +155,20 @@ void LikelihoodFieldModel::prepare_log_table(double rand_term) noexcept {
   log_table_rand_term_ = rand_term;
 }
 
-SensorWeights LikelihoodFieldModel::weigh(std::span<Particle> particles,
-                                          std::span<const Beam> beams, double range_max_m,
-                                          std::span<double> scratch) noexcept {
+template <bool kProduct>
+SensorWeights LikelihoodFieldModel::weigh_all(std::span<Particle> particles,
+                                              std::span<const Beam> beams, double rand_term,
+                                              std::span<double> scratch) const noexcept {
   const core::GridGeometry& g = geometry_;
   const double inv_res = 1.0 / g.resolution_m;
-  const double rand_term = range_max_m > 0.0 ? params_.z_rand / range_max_m : 0.0;
-  const double w = static_cast<double>(g.width);
-  const double h = static_cast<double>(g.height);
+  const auto w = static_cast<float>(g.width);
+  const auto h = static_cast<float>(g.height);
   const double oc = std::cos(g.origin.yaw);
   const double os = std::sin(g.origin.yaw);
-  const bool product = params_.combination == LikelihoodCombination::product &&
-                       scratch.size() >= particles.size();
-  if (product) {
-    prepare_log_table(rand_term);  // once per range_max, so no log() per beam
-  }
+  const std::vector<float>& table = kProduct ? log_table_ : corner_hit_term_;
+  const auto outside =
+      static_cast<float>(kProduct ? log_table_outside_ : static_cast<double>(outside_hit_term_));
+  const auto rand_f = static_cast<float>(rand_term);
   std::size_t hits = 0;
   for (const Beam& b : beams) {
     hits += b.max_range ? 0U : 1U;
@@ -186,42 +185,59 @@ SensorWeights LikelihoodFieldModel::weigh(std::span<Particle> particles,
     const double gx = (oc * rx + os * ry) * inv_res;
     const double gy = (-os * rx + oc * ry) * inv_res;
     const double yaw = particle.pose.yaw - g.origin.yaw;
-    const double c = std::cos(yaw) * inv_res;
-    const double s = std::sin(yaw) * inv_res;
-    double p = product ? 0.0 : 1.0;
+    // Single precision per beam: grid positions stay exact to 1e-3 cell on 8000-cell maps,
+    // and it trims the conversions around the float table.
+    const auto c = static_cast<float>(std::cos(yaw) * inv_res);
+    const auto s = static_cast<float>(std::sin(yaw) * inv_res);
+    const auto fgx = static_cast<float>(gx);
+    const auto fgy = static_cast<float>(gy);
+    float p = kProduct ? 0.0F : 1.0F;
     for (const Beam& b : beams) {
       if (b.max_range) {
         continue;
       }
-      const double ex = gx + c * b.end_x_m - s * b.end_y_m;
-      const double ey = gy + s * b.end_x_m + c * b.end_y_m;
-      const bool inside = ex >= 0.0 && ey >= 0.0 && ex < w && ey < h;
-      if (product) {
-        p += inside ? lookup(log_table_, ex, ey) : log_table_outside_;
+      const float bx = b.end_x;
+      const float by = b.end_y;
+      const float ex = fgx + c * bx - s * by;
+      const float ey = fgy + s * bx + c * by;
+      const bool inside = ex >= 0.0F && ey >= 0.0F && ex < w && ey < h;
+      const float v = inside ? lookup(table, ex, ey) : outside;
+      if constexpr (kProduct) {
+        p += v;  // log(pz), blended
       } else {
-        const double pz = (inside ? lookup(corner_hit_term_, ex, ey) : outside_hit_term_) +
-                          rand_term;
+        const float pz = v + rand_f;
         p += pz * pz * pz;
       }
     }
-    if (product) {
+    if constexpr (kProduct) {
       scratch[i] = p;  // log-likelihood; exponentiated below relative to the best
-      max_log = std::max(max_log, p);
+      max_log = std::max(max_log, static_cast<double>(p));
     } else {
       particle.weight *= p;
       total += particle.weight;
-      fit = std::max(fit, p);
+      fit = std::max(fit, static_cast<double>(p));
     }
   }
-  if (!product) {
-    return {total, fit};
-  }
-  fit = std::exp(max_log / static_cast<double>(std::max<std::size_t>(hits, 1)));
-  for (std::size_t i = 0; i < particles.size(); ++i) {
-    particles[i].weight *= std::exp(scratch[i] - max_log);
-    total += particles[i].weight;
+  if constexpr (kProduct) {
+    for (std::size_t i = 0; i < particles.size(); ++i) {
+      particles[i].weight *= std::exp(scratch[i] - max_log);
+      total += particles[i].weight;
+    }
+    fit = std::exp(max_log / static_cast<double>(std::max<std::size_t>(hits, 1)));
   }
   return {total, fit};
+}
+
+SensorWeights LikelihoodFieldModel::weigh(std::span<Particle> particles,
+                                          std::span<const Beam> beams, double range_max_m,
+                                          std::span<double> scratch) noexcept {
+  const double rand_term = range_max_m > 0.0 ? params_.z_rand / range_max_m : 0.0;
+  if (params_.combination == LikelihoodCombination::product &&
+      scratch.size() >= particles.size()) {
+    prepare_log_table(rand_term);  // once per range_max, so no log() per beam
+    return weigh_all<true>(particles, beams, rand_term, scratch);
+  }
+  return weigh_all<false>(particles, beams, rand_term, scratch);
 }
 
 }  // namespace amr::localization

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "amr/core/angles.hpp"
+#include "detail/fast_angle.hpp"
 
 namespace amr::localization {
 namespace {
@@ -42,7 +43,7 @@ void DiffDriveMotionModel::apply(const core::Pose2& odom_before, const core::Pos
     const double heading = p.pose.yaw + rot1_hat;
     p.pose.x += trans_hat * std::cos(heading);
     p.pose.y += trans_hat * std::sin(heading);
-    p.pose.yaw = core::normalize_angle(heading + rot2_hat);
+    p.pose.yaw = detail::wrap_angle(heading + rot2_hat);
   }
 }
 

@@ -4,6 +4,8 @@
 #include <bit>
 #include <cmath>
 
+#include "detail/fast_angle.hpp"
+
 namespace amr::localization {
 namespace {
 
@@ -23,9 +25,7 @@ PoseHistogram::PoseHistogram(std::size_t max_entries, HistogramBins bins) : bins
   bins_.yaw_rad = core::kTwoPi / static_cast<double>(yaw_bins_);
   const std::size_t capacity = std::bit_ceil(std::max<std::size_t>(16, 2 * max_entries + 2));
   mask_ = static_cast<std::uint32_t>(capacity - 1);
-  keys_.assign(capacity, 0);
-  stamps_.assign(capacity, 0);
-  labels_.assign(capacity, kNone);
+  slots_.assign(capacity, Slot{});
   used_.assign(capacity, 0);
   stack_.assign(capacity, 0);
 }
@@ -33,7 +33,7 @@ PoseHistogram::PoseHistogram(std::size_t max_entries, HistogramBins bins) : bins
 void PoseHistogram::clear() noexcept {
   ++generation_;
   if (generation_ == 0) {  // wrapped after 2^32 clears: stamps could alias
-    std::fill(stamps_.begin(), stamps_.end(), 0U);
+    std::fill(slots_.begin(), slots_.end(), Slot{});
     generation_ = 1;
   }
   used_count_ = 0;
@@ -44,7 +44,7 @@ PoseHistogram::BinIndex PoseHistogram::bin_of(const core::Pose2& pose) const noe
     return std::clamp<std::int64_t>(static_cast<std::int64_t>(std::floor(v)), -kXyOffset + 1,
                                     kXyOffset - 2);
   };
-  const double yaw = core::normalize_angle(pose.yaw) + core::kPi;  // (0, 2 pi]
+  const double yaw = detail::wrap_angle(pose.yaw) + core::kPi;  // (0, 2 pi]
   std::int64_t iyaw = static_cast<std::int64_t>(std::floor(yaw / bins_.yaw_rad)) % yaw_bins_;
   if (iyaw < 0) {
     iyaw += yaw_bins_;
@@ -70,10 +70,11 @@ std::uint32_t PoseHistogram::home_slot(std::uint64_t key) const noexcept {
 
 std::uint32_t PoseHistogram::find(std::uint64_t key) const noexcept {
   for (std::uint32_t slot = home_slot(key);; slot = (slot + 1) & mask_) {
-    if (stamps_[slot] != generation_) {
+    const Slot& s = slots_[slot];
+    if (s.stamp != generation_) {
       return kNone;
     }
-    if (keys_[slot] == key) {
+    if (s.key == key) {
       return slot;
     }
   }
@@ -82,17 +83,16 @@ std::uint32_t PoseHistogram::find(std::uint64_t key) const noexcept {
 std::uint32_t PoseHistogram::insert(const core::Pose2& pose) noexcept {
   const std::uint64_t key = pack(bin_of(pose));
   for (std::uint32_t slot = home_slot(key);; slot = (slot + 1) & mask_) {
-    if (stamps_[slot] != generation_) {
-      if (used_count_ + 1 >= keys_.size()) {
+    Slot& s = slots_[slot];
+    if (s.stamp != generation_) {
+      if (used_count_ + 1 >= slots_.size()) {
         return kNone;  // keep one slot empty so find() terminates
       }
-      stamps_[slot] = generation_;
-      keys_[slot] = key;
-      labels_[slot] = kNone;
+      s = Slot{key, generation_, kNone};
       used_[used_count_++] = slot;
       return slot;
     }
-    if (keys_[slot] == key) {
+    if (s.key == key) {
       return slot;
     }
   }
@@ -100,19 +100,19 @@ std::uint32_t PoseHistogram::insert(const core::Pose2& pose) noexcept {
 
 std::size_t PoseHistogram::label_clusters() noexcept {
   for (std::size_t i = 0; i < used_count_; ++i) {
-    labels_[used_[i]] = kNone;
+    slots_[used_[i]].label = kNone;
   }
   std::uint32_t clusters = 0;
   for (std::size_t i = 0; i < used_count_; ++i) {
     const std::uint32_t seed = used_[i];
-    if (labels_[seed] != kNone) {
+    if (slots_[seed].label != kNone) {
       continue;
     }
-    labels_[seed] = clusters;
+    slots_[seed].label = clusters;
     std::size_t top = 0;
     stack_[top++] = seed;
     while (top > 0) {
-      const BinIndex b = unpack(keys_[stack_[--top]]);
+      const BinIndex b = unpack(slots_[stack_[--top]].key);
       for (std::int64_t dx = -1; dx <= 1; ++dx) {
         for (std::int64_t dy = -1; dy <= 1; ++dy) {
           for (std::int64_t dyaw = -1; dyaw <= 1; ++dyaw) {
@@ -121,8 +121,8 @@ std::size_t PoseHistogram::label_clusters() noexcept {
             }
             const BinIndex n{b.x + dx, b.y + dy, (b.yaw + dyaw + yaw_bins_) % yaw_bins_};
             const std::uint32_t slot = find(pack(n));
-            if (slot != kNone && labels_[slot] == kNone) {
-              labels_[slot] = clusters;
+            if (slot != kNone && slots_[slot].label == kNone) {
+              slots_[slot].label = clusters;
               stack_[top++] = slot;  // each slot is pushed once: top < used_count_
             }
           }

@@ -15,6 +15,8 @@ struct Beam {
   double end_x_m = 0.0;     ///< [m] the beam's end point in the robot base frame
   double end_y_m = 0.0;     ///< [m]
   bool max_range = false;   ///< no return (inf or >= range_max)
+  float end_x = 0.0F;       ///< end_x_m in single precision, for the likelihood-field loop
+  float end_y = 0.0F;
 };
 
 /// The usable range window of a scan after the config's laser_min_range / laser_max_range.

@@ -69,16 +69,16 @@ class LikelihoodFieldModel {
 
  private:
   /// Bilinear blend of a corner table at grid position (x, y) [cells], inside the grid.
-  double lookup(const std::vector<float>& table, double x, double y) const noexcept {
+  float lookup(const std::vector<float>& table, float x, float y) const noexcept {
     const auto ix = static_cast<std::size_t>(x);
     const auto iy = static_cast<std::size_t>(y);
-    const double fx = x - static_cast<double>(ix);
-    const double fy = y - static_cast<double>(iy);
+    const float fx = x - static_cast<float>(ix);
+    const float fy = y - static_cast<float>(iy);
     const std::size_t stride = static_cast<std::size_t>(geometry_.width) + 1;
     const float* row0 = table.data() + iy * stride + ix;
     const float* row1 = row0 + stride;
-    const double bottom = row0[0] + fx * (row0[1] - row0[0]);
-    const double top = row1[0] + fx * (row1[1] - row1[0]);
+    const float bottom = row0[0] + fx * (row0[1] - row0[0]);
+    const float top = row1[0] + fx * (row1[1] - row1[0]);
     return bottom + fy * (top - bottom);
   }
 
@@ -89,6 +89,9 @@ class LikelihoodFieldModel {
   /// Product combination: log(hit term + z_rand / range_max) per corner, rebuilt (in place)
   /// only when range_max changes.
   void prepare_log_table(double rand_term) noexcept;
+  template <bool kProduct>
+  SensorWeights weigh_all(std::span<Particle> particles, std::span<const Beam> beams,
+                          double rand_term, std::span<double> scratch) const noexcept;
   std::vector<float> log_table_;
   double log_table_outside_ = 0.0;
   double log_table_rand_term_ = -1.0;

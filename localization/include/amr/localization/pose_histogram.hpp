@@ -34,7 +34,7 @@ class PoseHistogram {
   /// x, y, yaw; yaw wraps). Returns the cluster count; cluster ids are 0..count-1.
   std::size_t label_clusters() noexcept;
   /// Cluster id of a slot returned by insert(), after label_clusters().
-  std::uint32_t cluster_of(std::uint32_t slot) const noexcept { return labels_[slot]; }
+  std::uint32_t cluster_of(std::uint32_t slot) const noexcept { return slots_[slot].label; }
 
  private:
   struct BinIndex {
@@ -52,9 +52,12 @@ class PoseHistogram {
   std::int64_t yaw_bins_ = 36;
   std::uint32_t mask_ = 0;
   std::uint32_t generation_ = 1;
-  std::vector<std::uint64_t> keys_;
-  std::vector<std::uint32_t> stamps_;
-  std::vector<std::uint32_t> labels_;
+  struct Slot {
+    std::uint64_t key = 0;
+    std::uint32_t stamp = 0;  ///< occupied when equal to generation_
+    std::uint32_t label = kNone;
+  };
+  std::vector<Slot> slots_;  ///< one cache line holds four, probing touches one
   std::vector<std::uint32_t> used_;   ///< occupied slots, in insertion order
   std::vector<std::uint32_t> stack_;  ///< flood-fill scratch
   std::size_t used_count_ = 0;

@@ -1,0 +1,2 @@
+amr_add_benchmark(bench_amcl SOURCES bench_amcl.cpp LIBS amr_localization)
+target_include_directories(bench_amcl PRIVATE ${CMAKE_SOURCE_DIR}/test/unit/localization)
