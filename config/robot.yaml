@@ -60,7 +60,7 @@ amcl:                           # names and defaults as nav2_amcl
   laser_max_range: 100.0
   laser_min_range: -1.0
   max_beams: 60
-  laser_model_type: likelihood_field
+  laser_model_type: likelihood_field_prob   # nav2 name; product of beams (docs/localization.md)
   resample_interval: 1
   recovery_alpha_slow: 0.0
   recovery_alpha_fast: 0.0

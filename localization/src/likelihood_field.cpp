@@ -74,7 +74,9 @@ std::vector<float> distance_transform(const std::vector<std::uint8_t>& seeds, in
     distance_transform_1d(f.data(), w, row, v.data(), z.data());
   }
   for (std::size_t i = 0; i < sq.size(); ++i) {
-    out[i] = static_cast<float>(std::min(std::sqrt(sq[i]) * scale, max_distance));
+    // A cell still at `far` saw no seed at all (a map without obstacles).
+    out[i] = sq[i] >= far ? static_cast<float>(max_distance)
+                          : static_cast<float>(std::min(std::sqrt(sq[i]) * scale, max_distance));
   }
   return out;
 }
