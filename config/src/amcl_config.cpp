@@ -26,7 +26,8 @@ void read_section(MapReader& r, AmclConfig& c) {
       .field("laser_max_range", c.laser_max_range)
       .field("laser_min_range", c.laser_min_range)
       .field("max_beams", c.max_beams, at_least(2))
-      .field("laser_model_type", c.laser_model_type, one_of({"likelihood_field", "likelihood_field_prob", "beam"}))
+      .field("laser_model_type", c.laser_model_type,
+             one_of({"likelihood_field", "likelihood_field_prob", "beam"}))
       .field("resample_interval", c.resample_interval, at_least(1))
       .field("recovery_alpha_slow", c.recovery_alpha_slow, probability)
       .field("recovery_alpha_fast", c.recovery_alpha_fast, probability)

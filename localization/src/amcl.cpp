@@ -42,8 +42,8 @@ LikelihoodFieldParams likelihood_params(const config::AmclConfig& c) {
 
 bool finite_scan_geometry(const LaserScan& scan) noexcept {
   return std::isfinite(scan.angle_min) && std::isfinite(scan.angle_increment) &&
-         std::isfinite(scan.range_min) && std::isfinite(scan.range_max) &&
-         scan.range_max > 0.0 && scan.range_min >= 0.0 && scan.range_min < scan.range_max &&
+         std::isfinite(scan.range_min) && std::isfinite(scan.range_max) && scan.range_max > 0.0 &&
+         scan.range_min >= 0.0 && scan.range_min < scan.range_max &&
          core::is_finite(scan.sensor_pose);
 }
 
@@ -86,8 +86,7 @@ Amcl::Amcl(const config::AmclConfig& config, const OccupancyGrid& map, std::uint
       clusters_(max_particles_ + 1) {
   if (config.laser_model_type == "beam") {
     beam_model_.emplace(map, BeamModelParams{config.z_hit, config.z_short, config.z_max,
-                                             config.z_rand, config.sigma_hit,
-                                             config.lambda_short});
+                                             config.z_rand, config.sigma_hit, config.lambda_short});
   } else if (config.laser_model_type != "likelihood_field" &&
              config.laser_model_type != "likelihood_field_prob") {
     throw std::invalid_argument(
@@ -121,7 +120,8 @@ core::Status Amcl::set_initial_pose(const core::Pose2& pose, const Eigen::Matrix
     return core::make_error(core::ErrorCode::invalid_argument,
                             "amcl initial pose: expected finite x, y, yaw");
   }
-  const double scale = covariance.allFinite() ? std::max(1.0, covariance.cwiseAbs().maxCoeff()) : 0.0;
+  const double scale =
+      covariance.allFinite() ? std::max(1.0, covariance.cwiseAbs().maxCoeff()) : 0.0;
   if (!covariance.allFinite() ||
       (covariance - covariance.transpose()).cwiseAbs().maxCoeff() > 1e-9 * scale) {
     return core::make_error(core::ErrorCode::invalid_argument,

@@ -12,7 +12,7 @@ BeamModel::BeamModel(OccupancyGrid map, BeamModelParams params)
     : map_(std::move(map)), params_(params) {}
 
 SensorWeights BeamModel::weigh(std::span<Particle> particles, std::span<const Beam> beams,
-                        double range_max_m, const core::Pose2& mount) const noexcept {
+                               double range_max_m, const core::Pose2& mount) const noexcept {
   const BeamModelParams& m = params_;
   const double denom = 2.0 * m.sigma_hit_m * m.sigma_hit_m;
   const double rand_term = range_max_m > 0.0 ? m.z_rand / range_max_m : 0.0;

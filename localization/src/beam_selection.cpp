@@ -36,7 +36,8 @@ std::size_t BeamSelection::select(const LaserScan& scan, RangeWindow window,
   const double mc = std::cos(mount.yaw);
   const double ms = std::sin(mount.yaw);
   for (std::size_t k = 0; k < wanted; ++k) {
-    const auto i = std::min(n - 1, static_cast<std::size_t>(std::lround(step * static_cast<double>(k))));
+    const auto i =
+        std::min(n - 1, static_cast<std::size_t>(std::lround(step * static_cast<double>(k))));
     double r = scan.ranges[i];
     const double bearing = scan.bearing(i);
     if (std::isnan(r) || !std::isfinite(bearing) || r < window.min_m) {

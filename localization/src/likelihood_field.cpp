@@ -90,7 +90,8 @@ core::Grid<float> obstacle_distance_field(const OccupancyGrid& map, double max_d
     seeds[i] = is_occupied(map[i]) ? 1 : 0;
   }
   core::Grid<float> out(g);
-  out.cells() = detail::distance_transform(seeds, g.width, g.height, g.resolution_m, max_distance_m);
+  out.cells() =
+      detail::distance_transform(seeds, g.width, g.height, g.resolution_m, max_distance_m);
   return out;
 }
 
@@ -157,7 +158,7 @@ void LikelihoodFieldModel::prepare_log_table(double rand_term) noexcept {
   log_table_rand_term_ = rand_term;
 }
 
-template <bool kProduct>
+template <bool IsProduct>
 SensorWeights LikelihoodFieldModel::weigh_all(std::span<Particle> particles,
                                               std::span<const Beam> beams, double rand_term,
                                               std::span<double> scratch) const noexcept {
@@ -167,9 +168,9 @@ SensorWeights LikelihoodFieldModel::weigh_all(std::span<Particle> particles,
   const auto h = static_cast<float>(g.height);
   const double oc = std::cos(g.origin.yaw);
   const double os = std::sin(g.origin.yaw);
-  const std::vector<float>& table = kProduct ? log_table_ : corner_hit_term_;
+  const std::vector<float>& table = IsProduct ? log_table_ : corner_hit_term_;
   const auto outside =
-      static_cast<float>(kProduct ? log_table_outside_ : static_cast<double>(outside_hit_term_));
+      static_cast<float>(IsProduct ? log_table_outside_ : static_cast<double>(outside_hit_term_));
   const auto rand_f = static_cast<float>(rand_term);
   std::size_t hits = 0;
   for (const Beam& b : beams) {
@@ -193,7 +194,7 @@ SensorWeights LikelihoodFieldModel::weigh_all(std::span<Particle> particles,
     const auto s = static_cast<float>(std::sin(yaw) * inv_res);
     const auto fgx = static_cast<float>(gx);
     const auto fgy = static_cast<float>(gy);
-    float p = kProduct ? 0.0F : 1.0F;
+    float p = IsProduct ? 0.0F : 1.0F;
     for (const Beam& b : beams) {
       if (b.max_range) {
         continue;
@@ -204,14 +205,14 @@ SensorWeights LikelihoodFieldModel::weigh_all(std::span<Particle> particles,
       const float ey = fgy + s * bx + c * by;
       const bool inside = ex >= 0.0F && ey >= 0.0F && ex < w && ey < h;
       const float v = inside ? lookup(table, ex, ey) : outside;
-      if constexpr (kProduct) {
+      if constexpr (IsProduct) {
         p += v;  // log(pz), blended
       } else {
         const float pz = v + rand_f;
         p += pz * pz * pz;
       }
     }
-    if constexpr (kProduct) {
+    if constexpr (IsProduct) {
       scratch[i] = p;  // log-likelihood; exponentiated below relative to the best
       max_log = std::max(max_log, static_cast<double>(p));
     } else {
@@ -220,7 +221,7 @@ SensorWeights LikelihoodFieldModel::weigh_all(std::span<Particle> particles,
       fit = std::max(fit, static_cast<double>(p));
     }
   }
-  if constexpr (kProduct) {
+  if constexpr (IsProduct) {
     for (std::size_t i = 0; i < particles.size(); ++i) {
       particles[i].weight *= std::exp(scratch[i] - max_log);
       total += particles[i].weight;
@@ -234,8 +235,7 @@ SensorWeights LikelihoodFieldModel::weigh(std::span<Particle> particles,
                                           std::span<const Beam> beams, double range_max_m,
                                           std::span<double> scratch) noexcept {
   const double rand_term = range_max_m > 0.0 ? params_.z_rand / range_max_m : 0.0;
-  if (params_.combination == LikelihoodCombination::product &&
-      scratch.size() >= particles.size()) {
+  if (params_.combination == LikelihoodCombination::product && scratch.size() >= particles.size()) {
     prepare_log_table(rand_term);  // once per range_max, so no log() per beam
     return weigh_all<true>(particles, beams, rand_term, scratch);
   }

@@ -28,8 +28,8 @@ struct World {
 };
 
 const World& world() {
-  static const World w;
-  return w;
+  static const World kWorld;
+  return kWorld;
 }
 
 /// Scans along the loop every 0.3 m (so every call passes update_min_d) with the route poses
@@ -40,7 +40,7 @@ struct Drive {
 };
 
 const Drive& drive() {
-  static const Drive d = [] {
+  static const Drive kDrive = [] {
     Drive out;
     testing::Lidar lidar(world().map, 5);
     const auto& route = world().route;
@@ -52,7 +52,7 @@ const Drive& drive() {
     }
     return out;
   }();
-  return d;
+  return kDrive;
 }
 
 /// `spread`: start from a 0.5 m / 0.3 rad cloud and feed odometry that does not match the
@@ -79,8 +79,7 @@ void run_update(benchmark::State& state, const char* model, bool lost) {
   for (auto _ : state) {
     const std::size_t k = i % d.scans.size();
     if (k == 0 && i > 0) {
-      odom_offset = core::compose(odom_offset,
-                                  core::relative(d.odom.front(), d.odom.back()));
+      odom_offset = core::compose(odom_offset, core::relative(d.odom.front(), d.odom.back()));
     }
     fake_odom = core::compose(fake_odom, core::Pose2{0.3, 0.0, 0.01});
     const core::Pose2 odom = lost ? fake_odom : core::compose(odom_offset, d.odom[k]);
@@ -98,17 +97,17 @@ void run_update(benchmark::State& state, const char* model, bool lost) {
       static_cast<double>(state.iterations()) * n * kBeams, benchmark::Counter::kIsRate);
 }
 
-void BM_AmclUpdate(benchmark::State& state) {
+void BM_AmclUpdate(benchmark::State& state) {  // NOLINT(readability-identifier-naming)
   run_update(state, "likelihood_field", false);
 }
-void BM_AmclUpdateProb(benchmark::State& state) {
+void BM_AmclUpdateProb(benchmark::State& state) {  // NOLINT(readability-identifier-naming)
   run_update(state, "likelihood_field_prob", false);
 }
-void BM_AmclUpdateLost(benchmark::State& state) {
+void BM_AmclUpdateLost(benchmark::State& state) {  // NOLINT(readability-identifier-naming)
   run_update(state, "likelihood_field", true);
 }
 
-void BM_LikelihoodField(benchmark::State& state) {
+void BM_LikelihoodField(benchmark::State& state) {  // NOLINT(readability-identifier-naming)
   const auto n = static_cast<std::size_t>(state.range(0));
   LikelihoodFieldModel model(world().map, {});
   const LaserScan& scan = drive().scans.front();
@@ -117,8 +116,8 @@ void BM_LikelihoodField(benchmark::State& state) {
   std::vector<Particle> particles(n);
   Rng rng(9);
   for (Particle& p : particles) {
-    p.pose = {world().route.front().x + rng.gaussian(0.5), world().route.front().y + rng.gaussian(0.5),
-              rng.gaussian(0.3)};
+    p.pose = {world().route.front().x + rng.gaussian(0.5),
+              world().route.front().y + rng.gaussian(0.5), rng.gaussian(0.3)};
     p.weight = 1.0 / static_cast<double>(n);
   }
   for (auto _ : state) {
@@ -127,20 +126,20 @@ void BM_LikelihoodField(benchmark::State& state) {
     }
     benchmark::DoNotOptimize(model.weigh(particles, selection.beams(), scan.range_max));
   }
-  state.counters["beam_evals_per_s"] = benchmark::Counter(
-      static_cast<double>(state.iterations()) * static_cast<double>(n) * kBeams,
-      benchmark::Counter::kIsRate);
+  state.counters["beam_evals_per_s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()) * static_cast<double>(n) * kBeams,
+                         benchmark::Counter::kIsRate);
 }
 
-void BM_CastScan(benchmark::State& state) {
+void BM_CastScan(benchmark::State& state) {  // NOLINT(readability-identifier-naming)
   LaserScan scan = testing::make_scan_template();
   std::size_t i = 0;
   for (auto _ : state) {
     cast_scan(world().map, world().route[i++ % world().route.size()], 360, scan);
     benchmark::DoNotOptimize(scan.ranges.data());
   }
-  state.counters["rays_per_s"] = benchmark::Counter(
-      static_cast<double>(state.iterations()) * 360.0, benchmark::Counter::kIsRate);
+  state.counters["rays_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()) * 360.0,
+                                                    benchmark::Counter::kIsRate);
 }
 
 BENCHMARK(BM_AmclUpdate)->Arg(500)->Arg(2000)->Arg(10000)->Unit(benchmark::kMicrosecond);

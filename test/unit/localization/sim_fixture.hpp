@@ -57,12 +57,12 @@ inline OccupancyGrid make_test_map() {
   fill_rect(x_min, y_max - 0.15, x_max, y_max, core::kLethalCost);
   fill_rect(x_min, y_min, x_min + 0.15, y_max, core::kLethalCost);
   fill_rect(x_max - 0.15, y_min, x_max, y_max, core::kLethalCost);
-  fill_rect(4.0, 5.0, 10.5, 6.8, core::kLethalCost);    // inner block, off centre
-  fill_rect(5.5, 10.6, 7.6, 11.5, core::kLethalCost);   // box on the top wall
-  fill_rect(15.5, 8.5, 17.5, 8.8, core::kLethalCost);   // an L
+  fill_rect(4.0, 5.0, 10.5, 6.8, core::kLethalCost);   // inner block, off centre
+  fill_rect(5.5, 10.6, 7.6, 11.5, core::kLethalCost);  // box on the top wall
+  fill_rect(15.5, 8.5, 17.5, 8.8, core::kLethalCost);  // an L
   fill_rect(17.2, 6.5, 17.5, 8.8, core::kLethalCost);
-  fill_rect(-1.0, 5.5, 0.4, 7.5, core::kLethalCost);    // notch on the left wall
-  fill_disc(15.8, 2.8, 0.3);                            // pillars
+  fill_rect(-1.0, 5.5, 0.4, 7.5, core::kLethalCost);  // notch on the left wall
+  fill_disc(15.8, 2.8, 0.3);                          // pillars
   fill_disc(8.5, 1.2, 0.2);
   fill_disc(1.0, 10.0, 0.25);
   for (double t = 0.0; t <= 1.0; t += 0.005) {  // slanted wall bottom right
@@ -118,10 +118,9 @@ class Odometry {
     const core::Pose2 d = core::relative(truth_before, truth_after);
     const double trans = std::hypot(d.x, d.y);
     const double rot = d.yaw;
-    const core::Pose2 noisy{d.x * 1.01 + 0.01 * trans * unit_(rng_),
-                            d.y + 0.01 * trans * unit_(rng_),
-                            rot * 1.01 + 0.01 * std::abs(rot) * unit_(rng_) +
-                                0.002 * trans * unit_(rng_)};
+    const core::Pose2 noisy{
+        d.x * 1.01 + 0.01 * trans * unit_(rng_), d.y + 0.01 * trans * unit_(rng_),
+        rot * 1.01 + 0.01 * std::abs(rot) * unit_(rng_) + 0.002 * trans * unit_(rng_)};
     pose_ = core::compose(pose_, noisy);
   }
   const core::Pose2& pose() const { return pose_; }

@@ -60,8 +60,8 @@ class AmclBadInput : public ::testing::Test {
       lidar_.measure(route_[i], scan_);
       mangle(i, scan_);
       if (amcl_.update(odom_.pose(), scan_).updated()) {
-        worst = std::max(worst, core::distance(amcl_.estimate().pose.position(),
-                                               route_[i].position()));
+        worst =
+            std::max(worst, core::distance(amcl_.estimate().pose.position(), route_[i].position()));
         EXPECT_TRUE(core::is_finite(amcl_.estimate().pose));
         EXPECT_TRUE(amcl_.estimate().covariance.allFinite());
       }

@@ -7,8 +7,8 @@
 
 #include <algorithm>
 #include <atomic>
-#include <limits>
 #include <cstdlib>
+#include <limits>
 #include <new>
 
 #include "amr/localization/amcl.hpp"
@@ -26,10 +26,10 @@ void note_allocation() {
 }  // namespace
 
 extern "C" {
-void* __real_malloc(std::size_t size);  // NOLINT(readability-identifier-naming)
+void* __real_malloc(std::size_t size);                 // NOLINT(readability-identifier-naming)
 void* __real_calloc(std::size_t n, std::size_t size);  // NOLINT(readability-identifier-naming)
-void* __real_realloc(void* p, std::size_t size);  // NOLINT(readability-identifier-naming)
-void* __wrap_malloc(std::size_t size) {  // NOLINT(readability-identifier-naming)
+void* __real_realloc(void* p, std::size_t size);       // NOLINT(readability-identifier-naming)
+void* __wrap_malloc(std::size_t size) {                // NOLINT(readability-identifier-naming)
   note_allocation();
   return __real_malloc(size);
 }

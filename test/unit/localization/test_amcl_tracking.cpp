@@ -114,10 +114,11 @@ TEST_P(AmclTracking, TracksA30MetreRouteWithinFiveCentimetresAndTwoDegreesRms) {
   ASSERT_GT(n, 100);  // one update per 0.25 m over 34 m
   const double rms_d = std::sqrt(sum_sq_d / n);
   const double rms_a = std::sqrt(sum_sq_a / n);
-  std::printf("tracking (%s): %d updates over %.1f m, RMS %.4f m / %.3f deg, worst %.4f m, "
-              "%d particles at the end\n",
-              GetParam(), n, testing::route_length(route_), rms_d, core::rad_to_deg(rms_a),
-              worst_d, amcl.estimate().particle_count);
+  std::printf(
+      "tracking (%s): %d updates over %.1f m, RMS %.4f m / %.3f deg, worst %.4f m, "
+      "%d particles at the end\n",
+      GetParam(), n, testing::route_length(route_), rms_d, core::rad_to_deg(rms_a), worst_d,
+      amcl.estimate().particle_count);
   EXPECT_LT(rms_d, 0.05);
   EXPECT_LT(rms_a, core::deg_to_rad(2.0));
   // Confident tracking lets KLD shrink the set from max_particles.
@@ -144,8 +145,8 @@ TEST_F(AmclSim, RecoversFromAOneMetreThirtyDegreeWrongGuessWithinTwentyUpdates) 
     const Error e = error_of(amcl.estimate(), truth);
     const bool good = e.position_m < 0.1 && e.yaw_rad < core::deg_to_rad(3.0);
     if (std::getenv("AMCL_TRACE") != nullptr) {
-      std::printf("  update %d: %.3f m %.2f deg, %d particles, %d clusters\n", update,
-                  e.position_m, core::rad_to_deg(e.yaw_rad), amcl.estimate().particle_count,
+      std::printf("  update %d: %.3f m %.2f deg, %d particles, %d clusters\n", update, e.position_m,
+                  core::rad_to_deg(e.yaw_rad), amcl.estimate().particle_count,
                   amcl.estimate().cluster_count);
     }
     if (good && recovered_at < 0) {
@@ -211,9 +212,9 @@ TEST_F(AmclSim, KldShrinksTheSetWhenConfidentAndGrowsItWhenLost) {
   drive(amcl, lidar, odom, 0, half, [&](int update, const core::Pose2& truth) {
     if (std::getenv("AMCL_TRACE") != nullptr) {
       const Error e = error_of(amcl.estimate(), truth);
-      std::printf("  update %d: %.3f m %.2f deg, %d particles, w_slow %.4g w_fast %.4g\n",
-                  update, e.position_m, core::rad_to_deg(e.yaw_rad),
-                  amcl.estimate().particle_count, amcl.w_slow(), amcl.w_fast());
+      std::printf("  update %d: %.3f m %.2f deg, %d particles, w_slow %.4g w_fast %.4g\n", update,
+                  e.position_m, core::rad_to_deg(e.yaw_rad), amcl.estimate().particle_count,
+                  amcl.w_slow(), amcl.w_fast());
     }
     return true;
   });

@@ -75,9 +75,9 @@ TEST(LikelihoodField, TheTruePoseScoresBestUnderBothCombinations) {
     params.sigma_hit_m = 0.1;
     LikelihoodFieldModel model(map, params);
     std::vector<Particle> particles;
-    for (const core::Pose2 offset : {core::Pose2{0, 0, 0}, core::Pose2{0.05, 0, 0},
-                                     core::Pose2{0, -0.05, 0}, core::Pose2{0, 0, 0.03},
-                                     core::Pose2{0.3, 0.2, 0.1}}) {
+    for (const core::Pose2 offset :
+         {core::Pose2{0, 0, 0}, core::Pose2{0.05, 0, 0}, core::Pose2{0, -0.05, 0},
+          core::Pose2{0, 0, 0.03}, core::Pose2{0.3, 0.2, 0.1}}) {
       particles.push_back({core::compose(truth, offset), 0.2});
     }
     std::vector<double> scratch(particles.size());

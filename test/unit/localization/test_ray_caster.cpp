@@ -34,7 +34,7 @@ TEST(CastRay, StopsAtTheFaceOfTheFirstOccupiedCell) {
 
 TEST(CastRay, NoReturnIsInfinityBeyondMaxRangeOrOffTheGrid) {
   const OccupancyGrid g = walls();
-  EXPECT_EQ(cast_ray(g, {5.05, 5.05}, 0.0, 2.9), kInf);           // wall at 2.95
+  EXPECT_EQ(cast_ray(g, {5.05, 5.05}, 0.0, 2.9), kInf);             // wall at 2.95
   EXPECT_EQ(cast_ray(g, {5.05, 5.05}, core::kPi / 2, 50.0), kInf);  // leaves the grid at y = 10
   RayCastOptions border;
   border.outside_blocks = true;

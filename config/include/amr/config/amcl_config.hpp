@@ -28,7 +28,8 @@ struct AmclConfig {
   double laser_max_range = 100.0;          ///< [m]; -1 = use the scan's
   double laser_min_range = -1.0;           ///< [m]; -1 = use the scan's
   int max_beams = 60;
-  std::string laser_model_type = "likelihood_field";  ///< likelihood_field | likelihood_field_prob | beam
+  std::string laser_model_type =
+      "likelihood_field";  ///< likelihood_field | likelihood_field_prob | beam
   int resample_interval = 1;
   double recovery_alpha_slow = 0.0;
   double recovery_alpha_fast = 0.0;

@@ -23,12 +23,12 @@ namespace amr::localization {
 
 /// The filter's answer: the weighted mean of its heaviest particle cluster.
 struct PoseEstimate {
-  core::Pose2 pose{};                                  ///< [m, m, rad] robot base in the map
-  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero(); ///< of (x [m], y [m], yaw [rad])
-  int particle_count = 0;                              ///< particles in the whole set
-  int cluster_count = 0;                               ///< hypotheses (connected bin groups)
-  double cluster_weight = 0.0;                         ///< share of the weight in the best one
-  bool valid = false;                                  ///< false until initialized
+  core::Pose2 pose{};                                    ///< [m, m, rad] robot base in the map
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();  ///< of (x [m], y [m], yaw [rad])
+  int particle_count = 0;                                ///< particles in the whole set
+  int cluster_count = 0;                                 ///< hypotheses (connected bin groups)
+  double cluster_weight = 0.0;                           ///< share of the weight in the best one
+  bool valid = false;                                    ///< false until initialized
 };
 
 /// What update() did with its input.

@@ -14,8 +14,8 @@ struct BeamModelParams {
   double z_short = 0.05;
   double z_max = 0.05;
   double z_rand = 0.5;
-  double sigma_hit_m = 0.2;       ///< [m]
-  double lambda_short = 0.1;      ///< [1/m]
+  double sigma_hit_m = 0.2;   ///< [m]
+  double lambda_short = 0.1;  ///< [1/m]
 };
 
 /// nav2_amcl's BeamModel: each beam's range is compared with the range ray-cast in the map
@@ -29,8 +29,8 @@ class BeamModel {
 
   /// Multiplies every particle's weight by its scan likelihood and returns the new total.
   /// `mount` is the sensor's pose on the robot. Real-time safe: no allocation.
-  SensorWeights weigh(std::span<Particle> particles, std::span<const Beam> beams, double range_max_m,
-               const core::Pose2& mount) const noexcept;
+  SensorWeights weigh(std::span<Particle> particles, std::span<const Beam> beams,
+                      double range_max_m, const core::Pose2& mount) const noexcept;
 
  private:
   OccupancyGrid map_;

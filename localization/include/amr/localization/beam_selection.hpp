@@ -10,12 +10,12 @@ namespace amr::localization {
 
 /// One beam kept for the sensor update.
 struct Beam {
-  double range_m = 0.0;     ///< [m] measured range (range_max for a max-range reading)
-  double bearing_rad = 0.0; ///< [rad] in the sensor frame
-  double end_x_m = 0.0;     ///< [m] the beam's end point in the robot base frame
-  double end_y_m = 0.0;     ///< [m]
-  bool max_range = false;   ///< no return (inf or >= range_max)
-  float end_x = 0.0F;       ///< end_x_m in single precision, for the likelihood-field loop
+  double range_m = 0.0;      ///< [m] measured range (range_max for a max-range reading)
+  double bearing_rad = 0.0;  ///< [rad] in the sensor frame
+  double end_x_m = 0.0;      ///< [m] the beam's end point in the robot base frame
+  double end_y_m = 0.0;      ///< [m]
+  bool max_range = false;    ///< no return (inf or >= range_max)
+  float end_x = 0.0F;        ///< end_x_m in single precision, for the likelihood-field loop
   float end_y = 0.0F;
 };
 

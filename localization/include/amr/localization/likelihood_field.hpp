@@ -31,7 +31,7 @@ enum class LikelihoodCombination {
 
 /// What a sensor model did to the weights.
 struct SensorWeights {
-  double total = 0.0;     ///< sum of the new (unnormalized) weights
+  double total = 0.0;  ///< sum of the new (unnormalized) weights
   /// How well the best particle explains the scan (its likelihood; per-beam geometric mean
   /// for the product), which w_slow / w_fast average. The best rather than the mean (nav2):
   /// injected random particles do not drag it down, so injection cannot feed on itself.
@@ -42,15 +42,16 @@ struct LikelihoodFieldParams {
   LikelihoodCombination combination = LikelihoodCombination::nav2_cube_sum;
   double z_hit = 0.5;
   double z_rand = 0.5;
-  double sigma_hit_m = 0.2;                ///< [m]
-  double likelihood_max_dist_m = 2.0;      ///< [m] distance field clamp (and value off the map)
+  double sigma_hit_m = 0.2;            ///< [m]
+  double likelihood_max_dist_m = 2.0;  ///< [m] distance field clamp (and value off the map)
 };
 
 /// nav2_amcl's LikelihoodFieldModel: a beam end point at distance d from the nearest obstacle
 /// scores pz = z_hit exp(-d^2 / 2 sigma^2) + z_rand / range_max, and a particle's weight is
-/// multiplied by 1 + sum(pz^3) (or by prod(pz), see LikelihoodCombination). The Gaussian term is precomputed at cell corners (distance to
-/// the obstacle faces, see the constructor) and blended bilinearly, so an update costs four
-/// table reads per particle and beam and scores a beam ending on a wall face exactly.
+/// multiplied by 1 + sum(pz^3) (or by prod(pz), see LikelihoodCombination). The Gaussian term is
+/// precomputed at cell corners (distance to the obstacle faces, see the constructor) and blended
+/// bilinearly, so an update costs four table reads per particle and beam and scores a beam ending
+/// on a wall face exactly.
 class LikelihoodFieldModel {
  public:
   /// Builds the distance field (allocates; start-up only).
@@ -89,7 +90,7 @@ class LikelihoodFieldModel {
   /// Product combination: log(hit term + z_rand / range_max) per corner, rebuilt (in place)
   /// only when range_max changes.
   void prepare_log_table(double rand_term) noexcept;
-  template <bool kProduct>
+  template <bool IsProduct>
   SensorWeights weigh_all(std::span<Particle> particles, std::span<const Beam> beams,
                           double rand_term, std::span<double> scratch) const noexcept;
   std::vector<float> log_table_;

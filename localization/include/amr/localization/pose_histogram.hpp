@@ -11,8 +11,8 @@ namespace amr::localization {
 
 /// Bin size of the pose histogram (KLD sampling and clustering), nav2_amcl's kd-tree cells.
 struct HistogramBins {
-  double xy_m = 0.5;                            ///< [m]
-  double yaw_rad = core::deg_to_rad(10.0);      ///< [rad]; 2 pi / yaw_rad is rounded to bins
+  double xy_m = 0.5;                        ///< [m]
+  double yaw_rad = core::deg_to_rad(10.0);  ///< [rad]; 2 pi / yaw_rad is rounded to bins
 };
 
 /// The sparse set of occupied pose bins: an open-addressing hash table sized once for
@@ -57,7 +57,7 @@ class PoseHistogram {
     std::uint32_t stamp = 0;  ///< occupied when equal to generation_
     std::uint32_t label = kNone;
   };
-  std::vector<Slot> slots_;  ///< one cache line holds four, probing touches one
+  std::vector<Slot> slots_;           ///< one cache line holds four, probing touches one
   std::vector<std::uint32_t> used_;   ///< occupied slots, in insertion order
   std::vector<std::uint32_t> stack_;  ///< flood-fill scratch
   std::size_t used_count_ = 0;
