@@ -1,0 +1,42 @@
+#pragma once
+
+#include <atomic>
+#include <thread>
+
+#include "amr/core/clock.hpp"
+#include "amr/costmap/layered_costmap.hpp"
+
+namespace amr::costmap {
+
+/// The costmap thread: composes when an input arrives (event-driven, at most `max_rate_hz`)
+/// and at `tick_rate_hz` without input (so stale fleet poses fade and sensor layers run).
+/// Writers only bump the costmap's InputSignal: they never wait for this thread.
+class CostmapRunner {
+ public:
+  CostmapRunner(LayeredCostmap& costmap, core::Clock& clock, double max_rate_hz,
+                double tick_rate_hz);
+  ~CostmapRunner() { stop(); }
+  CostmapRunner(const CostmapRunner&) = delete;
+  CostmapRunner& operator=(const CostmapRunner&) = delete;
+
+  void start();
+  /// Joins the thread (safe to call twice).
+  void stop();
+  /// Compositions run so far (any thread).
+  std::uint64_t compositions() const noexcept {
+    return compositions_.load(std::memory_order_relaxed);
+  }
+
+ private:
+  void run();
+
+  LayeredCostmap& costmap_;
+  core::Clock& clock_;
+  core::Nanoseconds min_period_;
+  core::Nanoseconds tick_period_;
+  std::atomic<bool> running_{false};
+  std::atomic<std::uint64_t> compositions_{0};
+  std::thread thread_;
+};
+
+}  // namespace amr::costmap

@@ -1,0 +1,57 @@
+#pragma once
+
+#include <array>
+#include <atomic>
+#include <cstdint>
+#include <vector>
+
+#include "amr/core/seqlock.hpp"
+#include "amr/costmap/layer.hpp"
+
+namespace amr::costmap {
+
+/// The paper's fleet layer: every other robot's latest pose is a lethal disc of its radius
+/// plus a bell-shaped cost around it, cost(d) = 252 * exp(-k * (d - r)^2) for
+/// r < d <= r + `inflation_radius_m` (d from the robot's centre, k = cost_scaling_factor).
+/// This robot (UpdateContext::robot.id) is never drawn. A pose older than `stale_timeout_s`
+/// (by the costmap clock) is dropped, so a robot that went silent fades out of the map.
+class FleetLayer final : public Layer {
+ public:
+  static constexpr std::size_t kMaxRobots = 64;
+
+  FleetLayer(double inflation_radius_m, double cost_scaling_factor, double stale_timeout_s)
+      : Layer("fleet"),
+        inflation_radius_m_(inflation_radius_m),
+        cost_scaling_factor_(cost_scaling_factor),
+        stale_timeout_(core::from_seconds(stale_timeout_s)) {}
+
+  /// Input port (one writer thread, e.g. the `/multi_robot` listener): a robot's pose. Fails
+  /// for an empty id, a non-finite pose, a radius not in (0, 10] m, or more than kMaxRobots
+  /// ids; the robot's previous pose stays in force.
+  core::Status set_robot_pose(const RobotPose& pose);
+
+  /// Cost at distance d [m] from the centre of a robot of radius r [m].
+  std::uint8_t cost_at(double d_m, double radius_m) const noexcept;
+
+  void update_bounds(const UpdateContext& ctx, CellWindow& bounds) override;
+  void update_costs(const UpdateContext& ctx, const CellWindow& window) override;
+
+ private:
+  struct Drawn {
+    bool active = false;
+    CellWindow box{};
+    RobotPose pose{};
+  };
+  CellWindow box_of(const core::GridGeometry& g, const RobotPose& p) const noexcept;
+
+  double inflation_radius_m_;
+  double cost_scaling_factor_;
+  core::Nanoseconds stale_timeout_;
+  std::array<core::SeqLock<RobotPose>, kMaxRobots> slots_;
+  std::atomic<std::size_t> slot_count_{0};
+  std::vector<RobotId> writer_ids_;           ///< writer thread only
+  std::array<Drawn, kMaxRobots> drawn_{};     ///< compose thread only
+  core::GridGeometry last_window_{};
+};
+
+}  // namespace amr::costmap
