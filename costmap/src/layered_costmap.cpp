@@ -134,6 +134,10 @@ bool LayeredCostmap::update(core::Nanoseconds now) {
     ctx.below = std::span<Layer* const>(layers_.data(), i);
     layers_[i]->update_bounds(ctx, bounds);
   }
+  if (force_full_) {
+    bounds = CellWindow::full(geometry_.width, geometry_.height);
+    force_full_ = false;
+  }
   const CellWindow window = bounds.clipped(geometry_.width, geometry_.height);
   const bool pending = snapshots_.latest_for_writer().version() < version_;
   if (window.empty() && !moved && !pending && version_ > 0) {

@@ -57,6 +57,10 @@ class LayeredCostmap {
   /// Returns true when a new snapshot was published. Real-time (see the class comment).
   bool update(core::Nanoseconds now);
 
+  /// Compose thread: the next update() recomposes and republishes the whole window even when
+  /// no layer changed (layers keep their own costs; used after a reset and by benchmarks).
+  void invalidate_master() noexcept { force_full_ = true; }
+
   /// Readers (any thread): the newest complete snapshot.
   SnapshotHandle acquire() noexcept { return snapshots_.acquire(); }
   SnapshotBuffer& snapshots() noexcept { return snapshots_; }
@@ -96,6 +100,7 @@ class LayeredCostmap {
   std::uint64_t geometry_epoch_version_ = 0;  ///< first version in the current geometry
   CellWindow last_window_{};
   core::Nanoseconds newest_input_{0};
+  bool force_full_ = false;
 };
 
 }  // namespace amr::costmap

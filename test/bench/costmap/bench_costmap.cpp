@@ -1,0 +1,186 @@
+// Costmap speed (Google Benchmark, --benchmark_format=json). Every figure that has a target
+// carries its baseline measured in the same run as a counter:
+//   BM_Compose/N: the seven-layer master composition of an N x N window against a memcpy
+//   touching as many bytes (7 layer reads + 1 master write = 8 N^2 bytes: memcpy of 4 N^2).
+#include <benchmark/benchmark.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <vector>
+
+#include "amr/config/costmap_config.hpp"
+#include "amr/costmap/costmap_builder.hpp"
+
+namespace amr::costmap {
+namespace {
+
+core::Nanoseconds ms(long long v) { return std::chrono::milliseconds(v); }
+
+core::Grid<std::uint8_t> lethal_map(const core::GridGeometry& g, double fraction,
+                                    std::uint32_t seed) {
+  core::Grid<std::uint8_t> map(g, 0);
+  const auto limit = static_cast<std::uint32_t>(fraction * 4294967295.0);
+  for (std::size_t i = 0; i < map.size(); ++i) {
+    seed = seed * 1664525U + 1013904223U;
+    map[i] = seed < limit ? core::kLethalCost : 0;
+  }
+  return map;
+}
+
+/// All seven layers with inputs over an n x n map (5 cm cells).
+BuiltCostmap seven_layer_costmap(int n) {
+  const core::GridGeometry g{n, n, 0.05, {}};
+  auto built = build_costmap(config::CostmapConfig{}, g, false, "me");
+  const LayerHandles& h = built.layers;
+  const auto map = lethal_map(g, 0.05, 1);
+  (void)h.static_layer->set_map(map, ms(1));
+  (void)h.prohibition->set_mask(lethal_map(g, 0.01, 2), ms(1));
+  core::Grid<std::uint16_t> lanes(g, core::kNoLane);
+  for (std::size_t i = 0; i < lanes.size(); i += 3) {
+    lanes[i] = static_cast<std::uint16_t>(i % 36000);
+  }
+  (void)h.lane->set_lanes(lanes, ms(1));
+  const double size_m = n * 0.05;
+  const std::vector<core::Vec2> pts{{0.2 * size_m, 0.2 * size_m},
+                                    {0.4 * size_m, 0.2 * size_m},
+                                    {0.4 * size_m, 0.3 * size_m}};
+  (void)h.region->set_regions({{"r", core::ConvexPolygon::from_points(pts).value(), 0.2, {}}},
+                              ms(1));
+  for (int k = 0; k < 5; ++k) {
+    (void)h.fleet->set_robot_pose({RobotId::from(std::string("r") + std::to_string(k)),
+                                   {size_m * (0.1 + 0.15 * k), size_m * 0.5, 0.0}, 0.3, ms(1)});
+  }
+  LaserScan scan;
+  scan.sensor_pose = {size_m * 0.5, size_m * 0.5, 0.0};
+  for (int i = 0; i < 360; ++i) {
+    scan.ranges_m.push_back(2.0F);
+    scan.angles_rad.push_back(static_cast<float>(i) * 0.01745F);
+  }
+  (void)h.obstacle->set_scan(scan);
+  (void)built.costmap->set_robot_pose({size_m * 0.5, size_m * 0.5, 0.0}, 0.3, ms(1));
+  built.costmap->update(ms(2));
+  return built;
+}
+
+void BM_Compose(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  auto built = seven_layer_costmap(n);
+  LayeredCostmap& m = *built.costmap;
+  const std::size_t cells = static_cast<std::size_t>(n) * static_cast<std::size_t>(n);
+  std::vector<std::uint8_t> src(4 * cells, 1);
+  std::vector<std::uint8_t> dst(4 * cells, 0);
+  double compose_s = 0.0;
+  double memcpy_s = 0.0;
+  long long k = 3;
+  for (auto _ : state) {
+    const auto t0 = std::chrono::steady_clock::now();
+    m.invalidate_master();
+    benchmark::DoNotOptimize(m.update(ms(k++)));
+    const auto t1 = std::chrono::steady_clock::now();
+    std::memcpy(dst.data(), src.data(), src.size());
+    benchmark::DoNotOptimize(dst.data());
+    benchmark::ClobberMemory();
+    const auto t2 = std::chrono::steady_clock::now();
+    const double c = std::chrono::duration<double>(t1 - t0).count();
+    compose_s += c;
+    memcpy_s += std::chrono::duration<double>(t2 - t1).count();
+    state.SetIterationTime(c);
+  }
+  const auto iters = static_cast<double>(state.iterations());
+  state.counters["layers"] = static_cast<double>(m.layers().size());
+  state.counters["memcpy_floor_us"] = memcpy_s / iters * 1e6;
+  state.counters["compose_us"] = compose_s / iters * 1e6;
+  state.counters["ratio_vs_memcpy"] = compose_s / memcpy_s;
+  state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations()) *
+                          static_cast<std::int64_t>(8 * cells));
+}
+BENCHMARK(BM_Compose)->Arg(200)->Arg(2000)->UseManualTime()->Unit(benchmark::kMicrosecond);
+
+/// Full inflation of an n x n map with 5% lethal cells (the layer alone).
+void BM_Inflation(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const core::GridGeometry g{n, n, 0.05, {}};
+  LayeredCostmap m({g, false, "me"});
+  auto& st = m.add_layer<StaticLayer>(true);
+  auto& inf = m.add_layer<InflationLayer>(0.55, 3.0, 0.3);
+  (void)st.set_map(lethal_map(g, 0.05, 3), ms(1));
+  m.update(ms(1));
+  Layer* below[] = {&st};
+  UpdateContext ctx;
+  ctx.window = g;
+  ctx.below = below;
+  for (auto _ : state) {
+    CellWindow bounds = CellWindow::full(n, n);
+    inf.update_bounds(ctx, bounds);
+    inf.update_costs(ctx, bounds);
+    benchmark::DoNotOptimize(inf.costs().storage().data());
+  }
+  state.counters["cells"] = static_cast<double>(g.cell_count());
+}
+BENCHMARK(BM_Inflation)->Arg(2000)->Unit(benchmark::kMillisecond);
+
+/// One robot seen by the lidar moves 5 cm: obstacle marking + incremental re-inflation +
+/// composition of the changed window, on an n x n map with 5% lethal cells.
+void BM_InflationIncremental(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const core::GridGeometry g{n, n, 0.05, {}};
+  config::CostmapConfig cfg;
+  cfg.layers = {"static", "obstacle", "inflation"};
+  auto built = build_costmap(cfg, g, false, "me");
+  (void)built.layers.static_layer->set_map(lethal_map(g, 0.05, 4), ms(1));
+  built.costmap->update(ms(1));
+  const double c = n * 0.05 * 0.5;
+  LaserScan scan;
+  scan.sensor_pose = {c, c, 0.0};
+  for (int i = -8; i <= 8; ++i) {
+    scan.ranges_m.push_back(1.5F);
+    scan.angles_rad.push_back(static_cast<float>(i) * 0.02F);
+  }
+  long long k = 2;
+  std::size_t cells = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    scan.sensor_pose.y = c + 0.05 * static_cast<double>(k % 2);  // the robot ahead moves
+    (void)built.layers.obstacle->set_scan(scan);
+    state.ResumeTiming();
+    benchmark::DoNotOptimize(built.costmap->update(ms(k++)));
+    cells = built.costmap->last_window().cell_count();
+  }
+  state.counters["window_cells"] = static_cast<double>(cells);
+}
+BENCHMARK(BM_InflationIncremental)->Arg(2000)->Unit(benchmark::kMicrosecond);
+
+/// Lane filter recompute after a yaw change over an n x n lane mask (the layer alone).
+void BM_LaneRecompute(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const core::GridGeometry g{n, n, 0.05, {}};
+  LayeredCostmap m({g, false, "me"});
+  auto& lane = m.add_layer<LaneLayer>(core::LaneRule{}, 0.05);
+  core::Grid<std::uint16_t> lanes(g, core::kNoLane);
+  std::uint32_t seed = 5;
+  for (std::size_t i = 0; i < lanes.size(); ++i) {
+    seed = seed * 1664525U + 1013904223U;
+    lanes[i] = (seed >> 28) < 12 ? static_cast<std::uint16_t>((seed >> 8) % 36000) : core::kNoLane;
+  }
+  (void)lane.set_lanes(lanes, ms(1));
+  m.update(ms(1));
+  UpdateContext ctx;
+  ctx.window = g;
+  ctx.has_robot = true;
+  long long k = 0;
+  for (auto _ : state) {
+    ctx.robot.pose.yaw = 0.5 * static_cast<double>(k++ % 10);  // always > yaw_step apart
+    CellWindow bounds{};
+    lane.update_bounds(ctx, bounds);
+    lane.update_costs(ctx, bounds);
+    benchmark::DoNotOptimize(lane.costs().storage().data());
+  }
+  state.counters["cells"] = static_cast<double>(g.cell_count());
+}
+BENCHMARK(BM_LaneRecompute)->Arg(2000)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace amr::costmap
+
+BENCHMARK_MAIN();
