@@ -38,8 +38,7 @@ BuiltCostmap build_costmap(const config::CostmapConfig& c, const core::GridGeome
                                                c.obstacle.raytrace_max_range_m);
     } else if (name == "inflation") {
       h.inflation = &m.add_layer<InflationLayer>(c.inflation.inflation_radius_m,
-                                                 c.inflation.cost_scaling_factor,
-                                                 c.robot_radius_m);
+                                                 c.inflation.cost_scaling_factor, c.robot_radius_m);
     } else if (name == "prohibition") {
       h.prohibition = &m.add_layer<ProhibitionLayer>(static_cast<std::uint8_t>(c.prohibition.cost));
       h.prohibition->set_reference_geometry(geometry);

@@ -9,8 +9,7 @@ core::Status FleetLayer::set_robot_pose(const RobotPose& pose) {
     return core::make_error(core::ErrorCode::invalid_argument, "fleet pose: empty robot id");
   }
   if (auto s = check_pose(pose.pose, "fleet pose"); !s) {
-    return core::make_error(s.error().code,
-                            std::string(pose.id.view()) + ": " + s.error().message);
+    return core::make_error(s.error().code, std::string(pose.id.view()) + ": " + s.error().message);
   }
   if (!(pose.radius_m > 0.0 && pose.radius_m <= 10.0)) {
     return core::make_error(core::ErrorCode::invalid_argument,
@@ -70,8 +69,8 @@ void FleetLayer::update_bounds(const UpdateContext& ctx, CellWindow& bounds) {
     const bool self = ctx.has_robot && p.id == ctx.robot.id;
     const bool active = !self && ctx.now - p.stamp <= stale_timeout_;
     Drawn& d = drawn_[i];
-    if (active == d.active && (!active || (p.pose == d.pose.pose && p.radius_m == d.pose.radius_m &&
-                                           !moved))) {
+    if (active == d.active &&
+        (!active || (p.pose == d.pose.pose && p.radius_m == d.pose.radius_m && !moved))) {
       if (active && p.stamp != d.pose.stamp) {
         d.pose.stamp = p.stamp;
         note_input(p.stamp);

@@ -31,8 +31,8 @@ void InflationLayer::build_kernel(double resolution_m) {
   kernel_.clear();
   const int r = radius_cells_;
   for (int dy = -r; dy <= r; ++dy) {
-    const int span = static_cast<int>(
-        std::floor(std::sqrt(static_cast<double>(r * r - dy * dy)) + 1e-9));
+    const int span =
+        static_cast<int>(std::floor(std::sqrt(static_cast<double>(r * r - dy * dy)) + 1e-9));
     KernelRow row;
     row.dy = dy;
     row.dx0 = -span;

@@ -38,6 +38,8 @@ core::Status LaneLayer::set_lanes(core::Grid<std::uint16_t> lanes, core::Nanosec
 }
 
 void LaneLayer::build_table(double yaw_rad) noexcept {
+  // Every 16-bit value: valid directions through Algorithm 1, the rest (65535 = no lane)
+  // through the same function, which gives them 0.
   for (std::size_t p = 0; p < table_.size(); ++p) {
     table_[p] = core::lane_pixel_cost(yaw_rad, static_cast<std::uint16_t>(p), rule_);
   }
@@ -71,14 +73,17 @@ void LaneLayer::update_costs(const UpdateContext& ctx, const CellWindow& /*windo
     return;
   }
   const std::uint16_t* lanes = in.lanes.data();
+  const std::uint8_t* table = table_.data();
   WindowSampler(ctx.window, in.lanes.geometry())
-      .for_each(
-          d,
-          [&](int x, int y, std::size_t i) {
-            const std::uint16_t p = lanes[i];
-            grid_.at(x, y) = p <= core::kMaxLanePixel ? table_[p] : core::kFreeCost;
+      .fill_runs(
+          grid_, d,
+          [&](std::uint8_t* dst, std::size_t i, int n) {
+            const std::uint16_t* src = lanes + i;
+            for (int k = 0; k < n; ++k) {
+              dst[k] = table[src[k]];
+            }
           },
-          [&](int x, int y) { grid_.at(x, y) = 0; });
+          [](std::uint8_t* dst, int n) { std::fill(dst, dst + n, std::uint8_t{0}); });
 }
 
 }  // namespace amr::costmap

@@ -29,12 +29,10 @@ core::Status LayeredCostmap::set_robot_pose(const core::Pose2& pose, double radi
 
 bool LayeredCostmap::follow_robot(const RobotPose& robot, std::array<CellWindow, 2>& exposed) {
   const double res = options_.geometry.resolution_m;
-  const core::Vec2 local = core::inverse_transform_point(options_.geometry.origin,
-                                                         robot.pose.position());
-  const long long gx =
-      static_cast<long long>(std::floor(local.x / res)) - geometry_.width / 2;
-  const long long gy =
-      static_cast<long long>(std::floor(local.y / res)) - geometry_.height / 2;
+  const core::Vec2 local =
+      core::inverse_transform_point(options_.geometry.origin, robot.pose.position());
+  const long long gx = static_cast<long long>(std::floor(local.x / res)) - geometry_.width / 2;
+  const long long gy = static_cast<long long>(std::floor(local.y / res)) - geometry_.height / 2;
   if (gx == lattice_x_ && gy == lattice_y_) {
     return false;
   }
@@ -42,9 +40,9 @@ bool LayeredCostmap::follow_robot(const RobotPose& robot, std::array<CellWindow,
   const long long dy = gy - lattice_y_;
   lattice_x_ = gx;
   lattice_y_ = gy;
-  geometry_.origin = core::compose(
-      options_.geometry.origin,
-      core::Pose2{static_cast<double>(gx) * res, static_cast<double>(gy) * res, 0.0});
+  geometry_.origin =
+      core::compose(options_.geometry.origin,
+                    core::Pose2{static_cast<double>(gx) * res, static_cast<double>(gy) * res, 0.0});
   const int w = geometry_.width;
   const int h = geometry_.height;
   exposed = {};
@@ -78,7 +76,8 @@ CellWindow LayeredCostmap::window_since(std::uint64_t version) const noexcept {
   return w;
 }
 
-void LayeredCostmap::compose(core::Grid<std::uint8_t>& out, const CellWindow& window) const noexcept {
+void LayeredCostmap::compose(core::Grid<std::uint8_t>& out,
+                             const CellWindow& window) const noexcept {
   const CellWindow w = window.clipped(geometry_.width, geometry_.height);
   if (w.empty()) {
     return;
@@ -159,9 +158,8 @@ bool LayeredCostmap::update(core::Nanoseconds now) {
     if (moved) {
       geometry_epoch_version_ = version_;
     }
-    history_[version_ % kHistory] = {version_, moved ? CellWindow::full(geometry_.width,
-                                                                          geometry_.height)
-                                                     : window};
+    history_[version_ % kHistory] = {
+        version_, moved ? CellWindow::full(geometry_.width, geometry_.height) : window};
   }
   last_window_ = window;
   CostmapSnapshot* slot = snapshots_.begin_write();

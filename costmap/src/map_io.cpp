@@ -118,9 +118,9 @@ core::Result<MapMetadata> read_yaml(const std::filesystem::path& path, bool map_
   } else if (map_keys) {
     return yaml_error(path, "negate", "0 or 1", describe(negate));
   }
-  for (const auto& [key, out] : {std::pair<const char*, double*>{"occupied_thresh",
-                                                                 &m.occupied_thresh},
-                                 std::pair<const char*, double*>{"free_thresh", &m.free_thresh}}) {
+  for (const auto& [key, out] :
+       {std::pair<const char*, double*>{"occupied_thresh", &m.occupied_thresh},
+        std::pair<const char*, double*>{"free_thresh", &m.free_thresh}}) {
     const YAML::Node node = doc[key];
     if (!node.IsDefined() && !map_keys) {
       continue;
@@ -159,9 +159,8 @@ core::Result<cv::Mat> read_image(const std::filesystem::path& yaml_path, const M
   try {
     image = cv::imread(file.string(), cv::IMREAD_UNCHANGED);
   } catch (const cv::Exception& e) {
-    return make_error(ErrorCode::parse_error,
-                      yaml_path.string() + ": image: cannot decode " + file.string() + ": " +
-                          e.what());
+    return make_error(ErrorCode::parse_error, yaml_path.string() + ": image: cannot decode " +
+                                                  file.string() + ": " + e.what());
   }
   if (image.empty()) {
     return make_error(ErrorCode::io_error, yaml_path.string() + ": image: cannot read '" +
@@ -205,9 +204,10 @@ core::Result<LoadedMap> load_map(const std::filesystem::path& yaml_path) {
       double colour_sum = 0.0;
       double alpha = max_value;
       for (int c = 0; c < channels; ++c) {
-        const double v = image.depth() == CV_16U
-                             ? static_cast<double>(image.ptr<std::uint16_t>(row)[col * channels + c])
-                             : static_cast<double>(image.ptr<std::uint8_t>(row)[col * channels + c]);
+        const double v =
+            image.depth() == CV_16U
+                ? static_cast<double>(image.ptr<std::uint16_t>(row)[col * channels + c])
+                : static_cast<double>(image.ptr<std::uint8_t>(row)[col * channels + c]);
         if (has_alpha && c == channels - 1) {
           alpha = v;
         } else {
@@ -258,8 +258,8 @@ core::Result<LoadedMap> load_map(const std::filesystem::path& yaml_path) {
       // Image row 0 is the top; grid row 0 is the bottom (map_server).
       const core::Cell cell{col, height - 1 - row};
       out.costs.at(cell) = cost;
-      out.raw.at(cell) = static_cast<std::uint8_t>(
-          std::lround(colour_sum / colour_channels / max_value * 255.0));
+      out.raw.at(cell) =
+          static_cast<std::uint8_t>(std::lround(colour_sum / colour_channels / max_value * 255.0));
     }
   }
   return out;
@@ -318,7 +318,7 @@ core::Status write_yaml(const std::filesystem::path& yaml_path, const MapMetadat
   if (!out) {
     return make_error(ErrorCode::io_error, yaml_path.string() + ": cannot write");
   }
-  out.precision(17);
+  out.precision(15);
   out << "image: " << m.image.string() << "\n"
       << "mode: " << to_string(m.mode) << "\n"
       << "resolution: " << m.resolution_m << "\n"
@@ -370,8 +370,9 @@ core::Status write_lane_mask(const std::filesystem::path& yaml_path, const MapMe
                              const core::Grid<std::uint16_t>& lanes) {
   if (metadata.image.extension() != ".png") {
     return make_error(ErrorCode::invalid_argument,
-                      yaml_path.string() + ": image: expected a .png name for a 16-bit lane "
-                                           "mask, got '" +
+                      yaml_path.string() +
+                          ": image: expected a .png name for a 16-bit lane "
+                          "mask, got '" +
                           metadata.image.string() + "'");
   }
   MapMetadata m = metadata;

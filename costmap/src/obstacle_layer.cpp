@@ -60,12 +60,11 @@ void ObstacleLayer::apply_scan(const UpdateContext& ctx, const LaserScan& scan) 
                            scan.sensor_pose.y + dir.y * clear_len};
     const core::Vec2 end = g.world_to_grid(end_w);
     const bool mark = hit && r <= max_obstacle_range_m_ && r <= raytrace_max_range_m_;
-    trace(ox, oy, static_cast<int>(std::floor(end.x)), static_cast<int>(std::floor(end.y)),
-          mark);
+    trace(ox, oy, static_cast<int>(std::floor(end.x)), static_cast<int>(std::floor(end.y)), mark);
     if (hit && r <= max_obstacle_range_m_ && !mark) {
       // A hit beyond the clearing range but inside the marking range is still marked.
-      const core::Vec2 hit_g = g.world_to_grid(
-          {scan.sensor_pose.x + dir.x * r, scan.sensor_pose.y + dir.y * r});
+      const core::Vec2 hit_g =
+          g.world_to_grid({scan.sensor_pose.x + dir.x * r, scan.sensor_pose.y + dir.y * r});
       const int hx = static_cast<int>(std::floor(hit_g.x));
       const int hy = static_cast<int>(std::floor(hit_g.y));
       if (hx >= 0 && hy >= 0 && hx < grid_.width() && hy < grid_.height()) {

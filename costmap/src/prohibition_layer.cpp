@@ -79,8 +79,8 @@ void ProhibitionLayer::find_escape_area(int x0, int y0) {
   std::size_t head = 0;
   std::size_t tail = 0;
   const auto push = [&](int x, int y) {
-    const std::size_t i = static_cast<std::size_t>(y) * static_cast<std::size_t>(w) +
-                          static_cast<std::size_t>(x);
+    const std::size_t i =
+        static_cast<std::size_t>(y) * static_cast<std::size_t>(w) + static_cast<std::size_t>(x);
     if (escape_[i] == 0 && grid_.at(x, y) != core::kFreeCost) {
       escape_[i] = 1;
       queue_[tail++] = static_cast<int>(i);
@@ -92,10 +92,14 @@ void ProhibitionLayer::find_escape_area(int x0, int y0) {
     const int i = queue_[head++];
     const int x = i % w;
     const int y = i / w;
-    if (x > 0) push(x - 1, y);
-    if (x + 1 < w) push(x + 1, y);
-    if (y > 0) push(x, y - 1);
-    if (y + 1 < h) push(x, y + 1);
+    if (x > 0)
+      push(x - 1, y);
+    if (x + 1 < w)
+      push(x + 1, y);
+    if (y > 0)
+      push(x, y - 1);
+    if (y + 1 < h)
+      push(x, y + 1);
   }
 }
 
@@ -112,9 +116,14 @@ void ProhibitionLayer::update_costs(const UpdateContext& ctx, const CellWindow& 
   }
   const std::uint8_t* mask = in.mask.data();
   WindowSampler(ctx.window, in.mask.geometry())
-      .for_each(
-          d, [&](int x, int y, std::size_t i) { grid_.at(x, y) = mask_cost(mask[i]); },
-          [&](int x, int y) { grid_.at(x, y) = 0; });
+      .fill_runs(
+          grid_, d,
+          [&](std::uint8_t* dst, std::size_t i, int n) {
+            for (int k = 0; k < n; ++k) {
+              dst[k] = mask_cost(mask[i + static_cast<std::size_t>(k)]);
+            }
+          },
+          [](std::uint8_t* dst, int n) { std::fill(dst, dst + n, std::uint8_t{0}); });
   const bool inside = robot_x_ >= 0 && grid_.at(robot_x_, robot_y_) > escape_cost_;
   if (inside) {
     find_escape_area(robot_x_, robot_y_);

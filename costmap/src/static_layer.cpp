@@ -42,13 +42,15 @@ void StaticLayer::update_costs(const UpdateContext& ctx, const CellWindow& /*win
   }
   const std::uint8_t* src = in.costs.data();
   WindowSampler(ctx.window, in.costs.geometry())
-      .for_each(
-          d,
-          [&](int x, int y, std::size_t i) {
-            const std::uint8_t c = src[i];
-            grid_.at(x, y) = c == core::kUnknownCost ? unknown : c;
+      .fill_runs(
+          grid_, d,
+          [&](std::uint8_t* dst, std::size_t i, int n) {
+            for (int k = 0; k < n; ++k) {
+              const std::uint8_t c = src[i + static_cast<std::size_t>(k)];
+              dst[k] = c == core::kUnknownCost ? unknown : c;
+            }
           },
-          [&](int x, int y) { grid_.at(x, y) = unknown; });
+          [&](std::uint8_t* dst, int n) { std::fill(dst, dst + n, unknown); });
 }
 
 }  // namespace amr::costmap

@@ -15,7 +15,9 @@
 namespace amr::costmap {
 namespace {
 
-core::Nanoseconds ms(long long v) { return std::chrono::milliseconds(v); }
+core::Nanoseconds ms(long long v) {
+  return std::chrono::milliseconds(v);
+}
 
 core::Grid<std::uint8_t> lethal_map(const core::GridGeometry& g, double fraction,
                                     std::uint32_t seed) {
@@ -42,14 +44,15 @@ BuiltCostmap seven_layer_costmap(int n) {
   }
   (void)h.lane->set_lanes(lanes, ms(1));
   const double size_m = n * 0.05;
-  const std::vector<core::Vec2> pts{{0.2 * size_m, 0.2 * size_m},
-                                    {0.4 * size_m, 0.2 * size_m},
-                                    {0.4 * size_m, 0.3 * size_m}};
+  const std::vector<core::Vec2> pts{
+      {0.2 * size_m, 0.2 * size_m}, {0.4 * size_m, 0.2 * size_m}, {0.4 * size_m, 0.3 * size_m}};
   (void)h.region->set_regions({{"r", core::ConvexPolygon::from_points(pts).value(), 0.2, {}}},
                               ms(1));
   for (int k = 0; k < 5; ++k) {
     (void)h.fleet->set_robot_pose({RobotId::from(std::string("r") + std::to_string(k)),
-                                   {size_m * (0.1 + 0.15 * k), size_m * 0.5, 0.0}, 0.3, ms(1)});
+                                   {size_m * (0.1 + 0.15 * k), size_m * 0.5, 0.0},
+                                   0.3,
+                                   ms(1)});
   }
   LaserScan scan;
   scan.sensor_pose = {size_m * 0.5, size_m * 0.5, 0.0};

@@ -14,8 +14,8 @@
 namespace amr::costmap {
 namespace {
 
-using ::testing::HasSubstr;
 using testing::geometry;
+using ::testing::HasSubstr;
 using testing::master_at;
 using testing::ms;
 
@@ -33,10 +33,10 @@ class BadInput : public ::testing::Test {
     lanes.at({5, 5}) = 0;
     ASSERT_TRUE(built_.layers.lane->set_lanes(lanes, ms(1)).ok());
     const std::vector<core::Vec2> pts{{0.0, 0.0}, {0.3, 0.0}, {0.3, 0.3}};
-    ASSERT_TRUE(built_.layers.region
-                    ->set_regions({{"r", core::ConvexPolygon::from_points(pts).value(), 0.2, {}}},
-                                  ms(1))
-                    .ok());
+    ASSERT_TRUE(
+        built_.layers.region
+            ->set_regions({{"r", core::ConvexPolygon::from_points(pts).value(), 0.2, {}}}, ms(1))
+            .ok());
     ASSERT_TRUE(m().set_robot_pose({1.0, 1.0, core::kPi}, 0.3, ms(1)).ok());
     m().update(ms(1));
     ASSERT_EQ(master_at(m(), 3, 3), core::kLethalCost);
@@ -113,8 +113,8 @@ TEST_F(BadInput, DegenerateOrNonConvexRegions) {
   ASSERT_FALSE(two.ok());
   const std::vector<core::Vec2> pts{{0.0, 0.0}, {1.0, 0.0}, {1.0, 1.0}};
   const auto hull = core::ConvexPolygon::from_points(pts).value();
-  const auto dup = built_.layers.region->set_regions({{"a", hull, 0.2, {}}, {"a", hull, 0.2, {}}},
-                                                     ms(2));
+  const auto dup =
+      built_.layers.region->set_regions({{"a", hull, 0.2, {}}, {"a", hull, 0.2, {}}}, ms(2));
   ASSERT_FALSE(dup.ok());
   EXPECT_THAT(dup.error().message, HasSubstr("'a' appears twice"));
   const auto nan_margin = built_.layers.region->set_regions({{"a", hull, kNaN, {}}}, ms(2));

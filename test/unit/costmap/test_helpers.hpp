@@ -21,6 +21,8 @@ inline std::uint8_t master_at(LayeredCostmap& m, int x, int y) {
   return s->costs().at({x, y});
 }
 
-inline core::Nanoseconds ms(long long v) { return std::chrono::milliseconds(v); }
+inline core::Nanoseconds ms(long long v) {
+  return std::chrono::milliseconds(v);
+}
 
 }  // namespace amr::costmap::testing

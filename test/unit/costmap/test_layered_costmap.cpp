@@ -27,8 +27,8 @@ TEST(LayeredCostmap, MasterIsTheMaximumOfTheLayers) {
   LayeredCostmap& m = *built.costmap;
   ASSERT_EQ(m.layers().size(), 7U);
   ASSERT_TRUE(built.layers.static_layer->set_map(random_map(g, 7), ms(1)).ok());
-  ASSERT_TRUE(built.layers.fleet->set_robot_pose({RobotId::from("b"), {1.0, 1.0, 0.0}, 0.3, ms(3)})
-                  .ok());
+  ASSERT_TRUE(
+      built.layers.fleet->set_robot_pose({RobotId::from("b"), {1.0, 1.0, 0.0}, 0.3, ms(3)}).ok());
   core::Grid<std::uint8_t> mask(g, 0);
   mask.at({25, 15}) = core::kLethalCost;
   ASSERT_TRUE(built.layers.prohibition->set_mask(mask, ms(2)).ok());
@@ -94,9 +94,9 @@ TEST(LayeredCostmap, RollingWindowScrollsWithoutCopyAndMatchesAFreshWindow) {
     return b;
   };
   auto moving = make({3.0, 3.0, 0.0});
-  for (const core::Pose2 p : {core::Pose2{3.12, 3.04, 0.0}, core::Pose2{3.9, 3.5, 0.0},
-                              core::Pose2{3.3, 2.6, 0.0}, core::Pose2{9.0, 6.0, 0.0},
-                              core::Pose2{8.7, 6.2, 0.0}}) {
+  for (const core::Pose2 p :
+       {core::Pose2{3.12, 3.04, 0.0}, core::Pose2{3.9, 3.5, 0.0}, core::Pose2{3.3, 2.6, 0.0},
+        core::Pose2{9.0, 6.0, 0.0}, core::Pose2{8.7, 6.2, 0.0}}) {
     ASSERT_TRUE(moving.costmap->set_robot_pose(p, 0.3, ms(3)).ok());
     moving.costmap->update(ms(3));
     auto fresh = make(p);

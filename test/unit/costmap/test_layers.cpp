@@ -48,11 +48,12 @@ TEST(ObstacleLayer, MarksHitsClearsBeamsAndRespectsRanges) {
   EXPECT_EQ(master_at(m, 70, 50), core::kLethalCost);  // 5.05 + 2.0 = 7.05 -> cell 70
   EXPECT_EQ(master_at(m, 50, 79), core::kFreeCost);    // 2.9 m > max_obstacle_range 2.5
   // Mark something, then a beam through it clears it.
-  ASSERT_TRUE(layer.set_scan([&] {
-                LaserScan s = scan;
-                s.ranges_m = {1.0F, 1.0F, 1.0F};
-                return s;
-              }())
+  ASSERT_TRUE(layer
+                  .set_scan([&] {
+                    LaserScan s = scan;
+                    s.ranges_m = {1.0F, 1.0F, 1.0F};
+                    return s;
+                  }())
                   .ok());
   m.update(ms(2));
   EXPECT_EQ(master_at(m, 60, 50), core::kLethalCost);
@@ -80,8 +81,7 @@ TEST(InflationLayer, MatchesNav2DecayAroundALethalCell) {
         expected = 254;
       } else if (d <= 11.0) {  // cell_inflation_radius = ceil(0.55 / 0.05)
         const double dm = d * 0.05;
-        expected = dm <= 0.3 ? 253
-                             : static_cast<std::uint8_t>(252.0 * std::exp(-3.0 * (dm - 0.3)));
+        expected = dm <= 0.3 ? 253 : static_cast<std::uint8_t>(252.0 * std::exp(-3.0 * (dm - 0.3)));
       }
       ASSERT_EQ(master_at(m, x, y), expected) << x << "," << y;
     }
@@ -132,8 +132,8 @@ TEST(ProhibitionLayer, MasksAtConfiguredCostAndLetsARobotInsideOut) {
       mask.at({x, y}) = core::kLethalCost;
     }
   }
-  mask.at({15, 5}) = core::kLethalCost;      // a separate zone
-  mask.at({0, 0}) = core::kUnknownCost;      // unknown mask cells cost nothing
+  mask.at({15, 5}) = core::kLethalCost;  // a separate zone
+  mask.at({0, 0}) = core::kUnknownCost;  // unknown mask cells cost nothing
   ASSERT_TRUE(p.set_mask(mask, ms(1)).ok());
   ASSERT_TRUE(m.set_robot_pose({0.05, 0.05, 0.0}, 0.3, ms(1)).ok());
   m.update(ms(1));
@@ -198,7 +198,7 @@ TEST(RegionLayer, LethalUnlessHeldByThisRobot) {
   m.update(ms(1));
   EXPECT_EQ(master_at(m, 15, 15), 254);  // not granted to me
   EXPECT_EQ(master_at(m, 33, 31), 254);
-  EXPECT_EQ(master_at(m, 25, 25), 0);    // outside every region
+  EXPECT_EQ(master_at(m, 25, 25), 0);  // outside every region
   ASSERT_TRUE(r.set_grants({{"narrow"}, {"cell"}, ms(2)}).ok());
   m.update(ms(2));
   EXPECT_EQ(master_at(m, 15, 15), 0);    // held by me

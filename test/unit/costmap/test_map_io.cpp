@@ -128,9 +128,10 @@ TEST(MapIoErrors, NameFileFieldAndExpectation) {
   const auto no_res = load_map(dir.write("a.yaml", "image: m.pgm\norigin: [0,0,0]\n"));
   ASSERT_FALSE(no_res.ok());
   EXPECT_THAT(no_res.error().message, HasSubstr("a.yaml: resolution: expected a number > 0"));
-  const auto bad_origin = load_map(dir.write(
-      "b.yaml", "image: m.pgm\nresolution: 0.1\norigin: [0, 0]\nnegate: 0\n"
-                "occupied_thresh: 0.65\nfree_thresh: 0.2\n"));
+  const auto bad_origin =
+      load_map(dir.write("b.yaml",
+                         "image: m.pgm\nresolution: 0.1\norigin: [0, 0]\nnegate: 0\n"
+                         "occupied_thresh: 0.65\nfree_thresh: 0.2\n"));
   ASSERT_FALSE(bad_origin.ok());
   EXPECT_THAT(bad_origin.error().message, HasSubstr("origin: expected a list of 3 numbers"));
   const auto bad_mode = load_map(dir.write("c.yaml", yaml("m.pgm", "negate: 0\nmode: fancy\n")));

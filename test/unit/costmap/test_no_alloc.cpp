@@ -26,13 +26,19 @@ void* operator new(std::size_t n) {
   }
   throw std::bad_alloc();
 }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete(void* p) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, std::size_t) noexcept {
+  std::free(p);
+}
 
 namespace amr::costmap {
 namespace {
 
-core::Nanoseconds ms(long long v) { return std::chrono::milliseconds(v); }
+core::Nanoseconds ms(long long v) {
+  return std::chrono::milliseconds(v);
+}
 
 void exercise(bool rolling) {
   core::GridGeometry g{200, 160, 0.05, {-1.0, -2.0, 0.0}};
@@ -51,9 +57,9 @@ void exercise(bool rolling) {
   core::Grid<std::uint16_t> lanes(g, 9000);
   ASSERT_TRUE(h.lane->set_lanes(lanes, ms(1)).ok());
   const std::vector<core::Vec2> pts{{1.0, 1.0}, {2.0, 1.0}, {2.0, 2.0}};
-  ASSERT_TRUE(h.region->set_regions({{"r", core::ConvexPolygon::from_points(pts).value(), 0.2, {}}},
-                                    ms(1))
-                  .ok());
+  ASSERT_TRUE(
+      h.region->set_regions({{"r", core::ConvexPolygon::from_points(pts).value(), 0.2, {}}}, ms(1))
+          .ok());
   LaserScan scan;
   scan.sensor_pose = {2.0, 1.0, 0.0};
   for (int i = 0; i < 360; ++i) {
@@ -65,9 +71,9 @@ void exercise(bool rolling) {
   const auto step = [&](int k, bool count) {
     const double x = 2.0 + 0.001 * k;  // stays inside one cell: the window does not move
     ASSERT_TRUE(m.set_robot_pose({x, 1.0, 0.3 * k}, 0.3, ms(10 + k)).ok());
-    ASSERT_TRUE(h.fleet->set_robot_pose({RobotId::from("b"), {3.0 + 0.05 * k, 2.0, 0.0}, 0.3,
-                                         ms(10 + k)})
-                    .ok());
+    ASSERT_TRUE(
+        h.fleet->set_robot_pose({RobotId::from("b"), {3.0 + 0.05 * k, 2.0, 0.0}, 0.3, ms(10 + k)})
+            .ok());
     scan.stamp = ms(10 + k);
     ASSERT_TRUE(h.obstacle->set_scan(scan).ok());
     ASSERT_TRUE(h.region->set_grants(k % 2 == 0 ? held : free_state).ok());
@@ -86,8 +92,12 @@ void exercise(bool rolling) {
   EXPECT_EQ(g_allocations.load(), 0) << (rolling ? "rolling" : "global");
 }
 
-TEST(ComposeNoAlloc, GlobalCostmapWithAllSevenLayers) { exercise(false); }
-TEST(ComposeNoAlloc, RollingWindowThatDoesNotMove) { exercise(true); }
+TEST(ComposeNoAlloc, GlobalCostmapWithAllSevenLayers) {
+  exercise(false);
+}
+TEST(ComposeNoAlloc, RollingWindowThatDoesNotMove) {
+  exercise(true);
+}
 
 }  // namespace
 }  // namespace amr::costmap

@@ -28,23 +28,24 @@ TEST(CostmapThreads, NoTornSnapshotUnderConcurrentWritersAndReaders) {
   auto& fleet = m.add_layer<FleetLayer>(0.4, 5.0, 1e9);
   auto& region = m.add_layer<RegionLayer>();
   const std::vector<core::Vec2> pts{{1.0, 4.0}, {3.0, 4.0}, {3.0, 5.5}, {1.0, 5.5}};
-  ASSERT_TRUE(region.set_regions({{"r", core::ConvexPolygon::from_points(pts).value(), 0.2, {}}},
-                                 core::Nanoseconds{0})
+  ASSERT_TRUE(region
+                  .set_regions({{"r", core::ConvexPolygon::from_points(pts).value(), 0.2, {}}},
+                               core::Nanoseconds{0})
                   .ok());
   const CellWindow region_box{10, 40, 30, 55};
   int region_cells = 0;
   for (int y = region_box.y0; y < region_box.y1; ++y) {
     for (int x = region_box.x0; x < region_box.x1; ++x) {
-      region_cells += pts.size() > 0 && core::ConvexPolygon::from_points(pts)->contains(
-                                            g.cell_center({x, y}))
-                          ? 1
-                          : 0;
+      region_cells +=
+          pts.size() > 0 && core::ConvexPolygon::from_points(pts)->contains(g.cell_center({x, y}))
+              ? 1
+              : 0;
     }
   }
   ASSERT_GT(region_cells, 0);
-  ASSERT_TRUE(fleet.set_robot_pose({RobotId::from("b"), pose_for(1), 0.23,
-                                    std::chrono::milliseconds(1)})
-                  .ok());
+  ASSERT_TRUE(
+      fleet.set_robot_pose({RobotId::from("b"), pose_for(1), 0.23, std::chrono::milliseconds(1)})
+          .ok());
   core::SteadyClock clock;
   CostmapRunner runner(m, clock, 20000.0, 1000.0);
   runner.start();
@@ -52,9 +53,10 @@ TEST(CostmapThreads, NoTornSnapshotUnderConcurrentWritersAndReaders) {
   std::atomic<bool> stop{false};
   std::thread pose_writer([&] {
     for (long long k = 2; !stop.load(std::memory_order_relaxed); ++k) {
-      EXPECT_TRUE(fleet.set_robot_pose({RobotId::from("b"), pose_for(k), 0.23,
-                                        std::chrono::milliseconds(k)})
-                      .ok());
+      EXPECT_TRUE(
+          fleet
+              .set_robot_pose({RobotId::from("b"), pose_for(k), 0.23, std::chrono::milliseconds(k)})
+              .ok());
     }
   });
   std::thread grant_writer([&] {
@@ -83,17 +85,16 @@ TEST(CostmapThreads, NoTornSnapshotUnderConcurrentWritersAndReaders) {
       last_version = s->version();
       last_stamp = s->newest_input();
       // The disc must be exactly the one of the newest pose the snapshot claims to contain.
-      const long long k = std::chrono::duration_cast<std::chrono::milliseconds>(
-                              s->newest_input())
-                              .count();
+      const long long k =
+          std::chrono::duration_cast<std::chrono::milliseconds>(s->newest_input()).count();
       const core::Pose2 p = pose_for(k);
       long expected = 0;
       long actual = 0;
       for (int y = 0; y < g.height; ++y) {
         for (int x = 0; x < g.width; ++x) {
           const std::uint8_t c = s->costs().at({x, y});
-          const bool in_region = x >= region_box.x0 && x < region_box.x1 &&
-                                 y >= region_box.y0 && y < region_box.y1;
+          const bool in_region =
+              x >= region_box.x0 && x < region_box.x1 && y >= region_box.y0 && y < region_box.y1;
           if (in_region) {
             continue;
           }

@@ -37,8 +37,7 @@ core::LaneRule lane_rule_of(const config::CostmapConfig& config) noexcept;
 /// map's; rolling: the window is config.local_width_m x local_height_m at local_resolution_m,
 /// snapped to the lattice of `geometry.origin`. `reference_map` (the static map's geometry)
 /// is what masks must match.
-BuiltCostmap build_costmap(const config::CostmapConfig& config,
-                           const core::GridGeometry& geometry, bool rolling,
-                           const std::string& robot_id);
+BuiltCostmap build_costmap(const config::CostmapConfig& config, const core::GridGeometry& geometry,
+                           bool rolling, const std::string& robot_id);
 
 }  // namespace amr::costmap

@@ -49,8 +49,8 @@ class FleetLayer final : public Layer {
   core::Nanoseconds stale_timeout_;
   std::array<core::SeqLock<RobotPose>, kMaxRobots> slots_;
   std::atomic<std::size_t> slot_count_{0};
-  std::vector<RobotId> writer_ids_;           ///< writer thread only
-  std::array<Drawn, kMaxRobots> drawn_{};     ///< compose thread only
+  std::vector<RobotId> writer_ids_;        ///< writer thread only
+  std::array<Drawn, kMaxRobots> drawn_{};  ///< compose thread only
   core::GridGeometry last_window_{};
 };
 

@@ -14,8 +14,7 @@ namespace amr::costmap {
 /// recomputed (lethal sources are taken from that area grown once more).
 class InflationLayer final : public Layer {
  public:
-  InflationLayer(double inflation_radius_m, double cost_scaling_factor,
-                 double inscribed_radius_m);
+  InflationLayer(double inflation_radius_m, double cost_scaling_factor, double inscribed_radius_m);
 
   /// The cost Nav2 gives a cell `distance_m` from the nearest lethal cell.
   std::uint8_t cost_at(double distance_m) const noexcept;

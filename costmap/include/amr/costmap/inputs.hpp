@@ -34,17 +34,17 @@ struct RobotId {
 /// A robot's pose as the fleet layer and the robot itself publish it.
 struct RobotPose {
   RobotId id;
-  core::Pose2 pose{};           ///< [m, m, rad] in the map frame
-  double radius_m = 0.3;        ///< circular footprint [m]
-  core::Nanoseconds stamp{0};   ///< when the pose was measured (costmap clock)
+  core::Pose2 pose{};          ///< [m, m, rad] in the map frame
+  double radius_m = 0.3;       ///< circular footprint [m]
+  core::Nanoseconds stamp{0};  ///< when the pose was measured (costmap clock)
 };
 
 /// One lidar scan in the map frame.
 struct LaserScan {
-  core::Pose2 sensor_pose{};       ///< [m, m, rad] sensor pose in the map frame
-  std::vector<float> ranges_m;     ///< [m]; NaN / inf / <= 0 mean no return
-  std::vector<float> angles_rad;   ///< [rad] beam angles in the sensor frame, same length
-  float range_max_m = 30.0F;       ///< [m] the sensor's own limit: a return at or beyond it is no hit
+  core::Pose2 sensor_pose{};      ///< [m, m, rad] sensor pose in the map frame
+  std::vector<float> ranges_m;    ///< [m]; NaN / inf / <= 0 mean no return
+  std::vector<float> angles_rad;  ///< [rad] beam angles in the sensor frame, same length
+  float range_max_m = 30.0F;  ///< [m] the sensor's own limit: a return at or beyond it is no hit
   core::Nanoseconds stamp{0};
 };
 

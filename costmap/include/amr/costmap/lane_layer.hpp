@@ -14,7 +14,7 @@ namespace amr::costmap {
 /// The paper's lane filter (Algorithm 1): each lane cell costs core::lane_pixel_cost(robot
 /// yaw, pixel, rule); cells without a lane (65535) cost 0. Recomputed over the whole window
 /// when the robot's yaw moved more than `yaw_step_rad` from the yaw of the last computation.
-/// A 36001-entry table built from core::lane_pixel_cost for the current yaw makes the per-cell
+/// A 65536-entry table built from core::lane_pixel_cost for the current yaw makes the per-cell
 /// work one lookup (the values are exactly Algorithm 1's, pixel by pixel).
 class LaneLayer final : public Layer {
  public:
@@ -46,7 +46,7 @@ class LaneLayer final : public Layer {
   std::optional<core::GridGeometry> reference_;
   core::TripleBuffer<Input> input_;
   double computed_yaw_ = std::numeric_limits<double>::quiet_NaN();
-  std::array<std::uint8_t, core::kMaxLanePixel + 1> table_{};
+  std::array<std::uint8_t, 65536> table_{};  ///< cost per 16-bit pixel value
 };
 
 }  // namespace amr::costmap

@@ -16,10 +16,10 @@ class Layer;
 
 /// What a layer sees during one composition (compose thread only).
 struct UpdateContext {
-  core::GridGeometry window;   ///< the master's geometry now (rolling: moves with the robot)
-  core::Nanoseconds now{0};    ///< costmap clock
-  bool has_robot = false;      ///< false until this robot's first pose arrived
-  RobotPose robot;             ///< this robot's newest pose
+  core::GridGeometry window;      ///< the master's geometry now (rolling: moves with the robot)
+  core::Nanoseconds now{0};       ///< costmap clock
+  bool has_robot = false;         ///< false until this robot's first pose arrived
+  RobotPose robot;                ///< this robot's newest pose
   std::span<Layer* const> below;  ///< enabled layers composed before this one, in order
 };
 

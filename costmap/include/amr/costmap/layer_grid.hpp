@@ -14,13 +14,10 @@ struct CellWindow {
   int x1 = 0;
   int y1 = 0;
 
-  static constexpr CellWindow full(int width, int height) noexcept {
-    return {0, 0, width, height};
-  }
+  static constexpr CellWindow full(int width, int height) noexcept { return {0, 0, width, height}; }
   constexpr bool empty() const noexcept { return x0 >= x1 || y0 >= y1; }
   constexpr std::size_t cell_count() const noexcept {
-    return empty() ? 0U
-                   : static_cast<std::size_t>(x1 - x0) * static_cast<std::size_t>(y1 - y0);
+    return empty() ? 0U : static_cast<std::size_t>(x1 - x0) * static_cast<std::size_t>(y1 - y0);
   }
   /// Smallest window holding both (an empty side is ignored).
   constexpr CellWindow united(const CellWindow& o) const noexcept {
@@ -96,9 +93,7 @@ class LayerGrid {
   }
 
   void fill(const CellWindow& w, std::uint8_t value) noexcept {
-    for_each_run(w, [value](int, int, std::uint8_t* p, int n) {
-      std::fill(p, p + n, value);
-    });
+    for_each_run(w, [value](int, int, std::uint8_t* p, int n) { std::fill(p, p + n, value); });
   }
 
   const std::vector<std::uint8_t>& storage() const noexcept { return cells_; }

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 
@@ -28,8 +29,7 @@ class WindowSampler {
           sx = x + dx_;
           sy = y + dy_;
         } else {
-          const core::Cell c = source_.world_to_cell_unchecked(
-              window_.cell_center({x, y}));
+          const core::Cell c = source_.world_to_cell_unchecked(window_.cell_center({x, y}));
           sx = c.x;
           sy = c.y;
         }
@@ -44,7 +44,48 @@ class WindowSampler {
     }
   }
 
+  /// Run-wise form for filling a LayerGrid over `w`: inside(dst, source_index, n) for n
+  /// consecutive window cells mapping to n consecutive source cells, outside(dst, n) for cells
+  /// off the source grid. Aligned grids give whole runs; otherwise runs of one cell.
+  template <class Inside, class Outside>
+  void fill_runs(LayerGrid& grid, const CellWindow& w, Inside&& inside, Outside&& outside) const {
+    grid.for_each_run(w, [&](int y, int x, std::uint8_t* dst, int n) {
+      if (!aligned_) {
+        for (int i = 0; i < n; ++i) {
+          const core::Cell c = source_.world_to_cell_unchecked(window_.cell_center({x + i, y}));
+          if (c.x >= 0 && c.y >= 0 && c.x < source_.width && c.y < source_.height) {
+            inside(dst + i, index_of(c.x, c.y), 1);
+          } else {
+            outside(dst + i, 1);
+          }
+        }
+        return;
+      }
+      const int sy = y + dy_;
+      if (sy < 0 || sy >= source_.height) {
+        outside(dst, n);
+        return;
+      }
+      const int sx0 = x + dx_;
+      const int lead = std::clamp(-sx0, 0, n);                   // cells left of the source
+      const int end = std::clamp(source_.width - sx0, lead, n);  // first cell right of it
+      if (lead > 0) {
+        outside(dst, lead);
+      }
+      if (end > lead) {
+        inside(dst + lead, index_of(sx0 + lead, sy), end - lead);
+      }
+      if (n > end) {
+        outside(dst + end, n - end);
+      }
+    });
+  }
+
  private:
+  std::size_t index_of(int sx, int sy) const noexcept {
+    return static_cast<std::size_t>(sy) * static_cast<std::size_t>(source_.width) +
+           static_cast<std::size_t>(sx);
+  }
   core::GridGeometry window_;
   core::GridGeometry source_;
   bool aligned_ = false;
