@@ -1,0 +1,129 @@
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "amr/core/clock.hpp"
+#include "amr/core/region.hpp"
+#include "amr/core/result.hpp"
+#include "amr/traffic/arbiter_journal.hpp"
+#include "amr/traffic/ticket.hpp"
+
+namespace amr::traffic {
+
+struct ArbiterConfig {
+  /// [priority / s] how fast a waiting request gains rank. Two requests' order depends on
+  /// (priority - ageing * request time), so a robot with priority p waiting since t is served
+  /// before any request of priority p + d made after t + d / ageing: nobody starves.
+  double ageing_per_s = 0.1;
+};
+
+/// One region as shown on `/region_state` and by `amr ctl status`.
+struct RegionStatus {
+  std::string region_id;
+  std::string holder;               ///< robot id, empty when free
+  bool holder_lost = false;         ///< the holder's liveliness lapsed: "held by a lost robot"
+  bool holder_unconfirmed = false;  ///< restored from the journal, holder not heard from yet
+  std::vector<std::string> queue;   ///< waiting robots, next first
+  friend bool operator==(const RegionStatus&, const RegionStatus&) = default;
+};
+
+/// The region filter server (paper, Algorithm 2), free of DDS and deterministic.
+///
+/// Rules: at most one holder per region, ever. A reserve of several regions is granted whole
+/// or queued whole. Waiting requests are ranked by priority, then request time, with ageing
+/// (ArbiterConfig); a request also keeps lower-ranked ones off the regions it waits for, so a
+/// multi-region request is not starved by single-region ones. A holder whose liveliness is
+/// lost keeps its regions ("held by a lost robot") until its last known position is outside
+/// the region's inflation region, it comes back and releases, or an operator releases.
+/// Duplicate, stale and malformed tickets are denied and change nothing.
+///
+/// With a journal, every change is durable before the answer leaves: a failed write denies
+/// the ticket and leaves the state as it was. Not thread-safe: one thread (the server's
+/// ticket handler) owns it.
+class RegionArbiter {
+ public:
+  RegionArbiter(ArbiterConfig config, std::vector<core::Region> regions, const core::Clock& clock,
+                ArbiterJournal* journal = nullptr);
+
+  /// Rebuilds holders and ticket cursors from the journal. Restored holders count as
+  /// unconfirmed and not alive until they are heard from (ticket or liveliness). Holders of
+  /// regions no longer configured are dropped (listed in the returned replay's problem text).
+  core::Result<JournalReplay> restore();
+
+  /// Handles one `/ticket`; returns the replies to send (the answer to this ticket first,
+  /// then grants or place changes it caused for others).
+  std::vector<TicketReply> handle(const Ticket& ticket);
+
+  /// Liveliness of a robot's pose writer (the fleet relay reports it).
+  std::vector<TicketReply> set_robot_alive(const std::string& robot_id, bool alive);
+  /// Last known position of a robot [m], used when it is lost.
+  std::vector<TicketReply> update_robot_position(const std::string& robot_id, core::Vec2 position);
+
+  /// Operator release (`amr ctl release REGION`): frees the region whoever holds it.
+  core::Result<std::vector<TicketReply>> operator_release(const std::string& region_id);
+
+  /// New region definitions (reload). Holders of removed regions are released and requests
+  /// naming them denied, with reason region_removed.
+  std::vector<TicketReply> set_regions(std::vector<core::Region> regions);
+
+  std::vector<RegionStatus> region_states() const;
+  std::optional<std::string> holder_of(const std::string& region_id) const;
+  bool is_alive(const std::string& robot_id) const;
+  /// Increments on every change of holders, queue or liveliness (publish region_state then).
+  std::uint64_t version() const noexcept { return version_; }
+  const std::vector<core::Region>& regions() const noexcept { return regions_; }
+
+ private:
+  struct Waiter {
+    std::string robot_id;
+    std::vector<std::string> region_ids;
+    std::uint64_t session = 0;
+    std::uint64_t seq = 0;
+    std::int32_t priority = 0;
+    core::Nanoseconds requested_at{0};
+    std::uint64_t order = 0;  ///< arrival counter, the last tie-breaker
+    std::uint32_t reported_place = 0;
+  };
+  struct RobotInfo {
+    TicketCursor cursor;
+    bool has_cursor = false;
+    bool alive = true;
+    bool unconfirmed = false;
+    std::optional<core::Vec2> position;
+  };
+  struct State {
+    std::map<std::string, std::string> holders;  ///< region id -> robot id
+    std::vector<Waiter> queue;                   ///< kept sorted by rank
+    std::map<std::string, RobotInfo> robots;
+    std::uint64_t next_order = 0;
+  };
+
+  const core::Region* find_region(const std::string& id) const;
+  std::optional<TicketReply> validate(const Ticket& ticket) const;
+  TicketReply deny(const Ticket& t, ReplyReason reason, std::string detail) const;
+  void reserve(const Ticket& t, std::vector<TicketReply>& out);
+  void release(const Ticket& t, std::vector<TicketReply>& out);
+  void free_region(const std::string& region_id);
+  void grant(const std::string& region_id, const std::string& robot_id);
+  /// Grants what can be granted, in rank order; appends grants and changed places to `out`.
+  void serve_queue(std::vector<TicketReply>& out);
+  std::uint32_t place_of(std::size_t index) const;
+  void sort_queue();
+  void release_lost_outside(const std::string& robot_id, std::vector<TicketReply>& out);
+  /// Journals pending_ and bumps the version; on failure restores `backup`.
+  bool commit(State backup);
+
+  ArbiterConfig config_;
+  std::vector<core::Region> regions_;
+  const core::Clock* clock_;
+  ArbiterJournal* journal_;
+  State state_;
+  std::vector<JournalRecord> pending_;
+  std::uint64_t version_ = 0;
+};
+
+}  // namespace amr::traffic
