@@ -1,0 +1,64 @@
+#pragma once
+
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+
+#include "amr/config/comm_config.hpp"
+#include "amr/core/result.hpp"
+
+namespace amr::comm {
+
+/// [bytes] shared-memory segment per participant: room for a 2000 x 2000 16-bit lane mask
+/// (8 MB) plus headroom, so a whole grid fits in one segment.
+inline constexpr std::uint32_t kShmSegmentBytes = 24U * 1024U * 1024U;
+
+/// Participant QoS for a transport profile (DESIGN.md):
+///   local:   shared memory + UDPv4 on 127.0.0.1 only, no multicast; discovery by unicast to
+///            the well-known ports of 127.0.0.1 (initial peers);
+///   network: UDPv4 on the configured interfaces (IPv4 addresses) + shared memory for
+///            processes on the same host;
+///   discovery_server "host:port": the participant is a client of that Fast DDS discovery
+///            server (`fastdds discovery -i 0 -l host -p port`) instead of simple discovery.
+/// Errors (bad profile, bad address) name the field.
+core::Result<eprosima::fastdds::dds::DomainParticipantQos> participant_qos(
+    const config::CommConfig& config, const std::string& name);
+
+/// Owns a DomainParticipant; deletes its entities and itself on destruction.
+class Participant {
+ public:
+  static core::Result<std::shared_ptr<Participant>> create(const config::CommConfig& config,
+                                                           const std::string& name);
+  ~Participant();
+  Participant(const Participant&) = delete;
+  Participant& operator=(const Participant&) = delete;
+
+  eprosima::fastdds::dds::DomainParticipant* get() const noexcept { return participant_; }
+  int domain_id() const noexcept { return domain_id_; }
+
+  /// The topic of that name, created (and its type registered) on first use. Start-up only.
+  core::Result<eprosima::fastdds::dds::Topic*> topic(const std::string& name,
+                                                     eprosima::fastdds::dds::TypeSupport type);
+  eprosima::fastdds::dds::Publisher* publisher() const noexcept { return publisher_; }
+  eprosima::fastdds::dds::Subscriber* subscriber() const noexcept { return subscriber_; }
+
+ private:
+  Participant(eprosima::fastdds::dds::DomainParticipant* p, int domain_id)
+      : participant_(p), domain_id_(domain_id) {}
+  eprosima::fastdds::dds::DomainParticipant* participant_;
+  eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
+  eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
+  int domain_id_;
+  std::mutex mutex_;
+  std::map<std::string, eprosima::fastdds::dds::Topic*> topics_;
+};
+
+}  // namespace amr::comm

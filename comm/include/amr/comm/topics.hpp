@@ -1,0 +1,29 @@
+#pragma once
+
+#include <string>
+#include <string_view>
+
+namespace amr::comm {
+
+/// The topics of DESIGN.md. QoS per topic comes from topic_qos() (qos.hpp).
+enum class Topic {
+  map,
+  prohibition_mask,
+  lane_mask,
+  regions,
+  pose,  ///< one per robot: /<robot>/pose
+  multi_robot,
+  ticket,
+  ticket_reply,
+  region_state,
+};
+
+/// ROS 2 name of a topic ("/map", "/amr_a/pose"); `robot_id` is used for Topic::pose only.
+std::string ros_name(Topic topic, std::string_view robot_id = {});
+/// DDS topic name under the ROS 2 mapping: "rt" + ROS name ("rt/map", "rt/amr_a/pose").
+std::string dds_name(Topic topic, std::string_view robot_id = {});
+/// A robot id usable in a topic name: non-empty, [A-Za-z0-9_], not starting with a digit
+/// (the ROS 2 name rules), so /<robot>/pose is a valid name.
+bool valid_robot_id(std::string_view robot_id) noexcept;
+
+}  // namespace amr::comm

@@ -1,0 +1,338 @@
+#include "amr/comm/dds_ports.hpp"
+
+#include <map>
+#include <mutex>
+
+#include "amr/comm/converters.hpp"
+#include "amr/comm/participant.hpp"
+#include "amr/comm/typed_pubsub.hpp"
+#include "amr/msg/amr_msgsPubSubTypes.h"
+
+namespace amr::comm {
+namespace {
+
+template <class M, class P>
+using WriterPtr = std::unique_ptr<Writer<M, P>>;
+template <class M, class P>
+using ReaderPtr = std::unique_ptr<Reader<M, P>>;
+
+using Grid8Writer = WriterPtr<msg::Grid8, msg::Grid8PubSubType>;
+using Grid16Writer = WriterPtr<msg::Grid16, msg::Grid16PubSubType>;
+
+core::Error write_failed(Topic topic) {
+  return core::make_error(core::ErrorCode::io_error, "write on " + dds_name(topic) + " failed");
+}
+
+template <class W, class S>
+core::Status convert_and_write(W& writer, const S& sample, Topic topic) {
+  auto m = to_msg(sample);
+  if (!m) {
+    return m.error();
+  }
+  if (!writer->write(*m)) {
+    return write_failed(topic);
+  }
+  return {};
+}
+
+/// Converts a received message and hands it on, or reports why it was dropped.
+template <class M, class Handler>
+auto accept(Topic topic, Handler* handler, std::function<void(const Rejection&)>* rejected) {
+  return [topic, handler, rejected](M&& m, const SampleMeta&) {
+    auto v = from_msg(m);
+    if (!v) {
+      if (*rejected) {
+        (*rejected)(Rejection{topic, v.error().message});
+      }
+      return;
+    }
+    if (*handler) {
+      (*handler)(*v);
+    }
+  };
+}
+
+template <class T>
+core::Result<T> unwrap(core::Result<T>&& r, std::string_view what) {
+  if (!r) {
+    return core::make_error(r.error().code, std::string(what) + ": " + r.error().message);
+  }
+  return std::move(r);
+}
+
+class DdsServerPort final : public ServerPort {
+ public:
+  core::Status init(const config::CommConfig& config, const std::string& name) {
+    auto p = Participant::create(config, name);
+    if (!p) {
+      return p.error();
+    }
+    participant_ = *p;
+    if (auto s = make(map_, Topic::map); !s)
+      return s;
+    if (auto s = make(prohibition_, Topic::prohibition_mask); !s)
+      return s;
+    if (auto s = make(lane_, Topic::lane_mask); !s)
+      return s;
+    if (auto s = make(regions_, Topic::regions); !s)
+      return s;
+    if (auto s = make(multi_robot_, Topic::multi_robot); !s)
+      return s;
+    if (auto s = make(reply_, Topic::ticket_reply); !s)
+      return s;
+    if (auto s = make(state_, Topic::region_state); !s)
+      return s;
+    return {};
+  }
+
+  core::Status start(ServerHandlers handlers) override {
+    handlers_ = std::move(handlers);
+    auto r = Reader<msg::Ticket, msg::TicketPubSubType>::create(
+        participant_, Topic::ticket, {},
+        accept<msg::Ticket>(Topic::ticket, &handlers_.on_ticket, &handlers_.on_rejected));
+    if (!r) {
+      return r.error();
+    }
+    ticket_ = std::move(*r);
+    return {};
+  }
+
+  core::Status watch_robot(const std::string& robot_id) override {
+    if (!valid_robot_id(robot_id)) {
+      return core::make_error(core::ErrorCode::invalid_argument,
+                              "invalid robot id \"" + robot_id + "\"");
+    }
+    std::lock_guard lock(mutex_);
+    if (poses_.contains(robot_id)) {
+      return {};
+    }
+    auto on_pose = [this, robot_id](msg::RobotPose&& m, const SampleMeta&) {
+      auto v = from_msg(m);
+      if (v && v->robot_id != robot_id) {
+        v = core::make_error(core::ErrorCode::invalid_argument,
+                             "pose of \"" + v->robot_id + "\" on the topic of " + robot_id);
+      }
+      if (!v) {
+        if (handlers_.on_rejected) {
+          handlers_.on_rejected(Rejection{Topic::pose, v.error().message});
+        }
+        return;
+      }
+      if (handlers_.on_pose) {
+        handlers_.on_pose(*v);
+      }
+    };
+    auto on_live = [this, robot_id](bool alive) {
+      if (handlers_.on_robot_liveliness) {
+        handlers_.on_robot_liveliness(robot_id, alive);
+      }
+    };
+    auto r = Reader<msg::RobotPose, msg::RobotPosePubSubType>::create(participant_, Topic::pose,
+                                                                      robot_id, on_pose, on_live);
+    if (!r) {
+      return r.error();
+    }
+    poses_[robot_id] = std::move(*r);
+    return {};
+  }
+
+  core::Status publish_map(const Grid8Sample& g) override {
+    return convert_and_write(map_, g, Topic::map);
+  }
+  core::Status publish_prohibition_mask(const Grid8Sample& g) override {
+    return convert_and_write(prohibition_, g, Topic::prohibition_mask);
+  }
+  core::Status publish_lane_mask(const Grid16Sample& g) override {
+    return convert_and_write(lane_, g, Topic::lane_mask);
+  }
+  core::Status publish_regions(const RegionsSample& r) override {
+    return convert_and_write(regions_, r, Topic::regions);
+  }
+  core::Status publish_multi_robot(const std::vector<FleetEntry>& fleet,
+                                   std::int64_t stamp_ns) override {
+    auto m = to_msg(fleet, stamp_ns);
+    if (!m) {
+      return m.error();
+    }
+    return multi_robot_->write(*m) ? core::Status{} : write_failed(Topic::multi_robot);
+  }
+  core::Status publish_ticket_reply(const traffic::TicketReply& reply) override {
+    return convert_and_write(reply_, reply, Topic::ticket_reply);
+  }
+  core::Status publish_region_state(const std::vector<traffic::RegionStatus>& states,
+                                    std::int64_t stamp_ns) override {
+    auto m = to_msg(states, stamp_ns);
+    if (!m) {
+      return m.error();
+    }
+    return state_->write(*m) ? core::Status{} : write_failed(Topic::region_state);
+  }
+
+  ~DdsServerPort() override {
+    // Readers first: their listeners use handlers_.
+    ticket_.reset();
+    std::lock_guard lock(mutex_);
+    poses_.clear();
+  }
+
+ private:
+  template <class W>
+  core::Status make(W& writer, Topic topic) {
+    using WriterT = typename W::element_type;
+    auto w = WriterT::create(participant_, topic);
+    if (!w) {
+      return w.error();
+    }
+    writer = std::move(*w);
+    return {};
+  }
+
+  std::shared_ptr<Participant> participant_;
+  ServerHandlers handlers_;
+  Grid8Writer map_;
+  Grid8Writer prohibition_;
+  Grid16Writer lane_;
+  WriterPtr<msg::RegionList, msg::RegionListPubSubType> regions_;
+  WriterPtr<msg::MultiRobot, msg::MultiRobotPubSubType> multi_robot_;
+  WriterPtr<msg::TicketReply, msg::TicketReplyPubSubType> reply_;
+  WriterPtr<msg::RegionStateList, msg::RegionStateListPubSubType> state_;
+  ReaderPtr<msg::Ticket, msg::TicketPubSubType> ticket_;
+  std::mutex mutex_;
+  std::map<std::string, ReaderPtr<msg::RobotPose, msg::RobotPosePubSubType>> poses_;
+};
+
+class DdsRobotPort final : public RobotPort {
+ public:
+  explicit DdsRobotPort(std::string robot_id) : robot_id_(std::move(robot_id)) {}
+
+  core::Status init(const config::CommConfig& config) {
+    auto p = Participant::create(config, robot_id_);
+    if (!p) {
+      return p.error();
+    }
+    participant_ = *p;
+    auto pose = Writer<msg::RobotPose, msg::RobotPosePubSubType>::create(participant_, Topic::pose,
+                                                                         robot_id_);
+    if (!pose) {
+      return pose.error();
+    }
+    pose_ = std::move(*pose);
+    auto ticket = Writer<msg::Ticket, msg::TicketPubSubType>::create(participant_, Topic::ticket);
+    if (!ticket) {
+      return ticket.error();
+    }
+    ticket_ = std::move(*ticket);
+    return {};
+  }
+
+  core::Status start(RobotHandlers handlers) override {
+    h_ = std::move(handlers);
+    auto* rej = &h_.on_rejected;
+    auto map = Reader<msg::Grid8, msg::Grid8PubSubType>::create(
+        participant_, Topic::map, {}, accept<msg::Grid8>(Topic::map, &h_.on_map, rej));
+    auto pro = Reader<msg::Grid8, msg::Grid8PubSubType>::create(
+        participant_, Topic::prohibition_mask, {},
+        accept<msg::Grid8>(Topic::prohibition_mask, &h_.on_prohibition_mask, rej));
+    auto lane = Reader<msg::Grid16, msg::Grid16PubSubType>::create(
+        participant_, Topic::lane_mask, {},
+        accept<msg::Grid16>(Topic::lane_mask, &h_.on_lane_mask, rej));
+    auto regions = Reader<msg::RegionList, msg::RegionListPubSubType>::create(
+        participant_, Topic::regions, {},
+        accept<msg::RegionList>(Topic::regions, &h_.on_regions, rej));
+    auto fleet = Reader<msg::MultiRobot, msg::MultiRobotPubSubType>::create(
+        participant_, Topic::multi_robot, {},
+        accept<msg::MultiRobot>(Topic::multi_robot, &h_.on_multi_robot, rej));
+    auto reply = Reader<msg::TicketReply, msg::TicketReplyPubSubType>::create(
+        participant_, Topic::ticket_reply, {},
+        accept<msg::TicketReply>(Topic::ticket_reply, &h_.on_ticket_reply, rej));
+    auto presence = [this](int matched) {
+      const bool present = matched > 0;
+      if (present != server_present_.exchange(present) && h_.on_server_presence) {
+        h_.on_server_presence(present);
+      }
+    };
+    auto state = Reader<msg::RegionStateList, msg::RegionStateListPubSubType>::create(
+        participant_, Topic::region_state, {},
+        accept<msg::RegionStateList>(Topic::region_state, &h_.on_region_state, rej), {}, presence);
+    for (const core::Error* e :
+         {map ? nullptr : &map.error(), pro ? nullptr : &pro.error(),
+          lane ? nullptr : &lane.error(), regions ? nullptr : &regions.error(),
+          fleet ? nullptr : &fleet.error(), reply ? nullptr : &reply.error(),
+          state ? nullptr : &state.error()}) {
+      if (e != nullptr) {
+        return *e;
+      }
+    }
+    map_ = std::move(*map);
+    prohibition_ = std::move(*pro);
+    lane_ = std::move(*lane);
+    regions_ = std::move(*regions);
+    fleet_ = std::move(*fleet);
+    reply_ = std::move(*reply);
+    state_ = std::move(*state);
+    return {};
+  }
+
+  core::Status publish_pose(const RobotPoseSample& pose) override {
+    if (pose.robot_id != robot_id_) {
+      return core::make_error(core::ErrorCode::invalid_argument,
+                              "pose of \"" + pose.robot_id + "\" sent by " + robot_id_);
+    }
+    return convert_and_write(pose_, pose, Topic::pose);
+  }
+  core::Status send_ticket(const traffic::Ticket& ticket) override {
+    return convert_and_write(ticket_, ticket, Topic::ticket);
+  }
+  const std::string& robot_id() const noexcept override { return robot_id_; }
+
+  ~DdsRobotPort() override {
+    map_.reset();
+    prohibition_.reset();
+    lane_.reset();
+    regions_.reset();
+    fleet_.reset();
+    reply_.reset();
+    state_.reset();
+  }
+
+ private:
+  std::string robot_id_;
+  std::shared_ptr<Participant> participant_;
+  RobotHandlers h_;
+  std::atomic<bool> server_present_{false};
+  WriterPtr<msg::RobotPose, msg::RobotPosePubSubType> pose_;
+  WriterPtr<msg::Ticket, msg::TicketPubSubType> ticket_;
+  ReaderPtr<msg::Grid8, msg::Grid8PubSubType> map_;
+  ReaderPtr<msg::Grid8, msg::Grid8PubSubType> prohibition_;
+  ReaderPtr<msg::Grid16, msg::Grid16PubSubType> lane_;
+  ReaderPtr<msg::RegionList, msg::RegionListPubSubType> regions_;
+  ReaderPtr<msg::MultiRobot, msg::MultiRobotPubSubType> fleet_;
+  ReaderPtr<msg::TicketReply, msg::TicketReplyPubSubType> reply_;
+  ReaderPtr<msg::RegionStateList, msg::RegionStateListPubSubType> state_;
+};
+
+}  // namespace
+
+core::Result<std::unique_ptr<ServerPort>> make_dds_server_port(const config::CommConfig& config,
+                                                               const std::string& name) {
+  auto port = std::make_unique<DdsServerPort>();
+  if (auto s = port->init(config, name); !s) {
+    return s.error();
+  }
+  return std::unique_ptr<ServerPort>(std::move(port));
+}
+
+core::Result<std::unique_ptr<RobotPort>> make_dds_robot_port(const config::CommConfig& config,
+                                                             const std::string& robot_id) {
+  if (!valid_robot_id(robot_id)) {
+    return core::make_error(core::ErrorCode::invalid_argument,
+                            "invalid robot id \"" + robot_id + "\"");
+  }
+  auto port = std::make_unique<DdsRobotPort>(robot_id);
+  if (auto s = port->init(config); !s) {
+    return s.error();
+  }
+  return std::unique_ptr<RobotPort>(std::move(port));
+}
+
+}  // namespace amr::comm

@@ -1,0 +1,88 @@
+#include "amr/comm/qos.hpp"
+
+namespace amr::comm {
+namespace dds = eprosima::fastdds::dds;
+
+TopicQosSpec topic_qos(Topic topic) {
+  TopicQosSpec s;
+  switch (topic) {
+    case Topic::map:
+    case Topic::prohibition_mask:
+    case Topic::lane_mask:
+      s.transient_local = true;
+      s.large = true;
+      break;
+    case Topic::regions:
+    case Topic::region_state:
+      s.transient_local = true;
+      break;
+    case Topic::pose:
+      // Rate data: the newest sample is all that matters, a lost one is replaced by the next.
+      s.reliable = false;
+      s.liveliness_lease = kPoseLivelinessLease;
+      break;
+    case Topic::multi_robot:
+      s.reliable = false;
+      break;
+    case Topic::ticket:
+    case Topic::ticket_reply:
+      // Every ticket and reply counts; a burst (reconnect of a fleet) must not drop any.
+      s.depth = 64;
+      break;
+  }
+  return s;
+}
+
+namespace {
+
+eprosima::fastrtps::Duration_t to_duration(core::Nanoseconds t) {
+  if (t.count() == 0) {
+    return eprosima::fastrtps::c_TimeInfinite;
+  }
+  const auto sec = static_cast<std::int32_t>(t.count() / 1'000'000'000);
+  const auto nsec = static_cast<std::uint32_t>(t.count() % 1'000'000'000);
+  return eprosima::fastrtps::Duration_t(sec, nsec);
+}
+
+template <class Q>
+void apply_common(Q& q, const TopicQosSpec& s) {
+  q.reliability().kind =
+      s.reliable ? dds::RELIABLE_RELIABILITY_QOS : dds::BEST_EFFORT_RELIABILITY_QOS;
+  q.durability().kind =
+      s.transient_local ? dds::TRANSIENT_LOCAL_DURABILITY_QOS : dds::VOLATILE_DURABILITY_QOS;
+  q.history().kind = dds::KEEP_LAST_HISTORY_QOS;
+  q.history().depth = s.depth;
+  q.liveliness().kind = dds::AUTOMATIC_LIVELINESS_QOS;
+  q.liveliness().lease_duration = to_duration(s.liveliness_lease);
+  if (s.liveliness_lease.count() > 0) {
+    q.liveliness().announcement_period = to_duration(s.liveliness_lease / 4);
+  }
+  // Unbounded sequences: size the history to each sample rather than to a nominal bound.
+  q.endpoint().history_memory_policy =
+      eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
+}
+
+}  // namespace
+
+dds::DataWriterQos writer_qos(Topic topic) {
+  const TopicQosSpec s = topic_qos(topic);
+  dds::DataWriterQos q = dds::DATAWRITER_QOS_DEFAULT;
+  apply_common(q, s);
+  if (s.large) {
+    q.publish_mode().kind = dds::ASYNCHRONOUS_PUBLISH_MODE;
+  }
+  if (s.reliable) {
+    // Resend lost fragments quickly: a 4 MB grid is ~70 fragments over UDP.
+    q.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(0, 100'000'000);
+  }
+  return q;
+}
+
+dds::DataReaderQos reader_qos(Topic topic) {
+  const TopicQosSpec s = topic_qos(topic);
+  dds::DataReaderQos q = dds::DATAREADER_QOS_DEFAULT;
+  apply_common(q, s);
+  return q;
+}
+
+}  // namespace amr::comm

@@ -1,0 +1,4 @@
+amr_add_test(test_comm_converters SOURCES test_converters.cpp test_topics_qos.cpp
+             LIBS amr_comm LABELS unit)
+amr_add_test(test_comm_port_contract SOURCES test_port_contract.cpp
+             LIBS amr_comm LABELS unit THREADED TIMEOUT 120)

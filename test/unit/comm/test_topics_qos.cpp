@@ -1,0 +1,92 @@
+#include <gtest/gtest.h>
+
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+
+#include "amr/comm/participant.hpp"
+#include "amr/comm/qos.hpp"
+#include "amr/comm/topics.hpp"
+
+namespace amr::comm {
+namespace {
+
+TEST(Topics, Ros2NameMapping) {
+  EXPECT_EQ(dds_name(Topic::map), "rt/map");
+  EXPECT_EQ(dds_name(Topic::pose, "amr_a"), "rt/amr_a/pose");
+  EXPECT_EQ(ros_name(Topic::region_state), "/region_state");
+  EXPECT_EQ(dds_name(Topic::ticket_reply), "rt/ticket_reply");
+  EXPECT_TRUE(valid_robot_id("amr_a1"));
+  EXPECT_FALSE(valid_robot_id("1amr"));
+  EXPECT_FALSE(valid_robot_id("amr/a"));
+  EXPECT_FALSE(valid_robot_id(""));
+}
+
+TEST(Qos, FollowsTheDesignTable) {
+  for (Topic t : {Topic::map, Topic::prohibition_mask, Topic::lane_mask, Topic::regions}) {
+    const auto s = topic_qos(t);
+    EXPECT_TRUE(s.reliable);
+    EXPECT_TRUE(s.transient_local);
+    EXPECT_EQ(s.depth, 1);
+  }
+  EXPECT_TRUE(topic_qos(Topic::region_state).transient_local);
+  EXPECT_TRUE(topic_qos(Topic::ticket).reliable);
+  EXPECT_TRUE(topic_qos(Topic::ticket_reply).reliable);
+  EXPECT_FALSE(topic_qos(Topic::ticket).transient_local);
+  EXPECT_EQ(topic_qos(Topic::pose).depth, 1);
+  EXPECT_GT(topic_qos(Topic::pose).liveliness_lease.count(), 0);
+  EXPECT_EQ(topic_qos(Topic::multi_robot).depth, 1);
+
+  const auto w = writer_qos(Topic::map);
+  EXPECT_EQ(w.durability().kind, eprosima::fastdds::dds::TRANSIENT_LOCAL_DURABILITY_QOS);
+  EXPECT_EQ(w.reliability().kind, eprosima::fastdds::dds::RELIABLE_RELIABILITY_QOS);
+  EXPECT_EQ(w.publish_mode().kind, eprosima::fastdds::dds::ASYNCHRONOUS_PUBLISH_MODE);
+  const auto r = reader_qos(Topic::pose);
+  EXPECT_EQ(r.liveliness().lease_duration.seconds, 1);
+}
+
+TEST(ParticipantQos, LocalProfileIsSharedMemoryAndLoopbackUnicastOnly) {
+  config::CommConfig c;
+  c.domain_id = 12;
+  const auto q = participant_qos(c, "p");
+  ASSERT_TRUE(q.ok()) << q.error().message;
+  EXPECT_FALSE(q->transport().use_builtin_transports);
+  ASSERT_EQ(q->transport().user_transports.size(), 2U);
+  auto shm = std::dynamic_pointer_cast<eprosima::fastdds::rtps::SharedMemTransportDescriptor>(
+      q->transport().user_transports[0]);
+  ASSERT_TRUE(shm);
+  EXPECT_GE(shm->segment_size(), 2000U * 2000U * 2U);
+  auto udp = std::dynamic_pointer_cast<eprosima::fastdds::rtps::UDPv4TransportDescriptor>(
+      q->transport().user_transports[1]);
+  ASSERT_TRUE(udp);
+  EXPECT_EQ(udp->interfaceWhiteList, std::vector<std::string>{"127.0.0.1"});
+  const auto& b = q->wire_protocol().builtin;
+  EXPECT_TRUE(b.metatrafficMulticastLocatorList.empty());
+  ASSERT_EQ(b.initialPeersList.size(), 1U);
+  ASSERT_EQ(b.metatrafficUnicastLocatorList.size(), 1U);
+}
+
+TEST(ParticipantQos, BadProfilesNameTheField) {
+  config::CommConfig c;
+  c.transport = "network";
+  auto q = participant_qos(c, "p");
+  ASSERT_FALSE(q.ok());
+  EXPECT_NE(q.error().message.find("comm.interfaces"), std::string::npos);
+  c.interfaces = {"10.0.0.2"};
+  EXPECT_TRUE(participant_qos(c, "p").ok());
+  c.transport = "carrier_pigeon";
+  EXPECT_FALSE(participant_qos(c, "p").ok());
+  c.transport = "local";
+  c.discovery_server = "localhost";
+  q = participant_qos(c, "p");
+  ASSERT_FALSE(q.ok());
+  EXPECT_NE(q.error().message.find("comm.discovery_server"), std::string::npos);
+  c.discovery_server = "127.0.0.1:11811";
+  q = participant_qos(c, "p");
+  ASSERT_TRUE(q.ok());
+  EXPECT_EQ(q->wire_protocol().builtin.discovery_config.m_DiscoveryServers.size(), 1U);
+  c.domain_id = 300;
+  EXPECT_FALSE(participant_qos(c, "p").ok());
+}
+
+}  // namespace
+}  // namespace amr::comm
