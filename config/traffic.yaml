@@ -1,0 +1,20 @@
+# amr-traffic-server configuration. Paths are relative to this file; an empty path is not
+# published. Units: m, s, Hz.
+comm:
+  domain_id: 0
+  transport: local              # local (shared memory + 127.0.0.1) | network
+  interfaces: []                # for network: IPv4 addresses of the site interfaces
+  discovery_server: ""          # "IPv4:port" of a Fast DDS discovery server, or empty
+  secure: false
+  keystore: ""
+map: ""                         # map_server YAML of the static map
+prohibition_mask: ""            # map_server YAML (8-bit image)
+lane_mask: ""                   # YAML naming a 16-bit PNG (hundredths of a degree)
+regions: ""                     # region list: - {id, polygon: [[x, y], ...], margin, wait_points}
+robot_radius_m: 0.3             # default region margin = radius + 0.2
+robots: []                      # pose topics /<robot>/pose watched from the start
+journal: ""                     # arbiter journal (grants survive a restart); empty = none
+relay_rate_hz: 10.0             # /multi_robot rate
+control_socket: ""              # for `amr ctl`; empty = $XDG_RUNTIME_DIR or /tmp default
+arbiter:
+  ageing_per_s: 0.1             # priority gained per second of waiting (no starvation)

@@ -1,0 +1,102 @@
+// amr-traffic-server --config config/traffic.yaml
+#include <csignal>
+#include <iostream>
+#include <string>
+
+#include "amr/comm/dds_ports.hpp"
+#include "amr/config/config_error.hpp"
+#include "amr/config/regions_config.hpp"
+#include "amr/traffic/control_channel.hpp"
+#include "server_node.hpp"
+
+namespace {
+
+volatile std::sig_atomic_t g_stop = 0;
+volatile std::sig_atomic_t g_reload = 0;
+
+extern "C" void on_signal(int sig) {
+  if (sig == SIGHUP) {
+    g_reload = 1;
+  } else {
+    g_stop = 1;
+  }
+}
+
+constexpr const char* kUsage =
+    "usage: amr-traffic-server --config FILE\n"
+    "  Publishes map, masks and regions, relays poses, grants regions by ticket.\n"
+    "  SIGHUP or `amr ctl reload` republishes changed files.\n";
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string config_path;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--config" && i + 1 < argc) {
+      config_path = argv[++i];
+    } else if (a.rfind("--config=", 0) == 0) {
+      config_path = a.substr(9);
+    } else if (a == "--help" || a == "-h") {
+      std::cout << kUsage;
+      return 0;
+    } else {
+      std::cerr << "amr-traffic-server: unknown argument " << a << "\n" << kUsage;
+      return 2;
+    }
+  }
+  if (config_path.empty()) {
+    std::cerr << kUsage;
+    return 2;
+  }
+  try {
+    const auto config = amr::traffic::load_traffic_config(config_path);
+    amr::traffic::MapSources sources;
+    const double margin = amr::core::default_region_margin_m(config.robot_radius_m);
+    sources.regions =
+        [margin](
+            const std::filesystem::path& p) -> amr::core::Result<std::vector<amr::core::Region>> {
+      try {
+        return amr::config::load_regions_file(p, margin);
+      } catch (const amr::config::ConfigError& e) {
+        return amr::core::make_error(amr::core::ErrorCode::parse_error, e.what());
+      }
+    };
+    // Map and mask images: the costmap map_io plugs in here (sources.grid8 / grid16).
+    auto port = amr::comm::make_dds_server_port(config.comm);
+    if (!port) {
+      std::cerr << "amr-traffic-server: " << port.error().message << "\n";
+      return 1;
+    }
+    amr::core::SteadyClock clock;
+    amr::tools::TrafficServerNode node(config, sources, **port, clock);
+    if (auto s = node.start(); !s) {
+      std::cerr << "amr-traffic-server: " << s.error().message << "\n";
+      return 1;
+    }
+    auto control = amr::traffic::ControlServer::open(config.control_socket);
+    if (!control) {
+      std::cerr << "amr-traffic-server: " << control.error().message << "\n";
+      return 1;
+    }
+    std::signal(SIGHUP, on_signal);
+    std::signal(SIGINT, on_signal);
+    std::signal(SIGTERM, on_signal);
+    std::cerr << "amr-traffic-server: domain " << config.comm.domain_id << ", control "
+              << config.control_socket.string() << "\n";
+    while (g_stop == 0) {
+      control->poll(std::chrono::milliseconds(5),
+                    [&](const std::string& request) { return node.control(request); });
+      if (g_reload != 0) {
+        g_reload = 0;
+        std::cerr << node.reload();
+      }
+      node.process_events();
+      node.tick();
+    }
+    return 0;
+  } catch (const amr::config::ConfigError& e) {
+    std::cerr << "amr-traffic-server: " << e.what() << "\n";
+    return 1;
+  }
+}

@@ -1,0 +1,252 @@
+#include "server_node.hpp"
+
+#include <chrono>
+#include <iostream>
+#include <sstream>
+
+namespace amr::tools {
+
+TrafficServerNode::TrafficServerNode(traffic::TrafficConfig config, traffic::MapSources sources,
+                                     comm::ServerPort& port, const core::Clock& clock)
+    : config_(std::move(config)),
+      port_(&port),
+      clock_(&clock),
+      distribution_({config_.map, config_.prohibition_mask, config_.lane_mask, config_.regions},
+                    std::move(sources)) {}
+
+std::int64_t TrafficServerNode::wall_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+core::Status TrafficServerNode::start() {
+  const auto changes = distribution_.reload();
+  if (!changes.errors.empty()) {
+    std::string all;
+    for (const auto& e : changes.errors) {
+      all += (all.empty() ? "" : "; ") + e;
+    }
+    return core::make_error(core::ErrorCode::parse_error, all);
+  }
+  if (!config_.journal.empty()) {
+    storage_ = std::make_unique<traffic::FileJournalStorage>(config_.journal);
+    journal_ = std::make_unique<traffic::ArbiterJournal>(*storage_);
+  }
+  arbiter_ = std::make_unique<traffic::RegionArbiter>(
+      config_.arbiter, distribution_.regions().value, *clock_, journal_.get());
+  auto replay = arbiter_->restore();
+  if (!replay) {
+    return replay.error();
+  }
+  if (!replay->problem.empty()) {
+    std::cerr << "amr-traffic-server: journal " << config_.journal.string() << ": "
+              << replay->problem << "\n";
+  }
+  comm::ServerHandlers h;
+  h.on_ticket = [this](const traffic::Ticket& t) { post([this, t] { on_ticket(t); }); };
+  h.on_pose = [this](const comm::RobotPoseSample& p) {
+    post([this, p] {
+      relay_.on_pose({p.robot_id, p.pose, p.twist, p.radius_m, p.stamp_ns, true, true});
+      send(arbiter_->update_robot_position(p.robot_id, p.pose.position()));
+      if (!arbiter_->is_alive(p.robot_id)) {
+        send(arbiter_->set_robot_alive(p.robot_id, true));
+      }
+      publish_region_state_if_changed();
+    });
+  };
+  h.on_robot_liveliness = [this](const std::string& id, bool alive) {
+    post([this, id, alive] {
+      relay_.on_liveliness(id, alive);
+      send(arbiter_->set_robot_alive(id, alive));
+      publish_region_state_if_changed();
+    });
+  };
+  h.on_rejected = [](const comm::Rejection& r) {
+    std::cerr << "amr-traffic-server: rejected a sample on " << comm::ros_name(r.topic) << ": "
+              << r.reason << "\n";
+  };
+  if (auto s = port_->start(std::move(h)); !s) {
+    return s;
+  }
+  for (const auto& id : config_.robots) {
+    watch(id);
+  }
+  for (const auto& s : arbiter_->region_states()) {
+    if (!s.holder.empty()) {
+      watch(s.holder);  // restored holders: hear their liveliness
+    }
+  }
+  publish_changes(changes);
+  published_state_version_ = 0;
+  publish_region_state_if_changed();
+  return {};
+}
+
+void TrafficServerNode::post(std::function<void()> event) {
+  std::lock_guard lock(events_mutex_);
+  events_.push_back(std::move(event));
+}
+
+std::size_t TrafficServerNode::process_events() {
+  std::size_t n = 0;
+  for (;;) {
+    std::function<void()> e;
+    {
+      std::lock_guard lock(events_mutex_);
+      if (events_.empty()) {
+        return n;
+      }
+      e = std::move(events_.front());
+      events_.pop_front();
+    }
+    e();
+    ++n;
+  }
+}
+
+void TrafficServerNode::watch(const std::string& robot_id) {
+  if (watched_.insert(robot_id).second) {
+    if (auto s = port_->watch_robot(robot_id); !s) {
+      std::cerr << "amr-traffic-server: cannot watch " << robot_id << ": " << s.error().message
+                << "\n";
+    }
+  }
+}
+
+void TrafficServerNode::on_ticket(const traffic::Ticket& t) {
+  watch(t.robot_id);
+  const auto replies = arbiter_->handle(t);
+  for (const auto& r : replies) {
+    if (r.status == traffic::ReplyStatus::denied) {
+      std::cerr << "amr-traffic-server: denied " << traffic::to_string(t.action) << " of "
+                << t.robot_id << " seq " << t.seq << ": " << r.detail << "\n";
+    }
+  }
+  send(replies);
+  publish_region_state_if_changed();
+}
+
+void TrafficServerNode::send(const std::vector<traffic::TicketReply>& replies) {
+  for (const auto& r : replies) {
+    if (auto s = port_->publish_ticket_reply(r); !s) {
+      std::cerr << "amr-traffic-server: reply to " << r.robot_id << ": " << s.error().message
+                << "\n";
+    }
+  }
+}
+
+void TrafficServerNode::publish_region_state_if_changed() {
+  if (arbiter_->version() == published_state_version_) {
+    return;
+  }
+  published_state_version_ = arbiter_->version();
+  (void)port_->publish_region_state(arbiter_->region_states(), wall_ns());
+}
+
+void TrafficServerNode::publish_changes(const traffic::MapDistribution::Changes& c) {
+  const auto stamp = wall_ns();
+  auto report = [](const char* what, const core::Status& s) {
+    if (!s) {
+      std::cerr << "amr-traffic-server: publishing " << what << ": " << s.error().message << "\n";
+    }
+  };
+  if (c.map) {
+    report("map",
+           port_->publish_map({distribution_.map().value, distribution_.map().version, stamp}));
+  }
+  if (c.prohibition_mask) {
+    const auto& p = distribution_.prohibition_mask();
+    report("prohibition_mask", port_->publish_prohibition_mask({p.value, p.version, stamp}));
+  }
+  if (c.lane_mask) {
+    const auto& p = distribution_.lane_mask();
+    report("lane_mask", port_->publish_lane_mask({p.value, p.version, stamp}));
+  }
+  if (c.regions) {
+    const auto& p = distribution_.regions();
+    report("regions", port_->publish_regions({p.value, p.version, stamp}));
+  }
+}
+
+void TrafficServerNode::tick() {
+  const auto now = clock_->now();
+  if (now < next_relay_) {
+    return;
+  }
+  next_relay_ = now + core::from_seconds(1.0 / config_.relay_rate_hz);
+  std::vector<comm::FleetEntry> fleet;
+  for (const auto& t : relay_.fleet()) {
+    fleet.push_back({{t.robot_id, t.pose, t.twist, t.radius_m, t.stamp_ns}, t.alive});
+  }
+  if (!fleet.empty()) {
+    (void)port_->publish_multi_robot(fleet, wall_ns());
+  }
+}
+
+std::string TrafficServerNode::reload() {
+  const auto changes = distribution_.reload();
+  std::ostringstream out;
+  if (changes.regions) {
+    send(arbiter_->set_regions(distribution_.regions().value));
+    publish_region_state_if_changed();
+  }
+  publish_changes(changes);
+  out << (changes.errors.empty() ? "ok" : "error") << " reload:";
+  out << (changes.map ? " map" : "") << (changes.prohibition_mask ? " prohibition_mask" : "")
+      << (changes.lane_mask ? " lane_mask" : "") << (changes.regions ? " regions" : "")
+      << (changes.any() ? " republished" : " nothing changed") << "\n";
+  for (const auto& e : changes.errors) {
+    out << "  rejected: " << e << "\n";
+  }
+  return out.str();
+}
+
+std::string TrafficServerNode::status() const {
+  std::ostringstream out;
+  out << "ok\nrobots:\n";
+  for (const auto& t : relay_.fleet()) {
+    out << "  " << t.robot_id << "  x=" << t.pose.x << " y=" << t.pose.y << " yaw=" << t.pose.yaw
+        << "  " << (t.alive ? "alive" : "LOST") << "\n";
+  }
+  out << "regions:\n";
+  for (const auto& s : arbiter_->region_states()) {
+    out << "  " << s.region_id << "  holder=" << (s.holder.empty() ? "-" : s.holder)
+        << (s.holder_lost ? " (held by lost robot)" : "")
+        << (s.holder_unconfirmed ? " (restored, unconfirmed)" : "") << "  queue=[";
+    for (std::size_t i = 0; i < s.queue.size(); ++i) {
+      out << (i ? " " : "") << s.queue[i];
+    }
+    out << "]\n";
+  }
+  out << "masks:\n"
+      << "  map v" << distribution_.map().version << "\n"
+      << "  prohibition_mask v" << distribution_.prohibition_mask().version << "\n"
+      << "  lane_mask v" << distribution_.lane_mask().version << "\n"
+      << "  regions v" << distribution_.regions().version << "\n";
+  return out.str();
+}
+
+std::string TrafficServerNode::control(const std::string& request) {
+  std::istringstream in(request);
+  std::string verb, arg;
+  in >> verb >> arg;
+  if (verb == "status") {
+    return status();
+  }
+  if (verb == "reload") {
+    return reload();
+  }
+  if (verb == "release" && !arg.empty()) {
+    auto replies = arbiter_->operator_release(arg);
+    if (!replies) {
+      return "error " + replies.error().message + "\n";
+    }
+    send(*replies);
+    publish_region_state_if_changed();
+    return "ok released " + arg + "\n";
+  }
+  return "error unknown request \"" + request + "\" (status | release REGION | reload)\n";
+}
+
+}  // namespace amr::tools

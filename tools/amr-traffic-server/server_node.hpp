@@ -1,0 +1,69 @@
+#pragma once
+
+#include <deque>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <set>
+#include <string>
+
+#include "amr/comm/ports.hpp"
+#include "amr/core/clock.hpp"
+#include "amr/traffic/arbiter_journal.hpp"
+#include "amr/traffic/fleet_relay.hpp"
+#include "amr/traffic/map_distribution.hpp"
+#include "amr/traffic/region_arbiter.hpp"
+#include "amr/traffic/traffic_config.hpp"
+
+namespace amr::tools {
+
+/// The traffic management server: publishes map, masks and regions (transient-local),
+/// relays poses to `/multi_robot`, runs the region arbiter on `/ticket`, answers `amr ctl`.
+///
+/// Port handlers (Fast DDS listener threads) only queue events; one thread calls
+/// process_events() / tick() / control(), so the arbiter and relay need no locks.
+class TrafficServerNode {
+ public:
+  TrafficServerNode(traffic::TrafficConfig config, traffic::MapSources sources,
+                    comm::ServerPort& port, const core::Clock& clock);
+
+  /// Loads files, restores the journal, publishes everything. An error here is fatal.
+  core::Status start();
+  /// Handles every queued event (tickets, poses, liveliness); returns how many.
+  std::size_t process_events();
+  /// Publishes `/multi_robot` when its period has passed.
+  void tick();
+  /// One `amr ctl` request: "status", "release REGION", "reload". Reply starts ok / error.
+  std::string control(const std::string& request);
+  /// Re-reads the files and republishes what changed (SIGHUP, `amr ctl reload`).
+  std::string reload();
+
+  const traffic::RegionArbiter& arbiter() const noexcept { return *arbiter_; }
+  const traffic::FleetRelay& relay() const noexcept { return relay_; }
+
+ private:
+  void post(std::function<void()> event);
+  void on_ticket(const traffic::Ticket& t);
+  void send(const std::vector<traffic::TicketReply>& replies);
+  void publish_region_state_if_changed();
+  void publish_changes(const traffic::MapDistribution::Changes& changes);
+  void watch(const std::string& robot_id);
+  std::string status() const;
+  static std::int64_t wall_ns();
+
+  traffic::TrafficConfig config_;
+  comm::ServerPort* port_;
+  const core::Clock* clock_;
+  traffic::MapDistribution distribution_;
+  std::unique_ptr<traffic::FileJournalStorage> storage_;
+  std::unique_ptr<traffic::ArbiterJournal> journal_;
+  std::unique_ptr<traffic::RegionArbiter> arbiter_;
+  traffic::FleetRelay relay_;
+  std::set<std::string> watched_;
+  std::uint64_t published_state_version_ = 0;
+  core::Nanoseconds next_relay_{0};
+  std::mutex events_mutex_;
+  std::deque<std::function<void()>> events_;
+};
+
+}  // namespace amr::tools

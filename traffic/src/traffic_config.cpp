@@ -1,0 +1,69 @@
+#include "amr/traffic/traffic_config.hpp"
+
+#include <cstdlib>
+
+#include "amr/config/yaml_reader.hpp"
+
+namespace amr::traffic {
+
+std::filesystem::path default_control_socket() {
+  const char* runtime = std::getenv("XDG_RUNTIME_DIR");
+  const std::filesystem::path dir = runtime != nullptr && *runtime != '\0' ? runtime : "/tmp";
+  return dir / "amr-traffic-server.sock";
+}
+
+TrafficConfig load_traffic_config(const std::filesystem::path& path) {
+  const YAML::Node root = config::load_yaml_file(path);
+  config::IssueSink sink(path.string());
+  config::MapReader r(root, "", sink);
+  TrafficConfig c;
+  {
+    config::MapReader comm = r.section("comm");
+    config::read_section(comm, c.comm);
+  }
+  std::string map, prohibition, lane, regions, journal, socket;
+  r.field("map", map)
+      .field("prohibition_mask", prohibition)
+      .field("lane_mask", lane)
+      .field("regions", regions)
+      .field("robot_radius_m", c.robot_radius_m, config::greater_than(0.0))
+      .field("robots", c.robots)
+      .field("journal", journal)
+      .field("relay_rate_hz", c.relay_rate_hz, config::strictly_between(0.0, 1000.0))
+      .field("control_socket", socket);
+  {
+    config::MapReader arb = r.section("arbiter");
+    arb.field("ageing_per_s", c.arbiter.ageing_per_s, config::at_least(0.0));
+    arb.finish();
+  }
+  for (std::size_t i = 0; i < c.robots.size(); ++i) {
+    const std::string& id = c.robots[i];
+    bool ok = !id.empty() && !(id[0] >= '0' && id[0] <= '9');
+    for (const char ch : id) {
+      ok = ok && ((ch >= 'a' && ch <= 'z') || (ch >= 'A' && ch <= 'Z') ||
+                  (ch >= '0' && ch <= '9') || ch == '_');
+    }
+    if (!ok) {
+      r.report("robots", "expected robot ids of [A-Za-z_][A-Za-z0-9_]*, got \"" + id + "\"");
+    }
+  }
+  r.finish();
+  sink.throw_if_any();
+  const std::filesystem::path base = path.parent_path();
+  auto resolve = [&](const std::string& p) -> std::filesystem::path {
+    if (p.empty()) {
+      return {};
+    }
+    const std::filesystem::path fp(p);
+    return fp.is_absolute() ? fp : (base / fp).lexically_normal();
+  };
+  c.map = resolve(map);
+  c.prohibition_mask = resolve(prohibition);
+  c.lane_mask = resolve(lane);
+  c.regions = resolve(regions);
+  c.journal = resolve(journal);
+  c.control_socket = socket.empty() ? default_control_socket() : resolve(socket);
+  return c;
+}
+
+}  // namespace amr::traffic
