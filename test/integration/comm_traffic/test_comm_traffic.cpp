@@ -1,0 +1,206 @@
+// Server + robot processes over real Fast DDS (local profile). When run as root the whole
+// test re-executes itself inside a fresh network namespace (loopback only), so nothing it
+// sends can leave the machine or meet other tests; otherwise it uses the host loopback.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <fstream>
+#include <thread>
+
+#include "amr/comm/dds_ports.hpp"
+#include "amr/test_support/temp_dir.hpp"
+#include "amr/traffic/control_channel.hpp"
+#include "child_process.hpp"
+#include "server_node.hpp"
+
+namespace amr {
+namespace {
+
+using namespace std::chrono_literals;
+using test::ChildProcess;
+
+int unique_domain_id() {
+  static int counter = 0;
+  return 100 + (static_cast<int>(::getpid()) * 5 + counter++) % 120;
+}
+
+std::vector<std::string> robot(int domain, const std::string& id, const std::string& mode,
+                               std::vector<std::string> extra = {}) {
+  std::vector<std::string> argv{AMR_ROBOT_PROCESS, "--domain", std::to_string(domain), "--id", id,
+                                "--mode",          mode};
+  argv.insert(argv.end(), extra.begin(), extra.end());
+  return argv;
+}
+
+/// A region "narrow" on x in [4, 6], y in [-1, 1], margin 0.5.
+class ServerFixture : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    domain_ = unique_domain_id();
+    dir_.write("regions.yaml",
+               "- {id: narrow, polygon: [[4, -1], [6, -1], [6, 1], [4, 1]], margin: 0.5}\n");
+    socket_ = (dir_.path() / "ctl.sock").string();
+    dir_.write("traffic.yaml", "comm: {domain_id: " + std::to_string(domain_) +
+                                   "}\nregions: regions.yaml\njournal: arbiter.journal\n"
+                                   "control_socket: ctl.sock\nrelay_rate_hz: 20\n");
+  }
+  std::unique_ptr<ChildProcess> start_server() {
+    auto server = std::make_unique<ChildProcess>(std::vector<std::string>{
+        AMR_TRAFFIC_SERVER, "--config", (dir_.path() / "traffic.yaml").string()});
+    const auto deadline = std::chrono::steady_clock::now() + 10s;
+    while (std::chrono::steady_clock::now() < deadline) {
+      if (traffic::control_request(socket_, "status", 200ms).ok()) {
+        return server;
+      }
+      std::this_thread::sleep_for(50ms);
+    }
+    ADD_FAILURE() << "server did not come up";
+    return server;
+  }
+  std::string status() {
+    auto r = traffic::control_request(socket_, "status", 2000ms);
+    return r ? *r : "error " + r.error().message;
+  }
+  bool status_eventually(const std::string& needle, std::chrono::milliseconds timeout) {
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    while (std::chrono::steady_clock::now() < deadline) {
+      if (status().find(needle) != std::string::npos) {
+        return true;
+      }
+      std::this_thread::sleep_for(100ms);
+    }
+    return false;
+  }
+
+  int domain_ = 0;
+  test_support::TempDir dir_;
+  std::string socket_;
+};
+
+TEST_F(ServerFixture, ContestedRegionGoesToHigherPriorityThenHandsOverAndPosesAreRelayed) {
+  auto server = start_server();
+  // c holds the region first and drives out slowly; a (priority 1) and b (priority 5)
+  // arrive from both sides meanwhile and queue.
+  ChildProcess c(robot(domain_, "amr_c", "drive",
+                       {"--from", "5", "--to", "7.2", "--speed", "0.4", "--priority", "0"}));
+  ASSERT_TRUE(c.wait_line("granted narrow", 10s)) << status();
+  ChildProcess a(robot(domain_, "amr_a", "drive",
+                       {"--from", "2", "--to", "9", "--speed", "1.5", "--priority", "1"}));
+  ChildProcess b(robot(domain_, "amr_b", "drive",
+                       {"--from", "8.5", "--to", "1", "--speed", "1.5", "--priority", "5"}));
+  ChildProcess watcher(robot(domain_, "amr_w", "listen"));
+  EXPECT_TRUE(watcher.wait_line("fleet amr_a alive", 10s)) << "pose relay via /multi_robot";
+  ASSERT_TRUE(b.wait_line("done", 40s)) << status();
+  ASSERT_TRUE(a.wait_line("done", 20s)) << status();
+  const auto b_entered = b.time_of("entered narrow");
+  const auto a_entered = a.time_of("entered narrow");
+  const auto b_left = b.time_of("left narrow");
+  ASSERT_GT(b_entered, 0);
+  ASSERT_GT(a_entered, 0);
+  EXPECT_LT(b_entered, a_entered) << "the higher priority passes first";
+  EXPECT_LT(b_left, a_entered) << "one robot in the region at a time";
+  EXPECT_TRUE(status_eventually("narrow  holder=-", 5s)) << status();
+}
+
+TEST_F(ServerFixture, KilledHolderIsHeldByLostUntilOperatorRelease) {
+  auto server = start_server();
+  auto holder = std::make_unique<ChildProcess>(
+      robot(domain_, "amr_h", "hold", {"--from", "2", "--to", "5", "--speed", "3"}));
+  ASSERT_TRUE(holder->wait_line("entered narrow", 15s)) << status();
+  std::this_thread::sleep_for(1s);  // parked at x = 5, its pose reported
+  holder->kill(SIGKILL);
+  ASSERT_TRUE(status_eventually("holder=amr_h (held by lost robot)", 15s)) << status();
+  EXPECT_NE(status().find("amr_h  x=5"), std::string::npos) << status();
+  EXPECT_NE(status().find("LOST"), std::string::npos) << status();
+  auto r = traffic::control_request(socket_, "release narrow", 2000ms);
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ(r->rfind("ok", 0), 0U) << *r;
+  EXPECT_TRUE(status_eventually("narrow  holder=-", 3s)) << status();
+  r = traffic::control_request(socket_, "release nowhere", 2000ms);
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ(r->rfind("error", 0), 0U) << *r;
+}
+
+TEST_F(ServerFixture, ServerRestartRestoresGrants) {
+  auto server = start_server();
+  ChildProcess holder(
+      robot(domain_, "amr_h", "hold", {"--from", "2", "--to", "5", "--speed", "3"}));
+  ASSERT_TRUE(holder.wait_line("entered narrow", 15s)) << status();
+  server->kill(SIGKILL);
+  server = start_server();
+  const std::string restored = status();
+  EXPECT_NE(restored.find("narrow  holder=amr_h"), std::string::npos) << restored;
+  // The robot notices the restart and re-asserts: the grant is confirmed, nobody else got it.
+  EXPECT_TRUE(status_eventually("narrow  holder=amr_h  queue", 15s)) << status();
+}
+
+TEST(InProcessServerNode, LateJoinerReceivesMapAnd2000x2000MaskIntact) {
+  traffic::TrafficConfig config;
+  config.comm.domain_id = unique_domain_id();
+  config.map = "code:map";
+  config.prohibition_mask = "code:mask";
+  traffic::MapSources sources;
+  auto make = [](int w, int h, int salt) {
+    core::GridGeometry g;
+    g.width = w;
+    g.height = h;
+    g.resolution_m = 0.05;
+    core::Grid<std::uint8_t> grid(g);
+    for (std::size_t i = 0; i < grid.size(); ++i) {
+      grid[i] = static_cast<std::uint8_t>((i * 7 + static_cast<std::size_t>(salt)) % 255);
+    }
+    return grid;
+  };
+  sources.grid8 = [&](const std::filesystem::path& p) -> core::Result<core::Grid<std::uint8_t>> {
+    return p == "code:map" ? make(300, 200, 1) : make(2000, 2000, 2);
+  };
+  auto port = comm::make_dds_server_port(config.comm);
+  ASSERT_TRUE(port.ok()) << port.error().message;
+  core::SteadyClock clock;
+  tools::TrafficServerNode node(config, sources, **port, clock);
+  ASSERT_TRUE(node.start().ok());
+  std::atomic<bool> stop{false};
+  std::thread spin([&] {
+    while (!stop) {
+      node.process_events();
+      node.tick();
+      std::this_thread::sleep_for(5ms);
+    }
+  });
+  std::this_thread::sleep_for(500ms);  // published well before the robot exists
+  auto checksum = [](const core::Grid<std::uint8_t>& g) {
+    std::uint64_t h = 1469598103934665603ULL;
+    for (const auto v : g.cells()) {
+      h = (h ^ v) * 1099511628211ULL;
+    }
+    return std::to_string(h);
+  };
+  ChildProcess late(robot(config.comm.domain_id, "amr_late", "listen"));
+  EXPECT_TRUE(late.wait_line("grid map 1 300x200 " + checksum(make(300, 200, 1)), 15s));
+  EXPECT_TRUE(late.wait_line("grid mask 1 2000x2000 " + checksum(make(2000, 2000, 2)), 15s));
+  stop = true;
+  spin.join();
+}
+
+}  // namespace
+}  // namespace amr
+
+int main(int argc, char** argv) {
+  // Inside a private network namespace when we may create one (root, iproute2 present).
+  if (::getenv("AMR_IN_NETNS") == nullptr && ::geteuid() == 0) {
+    const std::string ns = "amr_it_" + std::to_string(::getpid());
+    if (std::system(("ip netns add " + ns + " 2>/dev/null").c_str()) == 0) {
+      std::string cmd = "ip netns exec " + ns + " sh -c 'ip link set lo up && AMR_IN_NETNS=1";
+      for (int i = 0; i < argc; ++i) {
+        cmd += std::string(" ") + "\"" + argv[i] + "\"";
+      }
+      cmd += "'";
+      const int rc = std::system(cmd.c_str());
+      std::system(("ip netns del " + ns).c_str());
+      return WIFEXITED(rc) ? WEXITSTATUS(rc) : 1;
+    }
+    std::fprintf(stderr, "note: no network namespace available, using the host loopback\n");
+  }
+  ::testing::InitGoogleTest(&argc, argv);
+  return RUN_ALL_TESTS();
+}
