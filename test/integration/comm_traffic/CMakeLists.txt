@@ -12,3 +12,5 @@ if(TARGET test_integration_comm_traffic)
     AMR_ROBOT_PROCESS="$<TARGET_FILE:comm_traffic_robot_process>"
     AMR_TRAFFIC_SERVER="$<TARGET_FILE:amr-traffic-server>")
 endif()
+amr_add_test(test_integration_server_node SOURCES test_server_node.cpp
+             LIBS amr_traffic_server_node amr_test_support LABELS integration)

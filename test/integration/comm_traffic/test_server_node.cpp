@@ -1,0 +1,132 @@
+// The traffic server node on the in-process bus: deterministic, on a simulated clock.
+#include <gtest/gtest.h>
+
+#include "amr/comm/inprocess_bus.hpp"
+#include "amr/config/config_error.hpp"
+#include "amr/config/regions_config.hpp"
+#include "amr/test_support/temp_dir.hpp"
+#include "server_node.hpp"
+
+namespace amr {
+namespace {
+
+constexpr const char* kRegions =
+    "- {id: narrow, polygon: [[4, -1], [6, -1], [6, 1], [4, 1]], margin: 0.5}\n"
+    "- {id: dock, polygon: [[10, 0], [12, 0], [12, 2]], margin: 0.3}\n";
+
+class ServerNodeTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    config_.regions = dir_.write("regions.yaml", kRegions);
+    config_.robots = {"amr_a"};
+    sources_.regions =
+        [](const std::filesystem::path& p) -> core::Result<std::vector<core::Region>> {
+      try {
+        return config::load_regions_file(p, 0.5);
+      } catch (const config::ConfigError& e) {
+        return core::make_error(core::ErrorCode::parse_error, e.what());
+      }
+    };
+    server_port_ = std::move(bus_.make_server_port().value());
+    node_ = std::make_unique<tools::TrafficServerNode>(config_, sources_, *server_port_, clock_);
+    ASSERT_TRUE(node_->start().ok());
+    robot_ = std::move(bus_.make_robot_port("amr_a").value());
+    comm::RobotHandlers h;
+    h.on_regions = [this](const comm::RegionsSample& r) { regions_ = r; };
+    h.on_ticket_reply = [this](const traffic::TicketReply& r) { replies_.push_back(r); };
+    h.on_region_state = [this](const std::vector<traffic::RegionStatus>& s) { states_ = s; };
+    h.on_multi_robot = [this](const std::vector<comm::FleetEntry>& f) { fleet_ = f; };
+    ASSERT_TRUE(robot_->start(h).ok());
+    settle();
+  }
+  void settle() {
+    for (int i = 0; i < 5; ++i) {
+      bus_.pump();
+      node_->process_events();
+      node_->tick();
+    }
+  }
+
+  test_support::TempDir dir_;
+  traffic::TrafficConfig config_;
+  traffic::MapSources sources_;
+  core::SimClock clock_;
+  comm::InProcessBus bus_;
+  std::unique_ptr<comm::ServerPort> server_port_;
+  std::unique_ptr<tools::TrafficServerNode> node_;
+  std::unique_ptr<comm::RobotPort> robot_;
+  std::optional<comm::RegionsSample> regions_;
+  std::vector<traffic::TicketReply> replies_;
+  std::vector<traffic::RegionStatus> states_;
+  std::vector<comm::FleetEntry> fleet_;
+};
+
+TEST_F(ServerNodeTest, TicketsAreArbitratedAndStatePublished) {
+  ASSERT_TRUE(regions_);
+  EXPECT_EQ(regions_->regions.size(), 2U);
+  ASSERT_TRUE(
+      robot_->send_ticket({"amr_a", {"narrow"}, traffic::TicketAction::reserve, 1, 1, 0}).ok());
+  settle();
+  ASSERT_EQ(replies_.size(), 1U);
+  EXPECT_EQ(replies_[0].status, traffic::ReplyStatus::granted);
+  ASSERT_EQ(states_.size(), 2U);
+  EXPECT_EQ(states_[0].holder, "amr_a");
+  const std::string status = node_->control("status");
+  EXPECT_NE(status.find("narrow  holder=amr_a"), std::string::npos) << status;
+  EXPECT_NE(status.find("regions v1"), std::string::npos) << status;
+  // Unknown region: a clear denial, the server carries on.
+  ASSERT_TRUE(
+      robot_->send_ticket({"amr_a", {"moon"}, traffic::TicketAction::reserve, 1, 2, 0}).ok());
+  settle();
+  ASSERT_EQ(replies_.size(), 2U);
+  EXPECT_EQ(replies_[1].reason, traffic::ReplyReason::unknown_region);
+}
+
+TEST_F(ServerNodeTest, PosesAreRelayedAndLostRobotsMarked) {
+  ASSERT_TRUE(robot_->publish_pose({"amr_a", {1, 2, 0}, {}, 0.3, 5}).ok());
+  clock_.advance(core::from_seconds(1.0));
+  settle();
+  ASSERT_EQ(fleet_.size(), 1U);
+  EXPECT_TRUE(fleet_[0].alive);
+  bus_.set_robot_alive("amr_a", false);
+  clock_.advance(core::from_seconds(1.0));
+  settle();
+  ASSERT_EQ(fleet_.size(), 1U);
+  EXPECT_FALSE(fleet_[0].alive) << "lost, not vanished";
+  EXPECT_NE(node_->control("status").find("LOST"), std::string::npos);
+}
+
+TEST_F(ServerNodeTest, ReloadRepublishesChangesAndRejectsABadFile) {
+  EXPECT_NE(node_->control("reload").find("nothing changed"), std::string::npos);
+  dir_.write("regions.yaml",
+             std::string(kRegions) + "- {id: lift, polygon: [[20, 0], [22, 0], [22, 2]]}\n");
+  std::string r = node_->control("reload");
+  EXPECT_EQ(r.rfind("ok", 0), 0U) << r;
+  settle();
+  ASSERT_TRUE(regions_);
+  EXPECT_EQ(regions_->regions.size(), 3U);
+  EXPECT_EQ(regions_->version, 2U);
+
+  dir_.write("regions.yaml", "- {id: broken, polygon: [[0, 0], [1, 1]]}\n");
+  r = node_->control("reload");
+  EXPECT_EQ(r.rfind("error", 0), 0U) << r;
+  EXPECT_NE(r.find("regions.yaml"), std::string::npos) << r;
+  settle();
+  EXPECT_EQ(regions_->regions.size(), 3U) << "the previous version stays published";
+  EXPECT_EQ(regions_->version, 2U);
+}
+
+TEST_F(ServerNodeTest, OperatorReleaseAndBadRequests) {
+  ASSERT_TRUE(
+      robot_->send_ticket({"amr_a", {"dock"}, traffic::TicketAction::reserve, 1, 1, 0}).ok());
+  settle();
+  EXPECT_EQ(node_->control("release dock").rfind("ok", 0), 0U);
+  settle();
+  ASSERT_GE(replies_.size(), 2U);
+  EXPECT_EQ(replies_.back().reason, traffic::ReplyReason::operator_release);
+  EXPECT_EQ(node_->control("release dock").rfind("error", 0), 0U);
+  EXPECT_EQ(node_->control("launch rockets").rfind("error", 0), 0U);
+}
+
+}  // namespace
+}  // namespace amr
