@@ -2,3 +2,5 @@ amr_add_test(test_comm_converters SOURCES test_converters.cpp test_topics_qos.cp
              LIBS amr_comm LABELS unit)
 amr_add_test(test_comm_port_contract SOURCES test_port_contract.cpp
              LIBS amr_comm LABELS unit THREADED TIMEOUT 120)
+amr_add_test(test_comm_wire_rejections SOURCES test_wire_rejections.cpp
+             LIBS amr_comm LABELS unit THREADED TIMEOUT 60)
