@@ -4,3 +4,5 @@ amr_add_test(test_comm_port_contract SOURCES test_port_contract.cpp
              LIBS amr_comm LABELS unit THREADED TIMEOUT 120)
 amr_add_test(test_comm_wire_rejections SOURCES test_wire_rejections.cpp
              LIBS amr_comm LABELS unit THREADED TIMEOUT 60)
+amr_add_test(test_comm_raw_latency SOURCES test_raw_latency.cpp
+             LIBS amr_comm LABELS unit THREADED TIMEOUT 60)

@@ -1,0 +1,153 @@
+#include "amr/comm/raw_latency.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <condition_variable>
+#include <mutex>
+#include <thread>
+
+#include <fastrtps/xmlparser/XMLProfileManager.h>
+
+#include "amr/comm/typed_pubsub.hpp"
+#include "amr/msg/amr_msgsPubSubTypes.h"
+
+namespace amr::comm {
+namespace dds = eprosima::fastdds::dds;
+
+namespace {
+
+std::int64_t steady_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+
+class ProbeListener final : public dds::DataReaderListener {
+ public:
+  void on_data_available(dds::DataReader* reader) override {
+    msg::Grid8 m;
+    dds::SampleInfo info;
+    while (reader->take_next_sample(&m, &info) == ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data) {
+        continue;
+      }
+      const double ms =
+          static_cast<double>(steady_ns() - static_cast<std::int64_t>(m.stamp_ns())) * 1e-6;
+      std::lock_guard lock(mutex);
+      samples.push_back(ms);
+      cv.notify_all();
+    }
+  }
+  std::mutex mutex;
+  std::condition_variable cv;
+  std::vector<double> samples;
+};
+
+}  // namespace
+
+LatencyStats summarize_latency(std::vector<double> samples_ms) {
+  LatencyStats s;
+  s.count = samples_ms.size();
+  s.samples_ms = samples_ms;
+  if (samples_ms.empty()) {
+    return s;
+  }
+  std::sort(samples_ms.begin(), samples_ms.end());
+  auto rank = [&](double p) {
+    const auto n = samples_ms.size();
+    auto i = static_cast<std::size_t>(std::ceil(p * static_cast<double>(n)));
+    i = std::clamp<std::size_t>(i, 1, n);
+    return samples_ms[i - 1];
+  };
+  s.p50_ms = rank(0.50);
+  s.p90_ms = rank(0.90);
+  s.p99_ms = rank(0.99);
+  s.max_ms = samples_ms.back();
+  return s;
+}
+
+core::Result<LatencyStats> measure_raw_dds_latency(const config::CommConfig& config, Topic like,
+                                                   std::size_t payload_bytes, std::size_t count,
+                                                   std::chrono::microseconds interval) {
+  // Both ends live in this process: switch Fast DDS's intra-process shortcut off so the
+  // samples take the transports (shared memory / UDP) as between robot and server.
+  using eprosima::fastrtps::xmlparser::XMLProfileManager;
+  const auto previous = XMLProfileManager::library_settings();
+  auto settings = previous;
+  settings.intraprocess_delivery = eprosima::fastrtps::INTRAPROCESS_OFF;
+  XMLProfileManager::library_settings(settings);
+  struct Restore {
+    eprosima::fastrtps::LibrarySettingsAttributes s;
+    ~Restore() { XMLProfileManager::library_settings(s); }
+  } restore{previous};
+  auto wp = Participant::create(config, "amr_latency_writer");
+  if (!wp) {
+    return wp.error();
+  }
+  auto rp = Participant::create(config, "amr_latency_reader");
+  if (!rp) {
+    return rp.error();
+  }
+  const std::string name = "rt/amr_latency_probe";
+  auto wt = (*wp)->topic(name, dds::TypeSupport(new msg::Grid8PubSubType()));
+  auto rt = (*rp)->topic(name, dds::TypeSupport(new msg::Grid8PubSubType()));
+  if (!wt || !rt) {
+    return core::make_error(core::ErrorCode::io_error, "cannot create the latency probe topic");
+  }
+  dds::DataWriterQos wq = writer_qos(like);
+  dds::DataReaderQos rq = reader_qos(like);
+  wq.durability().kind = dds::VOLATILE_DURABILITY_QOS;
+  rq.durability().kind = dds::VOLATILE_DURABILITY_QOS;
+  ProbeListener listener;
+  dds::DataReader* reader = (*rp)->subscriber()->create_datareader(*rt, rq, &listener);
+  dds::DataWriter* writer = (*wp)->publisher()->create_datawriter(*wt, wq);
+  if (reader == nullptr || writer == nullptr) {
+    return core::make_error(core::ErrorCode::io_error, "cannot create the latency probe pair");
+  }
+  auto cleanup = [&] {
+    (*wp)->publisher()->delete_datawriter(writer);
+    (*rp)->subscriber()->delete_datareader(reader);
+  };
+  const auto match_deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  for (;;) {
+    dds::PublicationMatchedStatus st;
+    writer->get_publication_matched_status(st);
+    if (st.current_count > 0) {
+      break;
+    }
+    if (std::chrono::steady_clock::now() > match_deadline) {
+      cleanup();
+      return core::make_error(core::ErrorCode::timeout, "latency probe pair did not match in 5 s");
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));  // let discovery settle
+  msg::Grid8 m;
+  m.geometry().width(static_cast<std::uint32_t>(std::max<std::size_t>(payload_bytes, 1)));
+  m.geometry().height(1);
+  m.geometry().resolution_m(0.05);
+  m.data().assign(std::max<std::size_t>(payload_bytes, 1), 0x5A);
+  for (std::size_t i = 0; i < count; ++i) {
+    m.version(static_cast<std::uint32_t>(i));
+    m.stamp_ns(static_cast<std::uint64_t>(steady_ns()));
+    writer->write(&m);
+    std::this_thread::sleep_for(interval);
+  }
+  {
+    std::unique_lock lock(listener.mutex);
+    listener.cv.wait_for(lock, std::chrono::seconds(5),
+                         [&] { return listener.samples.size() >= count; });
+  }
+  cleanup();
+  std::vector<double> samples;
+  {
+    std::lock_guard lock(listener.mutex);
+    samples = listener.samples;
+  }
+  if (samples.empty()) {
+    return core::make_error(core::ErrorCode::timeout, "no latency probe sample arrived");
+  }
+  return summarize_latency(std::move(samples));
+}
+
+}  // namespace amr::comm
