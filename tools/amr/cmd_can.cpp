@@ -1,4 +1,6 @@
 // `amr can`: scan, enable, drive and dump the wheel modules on a SocketCAN interface.
+#include <sched.h>
+
 #include <csignal>
 #include <cstdio>
 #include <iostream>
@@ -20,7 +22,7 @@ constexpr const char* kUsage =
     "       amr can --iface IF enable [--nodes 1,2]\n"
     "       amr can --iface IF drive [--nodes 1,2] --rpm N [--seconds S] [--rate HZ]\n"
     "       amr can --iface IF dump [--seconds S] [--count N]\n"
-    "common: [--heartbeat-ms 100] [--consumer-ms 300] [--sdo-timeout-s 0.1]\n"
+    "common: [--heartbeat-ms 100] [--consumer-ms 300] [--sdo-timeout-s 0.1] [--rt-priority P]\n"
     "  scan    SDO-reads device type 0x1000 and vendor 0x1018:01 of each node (default 1..127)\n"
     "  enable  boots the nodes (NMT reset comm, SDO set-up, NMT start) to operation enabled\n"
     "  drive   enable, then drive every node at N rpm for S seconds (SYNC at --rate Hz),\n"
@@ -187,7 +189,7 @@ int dump(hal::CanBus& bus, const tools::Args& args) {
 int run_can(std::span<const std::string> argv) {
   tools::Args args(argv,
                    {"iface", "nodes", "rpm", "seconds", "rate", "count", "heartbeat-ms",
-                    "consumer-ms", "sdo-timeout-s"},
+                    "consumer-ms", "sdo-timeout-s", "rt-priority"},
                    {});
   if (args.positional().size() != 1) {
     throw tools::UsageError("expected one of scan, enable, drive, dump");

@@ -1,4 +1,7 @@
 // `amr wheel-emu`: the wheel-module firmware emulator on a SocketCAN interface.
+#include <pthread.h>
+#include <sched.h>
+
 #include <csignal>
 #include <cstdio>
 #include <iostream>
@@ -25,10 +28,10 @@ void on_signal(int) {
 
 int run_wheel_emu(std::span<const std::string> argv) {
   using namespace amr;
-  tools::Args args(
-      argv,
-      {"iface", "node", "seconds", "counts-per-rev", "time-constant-s", "fault-after", "fault"},
-      {});
+  tools::Args args(argv,
+                   {"iface", "node", "seconds", "counts-per-rev", "time-constant-s", "fault-after",
+                    "fault", "period-ms", "rt-priority"},
+                   {});
   const std::string iface = args.required("iface");
   const long long node = args.integer_or("node", 1);
   if (node < 1 || node > 127)
@@ -48,13 +51,25 @@ int run_wheel_emu(std::span<const std::string> argv) {
   cfg.node_id = static_cast<std::uint8_t>(node);
   cfg.encoder_counts_per_rev = static_cast<int>(args.integer_or("counts-per-rev", 4096));
   cfg.counts_per_s_per_velocity_unit = cfg.encoder_counts_per_rev / 60.0;
-  cfg.motor_time_constant_s = args.number_or("time-constant-s", 0.02);
+  cfg.motor_time_constant_s = args.number_or("time-constant-s", 0.01);
   firmware_if::emulator::WheelModuleEmulator emu(**bus, cfg);
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   core::SteadyClock clock;
   const auto t0 = clock.now();
-  std::thread firmware([&] { emu.run(clock, g_stop); });
+  const auto period = std::chrono::milliseconds(args.integer_or("period-ms", 5));
+  const int rt_priority = static_cast<int>(args.integer_or("rt-priority", 0));
+  std::thread firmware([&] {
+    if (rt_priority > 0) {
+      sched_param sp{};
+      sp.sched_priority = rt_priority;
+      if (pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp) != 0) {
+        std::fprintf(stderr, "amr wheel-emu: SCHED_FIFO %d not permitted; running unprivileged\n",
+                     rt_priority);
+      }
+    }
+    emu.run(clock, g_stop, period);
+  });
   firmware_if::emulator::EmulatorSnapshot last{};
   bool first = true, faulted = false;
   while (!g_stop.load()) {

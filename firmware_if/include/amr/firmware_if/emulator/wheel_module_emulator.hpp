@@ -15,7 +15,7 @@ namespace amr::firmware_if::emulator {
 /// Physical parameters of the emulated module.
 struct EmulatorConfig {
   std::uint8_t node_id = 1;
-  double motor_time_constant_s = 0.02;  ///< first-order lag of the current loop + rotor
+  double motor_time_constant_s = 0.01;  ///< first-order lag of the current loop + rotor
   int encoder_counts_per_rev = 4096;    ///< per motor revolution (0x6064 unit)
   /// Encoder counts per second per velocity unit (0x606C / 0x60FF): rpm -> counts_per_rev / 60.
   double counts_per_s_per_velocity_unit = 4096.0 / 60.0;
