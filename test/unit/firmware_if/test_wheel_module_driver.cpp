@@ -344,3 +344,53 @@ TEST(WheelModuleDriver, BusOffStopsCommandingAndResumesFresh) {
 
 }  // namespace
 }  // namespace amr::firmware_if
+
+namespace amr::firmware_if {
+namespace {
+
+// Worst-case bits of a classic base-format frame: 47 + 8n fixed bits plus one stuff bit per 4
+// of the 34 + 8n stuffable bits (SOF .. CRC).
+int frame_bits_worst_case(int data_bytes) {
+  return 47 + 8 * data_bytes + (34 + 8 * data_bytes - 1) / 4;
+}
+
+TEST(WheelModuleDriver, BusLoadFromTheFramesActuallySent) {
+  LockstepBench bench;
+  ASSERT_EQ(bench.boot(), WheelModuleDriver::BootProgress::done);
+  ASSERT_TRUE(bench.enable());
+  bench.driver->set_velocity(0, 100);
+  bench.driver->set_velocity(1, 100);
+  bench.cycles(10);
+  bench.sniffed();
+  constexpr int kCycles = 100;  // 1 s at 100 Hz
+  bench.cycles(kCycles);
+  long bits = 0;
+  int rpdo = 0, sync = 0, tpdo = 0, heartbeat = 0, other = 0;
+  for (const auto& f : bench.sniffed()) {
+    bits += frame_bits_worst_case(f.dlc);
+    const auto fn = canopen::classify(f.id).function;
+    if (fn == canopen::FunctionCode::rpdo1) ++rpdo;
+    else if (fn == canopen::FunctionCode::sync) ++sync;
+    else if (fn == canopen::FunctionCode::tpdo1 || fn == canopen::FunctionCode::tpdo2) ++tpdo;
+    else if (fn == canopen::FunctionCode::heartbeat) ++heartbeat;
+    else ++other;
+  }
+  EXPECT_EQ(rpdo, 2 * kCycles);
+  EXPECT_EQ(sync, kCycles);
+  EXPECT_EQ(tpdo, 4 * kCycles);
+  EXPECT_NEAR(heartbeat, 30, 1);  // 2 modules + the master, every 100 ms
+  EXPECT_EQ(other, 0);
+  // Per cycle: 2 x RPDO1 (6 B) + SYNC (0 B) + 2 x TPDO1 (6 B) + 2 x TPDO2 (4 B).
+  const int per_cycle = 4 * frame_bits_worst_case(6) + frame_bits_worst_case(0) +
+                        2 * frame_bits_worst_case(4);
+  EXPECT_EQ(per_cycle, 705);
+  const double load_100hz = static_cast<double>(bits) / 500'000.0;  // bits in 1 s at 500 kbit/s
+  const double load_1khz = (1000.0 * per_cycle + 30 * frame_bits_worst_case(1)) / 1'000'000.0;
+  std::printf("bus load, 2 modules, worst-case stuffing: 100 Hz = %ld bit/s = %.1f %% of 500 "
+              "kbit/s; 1 kHz = %.1f %% of 1 Mbit/s (%.0f %% of 500 kbit/s)\n",
+              bits, 100.0 * load_100hz, 100.0 * load_1khz, 200.0 * load_1khz);
+  EXPECT_NEAR(load_100hz, 0.145, 0.005);
+}
+
+}  // namespace
+}  // namespace amr::firmware_if
