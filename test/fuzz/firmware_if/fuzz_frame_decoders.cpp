@@ -40,7 +40,8 @@ hal::CanFrame frame_from(const std::uint8_t* d, std::size_t n) {
   f.id = n > 1 ? static_cast<std::uint32_t>((d[0] | (d[1] << 8)) & 0x7FF) : 0;
   f.dlc = n > 2 ? static_cast<std::uint8_t>(d[2] % 16) : 0;  // also invalid DLCs 9..15
   f.rtr = n > 3 && (d[3] & 1) != 0;
-  for (std::size_t i = 0; i < 8 && 4 + i < n; ++i) f.data[i] = d[4 + i];
+  for (std::size_t i = 0; i < 8 && 4 + i < n; ++i)
+    f.data[i] = d[4 + i];
   return f;
 }
 

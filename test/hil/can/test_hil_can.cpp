@@ -10,7 +10,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
-#include <regex>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <string>
@@ -111,21 +111,36 @@ struct TraceFrame {
   std::string data;  // hex, upper case
 };
 
+// candump -L lines: "(1700000000.123456) vcan0 602#2B17100064000000". (No std::regex: GCC 12
+// reports a false maybe-uninitialized inside it under -fsanitize=address.)
 std::vector<TraceFrame> read_candump_log(const fs::path& file) {
   std::vector<TraceFrame> out;
   std::ifstream in(file);
   std::string line;
-  const std::regex re(R"(\((\d+\.\d+)\)\s+\S+\s+([0-9A-Fa-f]+)#([0-9A-Fa-f]*))");
-  std::smatch m;
   while (std::getline(in, line)) {
-    if (std::regex_search(line, m, re)) {
-      std::string data = m[3];
-      std::transform(data.begin(), data.end(), data.begin(), ::toupper);
-      out.push_back(
-          {std::stod(m[1]), static_cast<std::uint32_t>(std::stoul(m[2], nullptr, 16)), data});
-    }
+    std::istringstream words(line);
+    std::string stamp, iface, frame;
+    if (!(words >> stamp >> iface >> frame) || stamp.size() < 3 || stamp.front() != '(')
+      continue;
+    const auto hash = frame.find('#');
+    if (hash == std::string::npos || hash == 0)
+      continue;
+    std::string data = frame.substr(hash + 1);
+    std::transform(data.begin(), data.end(), data.begin(), ::toupper);
+    out.push_back({std::stod(stamp.substr(1)),
+                   static_cast<std::uint32_t>(std::stoul(frame.substr(0, hash), nullptr, 16)),
+                   data});
   }
   return out;
+}
+
+/// The velocity `amr can drive` printed last for `node` ("node 1: operation enabled v=300").
+std::optional<int> printed_velocity(const std::string& line, int node) {
+  const std::string key = "node " + std::to_string(node) + ": operation enabled v=";
+  const auto at = line.find(key);
+  if (at == std::string::npos)
+    return std::nullopt;
+  return std::stoi(line.substr(at + key.size()));
 }
 
 class HilCan : public ::testing::Test {
@@ -180,13 +195,12 @@ TEST_F(HilCan, BootDriveAndTraceOverVcan) {
   (void)dump.wait_for(10s);
 
   // The driver read the commanded speed back from both modules.
-  const std::regex last_line(
-      R"(node 1: operation enabled v=(-?\d+).*node 2: operation enabled v=(-?\d+))");
-  std::smatch m;
   const auto last = out.substr(out.rfind("t="));
-  ASSERT_TRUE(std::regex_search(last, m, last_line)) << last;
-  EXPECT_NEAR(std::stoi(m[1]), 300, 3);
-  EXPECT_NEAR(std::stoi(m[2]), 300, 3);
+  const auto v1 = printed_velocity(last, 1);
+  const auto v2 = printed_velocity(last, 2);
+  ASSERT_TRUE(v1 && v2) << last;
+  EXPECT_NEAR(*v1, 300, 3);
+  EXPECT_NEAR(*v2, 300, 3);
 
   const auto trace = read_candump_log(dir_.path() / "trace.log");
   ASSERT_GT(trace.size(), 200u);

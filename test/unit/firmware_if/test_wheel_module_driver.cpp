@@ -16,7 +16,9 @@ std::uint16_t rpdo_controlword(const hal::CanFrame& f) {
   return static_cast<std::uint16_t>(f.data[0] | (f.data[1] << 8));
 }
 std::int32_t rpdo_target(const hal::CanFrame& f) {
-  return static_cast<std::int32_t>(f.data[2] | (f.data[3] << 8) | (f.data[4] << 16) |
+  return static_cast<std::int32_t>(static_cast<std::uint32_t>(f.data[2]) |
+                                   (static_cast<std::uint32_t>(f.data[3]) << 8) |
+                                   (static_cast<std::uint32_t>(f.data[4]) << 16) |
                                    (static_cast<std::uint32_t>(f.data[5]) << 24));
 }
 
@@ -369,11 +371,16 @@ TEST(WheelModuleDriver, BusLoadFromTheFramesActuallySent) {
   for (const auto& f : bench.sniffed()) {
     bits += frame_bits_worst_case(f.dlc);
     const auto fn = canopen::classify(f.id).function;
-    if (fn == canopen::FunctionCode::rpdo1) ++rpdo;
-    else if (fn == canopen::FunctionCode::sync) ++sync;
-    else if (fn == canopen::FunctionCode::tpdo1 || fn == canopen::FunctionCode::tpdo2) ++tpdo;
-    else if (fn == canopen::FunctionCode::heartbeat) ++heartbeat;
-    else ++other;
+    if (fn == canopen::FunctionCode::rpdo1)
+      ++rpdo;
+    else if (fn == canopen::FunctionCode::sync)
+      ++sync;
+    else if (fn == canopen::FunctionCode::tpdo1 || fn == canopen::FunctionCode::tpdo2)
+      ++tpdo;
+    else if (fn == canopen::FunctionCode::heartbeat)
+      ++heartbeat;
+    else
+      ++other;
   }
   EXPECT_EQ(rpdo, 2 * kCycles);
   EXPECT_EQ(sync, kCycles);
@@ -381,14 +388,15 @@ TEST(WheelModuleDriver, BusLoadFromTheFramesActuallySent) {
   EXPECT_NEAR(heartbeat, 30, 1);  // 2 modules + the master, every 100 ms
   EXPECT_EQ(other, 0);
   // Per cycle: 2 x RPDO1 (6 B) + SYNC (0 B) + 2 x TPDO1 (6 B) + 2 x TPDO2 (4 B).
-  const int per_cycle = 4 * frame_bits_worst_case(6) + frame_bits_worst_case(0) +
-                        2 * frame_bits_worst_case(4);
+  const int per_cycle =
+      4 * frame_bits_worst_case(6) + frame_bits_worst_case(0) + 2 * frame_bits_worst_case(4);
   EXPECT_EQ(per_cycle, 705);
   const double load_100hz = static_cast<double>(bits) / 500'000.0;  // bits in 1 s at 500 kbit/s
   const double load_1khz = (1000.0 * per_cycle + 30 * frame_bits_worst_case(1)) / 1'000'000.0;
-  std::printf("bus load, 2 modules, worst-case stuffing: 100 Hz = %ld bit/s = %.1f %% of 500 "
-              "kbit/s; 1 kHz = %.1f %% of 1 Mbit/s (%.0f %% of 500 kbit/s)\n",
-              bits, 100.0 * load_100hz, 100.0 * load_1khz, 200.0 * load_1khz);
+  std::printf(
+      "bus load, 2 modules, worst-case stuffing: 100 Hz = %ld bit/s = %.1f %% of 500 "
+      "kbit/s; 1 kHz = %.1f %% of 1 Mbit/s (%.0f %% of 500 kbit/s)\n",
+      bits, 100.0 * load_100hz, 100.0 * load_1khz, 200.0 * load_1khz);
   EXPECT_NEAR(load_100hz, 0.145, 0.005);
 }
 

@@ -45,7 +45,9 @@ TEST(VirtualCanBusThreaded, ConcurrentWritersAndReadersAgreeOnOneOrder) {
       if (bus.receive(f, std::chrono::milliseconds(500)) != ReceiveStatus::frame) {
         break;
       }
-      const std::uint64_t seq = f.data[0] | (f.data[1] << 8) | (f.data[2] << 16);
+      const std::uint64_t seq = static_cast<std::uint64_t>(f.data[0]) |
+                                (static_cast<std::uint64_t>(f.data[1]) << 8) |
+                                (static_cast<std::uint64_t>(f.data[2]) << 16);
       seen.push_back((static_cast<std::uint64_t>(f.id) << 32) | seq);
     }
   };
