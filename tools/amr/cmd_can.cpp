@@ -27,6 +27,7 @@ constexpr const char* kUsage =
     "  enable  boots the nodes (NMT reset comm, SDO set-up, NMT start) to operation enabled\n"
     "  drive   enable, then drive every node at N rpm for S seconds (SYNC at --rate Hz),\n"
     "          printing state, speed and position; exits 1 if a module faults or is lost\n"
+    "          (enabling waits up to 5 s)\n"
     "  dump    prints every frame decoded in words (CiA 301/402), like candump\n";
 
 std::atomic<bool> g_stop{false};
@@ -121,7 +122,7 @@ int drive(hal::CanBus& bus, const tools::Args& args, const std::vector<std::uint
   std::printf("booted %zu node(s) in %.3f s\n", cfg.node_count, core::to_seconds(clock.now() - t0));
   const auto period = core::from_seconds(1.0 / rate);
   auto next = clock.now();
-  const auto enable_until = clock.now() + std::chrono::seconds(2);
+  const auto enable_until = clock.now() + std::chrono::seconds(5);
   while (!driver.all_enabled() && clock.now() < enable_until && !g_stop.load()) {
     (void)driver.cycle();
     next += period;
@@ -129,7 +130,7 @@ int drive(hal::CanBus& bus, const tools::Args& args, const std::vector<std::uint
   }
   if (!driver.all_enabled()) {
     print_status(driver, core::to_seconds(clock.now() - t0));
-    std::cerr << "amr can: modules did not reach operation enabled within 2 s\n";
+    std::cerr << "amr can: modules did not reach operation enabled within 5 s\n";
     return 1;
   }
   std::printf("operation enabled after %.3f s\n", core::to_seconds(clock.now() - t0));

@@ -285,30 +285,47 @@ TEST_F(HilCan, KilledMasterWheelsStopWithinThreeHeartbeatPeriods) {
   auto emu2 = start_emulator(2);
   // Heartbeat 100 ms; the modules' consumer time 150 ms (1.5 periods, common CANopen practice)
   // leaves the quick-stop ramp (~80 ms from 200 rpm) within the 3-period (300 ms) budget.
-  Process master({amr_binary(), "can", "--iface", "vcan0", "drive", "--nodes", "1,2", "--rpm",
-                  "200", "--seconds", "120", "--heartbeat-ms", "100", "--consumer-ms", "150",
-                  "--rt-priority", "70", "--rate", std::to_string(kRateHz)},
-                 dir_.path() / "master.log");
+  // The precondition (both wheels turning under a live master) is retried up to 3 times: on
+  // a starved TCG VM a stall longer than the 150 ms RPDO deadline quick-stops the modules
+  // before they move. The property under test (stop after the kill) is never retried.
+  std::unique_ptr<Process> master;
   std::int32_t velocity[3] = {0, 0, 0};
   hal::CanFrame f;
-  const bool moving =
-      wait_until(
-          [&] {
-            while (probe_->receive(f, core::Nanoseconds{0}) == hal::ReceiveStatus::frame) {
-              if ((f.id == 0x281 || f.id == 0x282) && f.dlc == 4) {
-                velocity[f.id - 0x280] = static_cast<std::int32_t>(
-                    f.data[0] | (f.data[1] << 8) | (f.data[2] << 16) | (f.data[3] << 24));
-              }
-            }
-            return (velocity[1] >= 195 && velocity[2] >= 195) || master.wait_for(0ms) >= 0;
-          },
-          60s) &&
-      master.wait_for(0ms) < 0;
-  ASSERT_TRUE(moving) << master.output() << emu1->output();
-  master.signal(SIGKILL);
+  bool moving = false;
+  for (int attempt = 1; attempt <= 3 && !moving; ++attempt) {
+    master = std::make_unique<Process>(
+        std::vector<std::string>{amr_binary(), "can", "--iface", "vcan0", "drive", "--nodes", "1,2",
+                                 "--rpm", "200", "--seconds", "120", "--heartbeat-ms", "100",
+                                 "--consumer-ms", "150", "--rt-priority", "70", "--rate", "50"},
+        dir_.path() / ("master" + std::to_string(attempt) + ".log"));
+    velocity[1] = velocity[2] = 0;
+    moving = wait_until(
+                 [&] {
+                   while (probe_->receive(f, core::Nanoseconds{0}) == hal::ReceiveStatus::frame) {
+                     if ((f.id == 0x281 || f.id == 0x282) && f.dlc == 4) {
+                       velocity[f.id - 0x280] =
+                           static_cast<std::int32_t>(static_cast<std::uint32_t>(f.data[0]) |
+                                                     (static_cast<std::uint32_t>(f.data[1]) << 8) |
+                                                     (static_cast<std::uint32_t>(f.data[2]) << 16) |
+                                                     (static_cast<std::uint32_t>(f.data[3]) << 24));
+                     }
+                   }
+                   return (velocity[1] >= 195 && velocity[2] >= 195) || master->wait_for(0ms) >= 0;
+                 },
+                 60s) &&
+             master->wait_for(0ms) < 0;
+    if (!moving) {
+      std::printf("attempt %d: the wheels did not reach 200 rpm under the master:\n%s\n", attempt,
+                  master->output().c_str());
+      master->signal(SIGKILL);
+      (void)master->wait_for(10s);
+    }
+  }
+  ASSERT_TRUE(moving) << emu1->output();
+  master->signal(SIGKILL);
   core::SteadyClock clock;
   const auto killed = clock.now();
-  ASSERT_EQ(master.wait_for(10s), 128 + SIGKILL);
+  ASSERT_EQ(master->wait_for(10s), 128 + SIGKILL);
   bool emcy[3] = {false, false, false};
   velocity[1] = velocity[2] = 1;
   core::Nanoseconds stopped_at{0};
