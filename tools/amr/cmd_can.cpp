@@ -174,6 +174,8 @@ int dump(hal::CanBus& bus, const tools::Args& args) {
   const auto t0 = clock.now();
   long long n = 0;
   hal::CanFrame f;
+  std::printf("listening on %.*s\n", static_cast<int>(bus.name().size()), bus.name().data());
+  std::fflush(stdout);
   while (!g_stop.load() && (count == 0 || n < count) &&
          (seconds <= 0 || clock.now() - t0 < core::from_seconds(seconds))) {
     if (bus.receive(f, std::chrono::milliseconds(50)) != hal::ReceiveStatus::frame)
