@@ -74,6 +74,7 @@ costmap:
   local_height_m: 10.0
   local_resolution_m: 0.05
   max_compose_rate_hz: 50.0
+  tick_rate_hz: 10.0             # compose without new input (stale fleet poses fade)
   track_unknown: true
   obstacle: { max_obstacle_range_m: 2.5, raytrace_max_range_m: 3.0 }
   inflation: { inflation_radius_m: 0.55, cost_scaling_factor: 3.0 }

@@ -1,12 +1,14 @@
 // Costmap speed (Google Benchmark, --benchmark_format=json). Every figure that has a target
 // carries its baseline measured in the same run as a counter:
 //   BM_Compose/N: the seven-layer master composition of an N x N window against a memcpy
-//   touching as many bytes (7 layer reads + 1 master write = 8 N^2 bytes: memcpy of 4 N^2).
+//   touching as many bytes (7 layer reads + 1 master write = 8 N^2 bytes: memcpy of 4 N^2),
+//   as wall-clock and as thread-CPU ratios.
 #include <benchmark/benchmark.h>
 
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <ctime>
 #include <vector>
 
 #include "amr/config/costmap_config.hpp"
@@ -17,6 +19,13 @@ namespace {
 
 core::Nanoseconds ms(long long v) {
   return std::chrono::milliseconds(v);
+}
+
+/// CPU time of this thread [s]: robust against other processes preempting the benchmark.
+double thread_cpu_s() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + static_cast<double>(ts.tv_nsec) * 1e-9;
 }
 
 core::Grid<std::uint8_t> lethal_map(const core::GridGeometry& g, double fraction,
@@ -75,26 +84,38 @@ void BM_Compose(benchmark::State& state) {
   std::vector<std::uint8_t> dst(4 * cells, 0);
   double compose_s = 0.0;
   double memcpy_s = 0.0;
+  double compose_cpu_s = 0.0;
+  double memcpy_cpu_s = 0.0;
   long long k = 3;
   for (auto _ : state) {
     const auto t0 = std::chrono::steady_clock::now();
+    const double c0 = thread_cpu_s();
     m.invalidate_master();
     benchmark::DoNotOptimize(m.update(ms(k++)));
     const auto t1 = std::chrono::steady_clock::now();
+    const double c1 = thread_cpu_s();
     std::memcpy(dst.data(), src.data(), src.size());
     benchmark::DoNotOptimize(dst.data());
     benchmark::ClobberMemory();
     const auto t2 = std::chrono::steady_clock::now();
+    const double c2 = thread_cpu_s();
     const double c = std::chrono::duration<double>(t1 - t0).count();
     compose_s += c;
     memcpy_s += std::chrono::duration<double>(t2 - t1).count();
+    compose_cpu_s += c1 - c0;
+    memcpy_cpu_s += c2 - c1;
     state.SetIterationTime(c);
   }
   const auto iters = static_cast<double>(state.iterations());
   state.counters["layers"] = static_cast<double>(m.layers().size());
   state.counters["memcpy_floor_us"] = memcpy_s / iters * 1e6;
   state.counters["compose_us"] = compose_s / iters * 1e6;
+  state.counters["compose_cpu_us"] = compose_cpu_s / iters * 1e6;
+  state.counters["memcpy_cpu_us"] = memcpy_cpu_s / iters * 1e6;
+  // Wall-clock ratio (meaningful on an idle machine) and thread-CPU ratio (robust when
+  // other processes share the cores).
   state.counters["ratio_vs_memcpy"] = compose_s / memcpy_s;
+  state.counters["cpu_ratio_vs_memcpy"] = compose_cpu_s / memcpy_cpu_s;
   state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations()) *
                           static_cast<std::int64_t>(8 * cells));
 }

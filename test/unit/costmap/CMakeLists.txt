@@ -1,4 +1,4 @@
-amr_add_test(test_costmap_map_io SOURCES test_map_io.cpp
+amr_add_test(test_costmap_map_io SOURCES test_map_io.cpp test_mask_render.cpp
              LIBS amr_costmap amr_test_support LABELS unit)
 amr_add_test(test_costmap_layers SOURCES test_layers.cpp test_lane_layer.cpp
              LIBS amr_costmap amr_test_support LABELS unit)

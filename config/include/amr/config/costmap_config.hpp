@@ -18,6 +18,7 @@ struct CostmapConfig {
   double local_height_m = 10.0;       ///< [m]
   double local_resolution_m = 0.05;   ///< [m / cell]
   double max_compose_rate_hz = 50.0;  ///< event-driven composition is capped at this rate
+  double tick_rate_hz = 10.0;         ///< composition without input (stale poses, sensors)
   bool track_unknown = true;          ///< keep 255 for unknown cells instead of free
 
   struct Obstacle {

@@ -5,6 +5,7 @@
 #include <span>
 #include <vector>
 
+#include "amr/core/angles.hpp"
 #include "amr/core/grid.hpp"
 #include "amr/core/result.hpp"
 
