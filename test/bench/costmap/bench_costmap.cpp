@@ -75,7 +75,7 @@ BuiltCostmap seven_layer_costmap(int n) {
   return built;
 }
 
-void BM_Compose(benchmark::State& state) {
+void bm_compose(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
   auto built = seven_layer_costmap(n);
   LayeredCostmap& m = *built.costmap;
@@ -119,10 +119,15 @@ void BM_Compose(benchmark::State& state) {
   state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations()) *
                           static_cast<std::int64_t>(8 * cells));
 }
-BENCHMARK(BM_Compose)->Arg(200)->Arg(2000)->UseManualTime()->Unit(benchmark::kMicrosecond);
+BENCHMARK(bm_compose)
+    ->Name("BM_Compose")
+    ->Arg(200)
+    ->Arg(2000)
+    ->UseManualTime()
+    ->Unit(benchmark::kMicrosecond);
 
 /// Full inflation of an n x n map with 5% lethal cells (the layer alone).
-void BM_Inflation(benchmark::State& state) {
+void bm_inflation(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
   const core::GridGeometry g{n, n, 0.05, {}};
   LayeredCostmap m({g, false, "me"});
@@ -142,11 +147,11 @@ void BM_Inflation(benchmark::State& state) {
   }
   state.counters["cells"] = static_cast<double>(g.cell_count());
 }
-BENCHMARK(BM_Inflation)->Arg(2000)->Unit(benchmark::kMillisecond);
+BENCHMARK(bm_inflation)->Name("BM_Inflation")->Arg(2000)->Unit(benchmark::kMillisecond);
 
 /// One robot seen by the lidar moves 5 cm: obstacle marking + incremental re-inflation +
 /// composition of the changed window, on an n x n map with 5% lethal cells.
-void BM_InflationIncremental(benchmark::State& state) {
+void bm_inflation_incremental(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
   const core::GridGeometry g{n, n, 0.05, {}};
   config::CostmapConfig cfg;
@@ -173,10 +178,13 @@ void BM_InflationIncremental(benchmark::State& state) {
   }
   state.counters["window_cells"] = static_cast<double>(cells);
 }
-BENCHMARK(BM_InflationIncremental)->Arg(2000)->Unit(benchmark::kMicrosecond);
+BENCHMARK(bm_inflation_incremental)
+    ->Name("BM_InflationIncremental")
+    ->Arg(2000)
+    ->Unit(benchmark::kMicrosecond);
 
 /// Lane filter recompute after a yaw change over an n x n lane mask (the layer alone).
-void BM_LaneRecompute(benchmark::State& state) {
+void bm_lane_recompute(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
   const core::GridGeometry g{n, n, 0.05, {}};
   LayeredCostmap m({g, false, "me"});
@@ -202,7 +210,7 @@ void BM_LaneRecompute(benchmark::State& state) {
   }
   state.counters["cells"] = static_cast<double>(g.cell_count());
 }
-BENCHMARK(BM_LaneRecompute)->Arg(2000)->Unit(benchmark::kMillisecond);
+BENCHMARK(bm_lane_recompute)->Name("BM_LaneRecompute")->Arg(2000)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace amr::costmap
