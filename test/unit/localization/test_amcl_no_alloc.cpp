@@ -5,6 +5,12 @@
 
 #include <gtest/gtest.h>
 
+// The replacements below pair operator new with malloc and operator delete with free; GCC's
+// -Wmismatched-new-delete sees through the inlined replacement and flags that pairing.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+#endif
+
 #include <algorithm>
 #include <atomic>
 #include <cstdlib>
