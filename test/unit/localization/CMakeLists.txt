@@ -22,3 +22,5 @@ if(TARGET test_localization_amcl_no_alloc)
   target_link_options(test_localization_amcl_no_alloc PRIVATE
                       -Wl,--wrap=malloc -Wl,--wrap=calloc -Wl,--wrap=realloc)
 endif()
+amr_add_test(test_localization_amcl_filter SOURCES test_amcl_filter.cpp
+             LIBS amr_localization LABELS unit)
