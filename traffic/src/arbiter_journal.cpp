@@ -8,7 +8,7 @@ namespace amr::traffic {
 namespace {
 
 std::uint32_t crc32(std::string_view data) noexcept {
-  static const std::array<std::uint32_t, 256> table = [] {
+  static const std::array<std::uint32_t, 256> kTable = [] {
     std::array<std::uint32_t, 256> t{};
     for (std::uint32_t i = 0; i < 256; ++i) {
       std::uint32_t c = i;
@@ -21,7 +21,7 @@ std::uint32_t crc32(std::string_view data) noexcept {
   }();
   std::uint32_t c = 0xFFFFFFFFU;
   for (const char ch : data) {
-    c = table[(c ^ static_cast<unsigned char>(ch)) & 0xFFU] ^ (c >> 8);
+    c = kTable[(c ^ static_cast<unsigned char>(ch)) & 0xFFU] ^ (c >> 8);
   }
   return c ^ 0xFFFFFFFFU;
 }
