@@ -9,15 +9,16 @@
 namespace {
 
 constexpr const char* kUsage =
-    "usage: amr ctl [--socket PATH] status | release REGION | reload\n"
+    "usage: amr ctl [--config traffic.yaml | --socket PATH] status | release REGION | reload\n"
     "  status          robots (pose, alive / LOST), regions (holder, queue), mask versions\n"
     "  release REGION  operator release: frees the region whoever holds it (lost robots too)\n"
     "  reload          re-read map, masks and regions; republish what changed\n"
-    "  --socket PATH   the server's control socket (default: control_socket of traffic.yaml,\n"
-    "                  $XDG_RUNTIME_DIR/amr-traffic-server.sock or /tmp/...)\n";
+    "  --config FILE   the server's traffic.yaml: talk to its control_socket\n"
+    "  --socket PATH   the control socket itself (default: $XDG_RUNTIME_DIR or /tmp\n"
+    "                  amr-traffic-server.sock)\n";
 
 int run_ctl(std::span<const std::string> argv) {
-  const amr::tools::Args args(argv, {"socket"}, {});
+  const amr::tools::Args args(argv, {"socket", "config"}, {});
   const auto& words = args.positional();
   if (words.empty()) {
     throw amr::tools::UsageError("expected status, release REGION or reload");
