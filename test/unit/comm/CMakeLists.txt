@@ -1,8 +1,8 @@
 amr_add_test(test_comm_converters SOURCES test_converters.cpp test_topics_qos.cpp
              LIBS amr_comm LABELS unit)
-amr_add_test(test_comm_port_contract SOURCES test_port_contract.cpp
+amr_add_test(test_comm_port_contract SOURCES test_port_contract.cpp asan_fastdds_options.cpp
              LIBS amr_comm LABELS unit THREADED TIMEOUT 120)
-amr_add_test(test_comm_wire_rejections SOURCES test_wire_rejections.cpp
+amr_add_test(test_comm_wire_rejections SOURCES test_wire_rejections.cpp asan_fastdds_options.cpp
              LIBS amr_comm LABELS unit THREADED TIMEOUT 60)
-amr_add_test(test_comm_raw_latency SOURCES test_raw_latency.cpp
+amr_add_test(test_comm_raw_latency SOURCES test_raw_latency.cpp asan_fastdds_options.cpp
              LIBS amr_comm LABELS unit THREADED TIMEOUT 60)
