@@ -171,7 +171,12 @@ class InProcRobotPort final : public RobotPort {
     if (!started_) {
       return;
     }
-    bus_->post([bus = bus_, id = robot_id_, m, topic, handler] {
+    bus_->post([weak = std::weak_ptr<InProcessBus::Impl>(bus_), id = robot_id_, m, topic, handler] {
+      // Queued work holds the bus weakly: undelivered messages never keep it alive.
+      const auto bus = weak.lock();
+      if (!bus) {
+        return;
+      }
       RobotHandlers h;
       {
         std::lock_guard lock(bus->mutex);
@@ -188,7 +193,12 @@ class InProcRobotPort final : public RobotPort {
     if (!started_) {
       return;
     }
-    bus_->post([bus = bus_, id = robot_id_, present] {
+    bus_->post([weak = std::weak_ptr<InProcessBus::Impl>(bus_), id = robot_id_, present] {
+      // Queued work holds the bus weakly: undelivered messages never keep it alive.
+      const auto bus = weak.lock();
+      if (!bus) {
+        return;
+      }
       std::function<void(bool)> f;
       {
         std::lock_guard lock(bus->mutex);
@@ -318,7 +328,12 @@ void InProcServerPort::post_pose(const msg::RobotPose& m) {
   if (!started_ || !watching(m.robot_id())) {
     return;
   }
-  bus_->post([bus = bus_, m] {
+  bus_->post([weak = std::weak_ptr<InProcessBus::Impl>(bus_), m] {
+    // Queued work holds the bus weakly: undelivered messages never keep it alive.
+    const auto bus = weak.lock();
+    if (!bus) {
+      return;
+    }
     with_server(
         bus, [&](const ServerHandlers& h) { deliver(m, Topic::pose, h.on_pose, h.on_rejected); },
         &InProcServerPort::handlers_);
@@ -329,7 +344,12 @@ void InProcServerPort::post_ticket(const msg::Ticket& m) {
   if (!started_) {
     return;
   }
-  bus_->post([bus = bus_, m] {
+  bus_->post([weak = std::weak_ptr<InProcessBus::Impl>(bus_), m] {
+    // Queued work holds the bus weakly: undelivered messages never keep it alive.
+    const auto bus = weak.lock();
+    if (!bus) {
+      return;
+    }
     with_server(
         bus,
         [&](const ServerHandlers& h) { deliver(m, Topic::ticket, h.on_ticket, h.on_rejected); },
@@ -341,7 +361,12 @@ void InProcServerPort::post_liveliness(const std::string& robot_id, bool alive) 
   if (!started_) {
     return;
   }
-  bus_->post([bus = bus_, robot_id, alive] {
+  bus_->post([weak = std::weak_ptr<InProcessBus::Impl>(bus_), robot_id, alive] {
+    // Queued work holds the bus weakly: undelivered messages never keep it alive.
+    const auto bus = weak.lock();
+    if (!bus) {
+      return;
+    }
     with_server(
         bus,
         [&](const ServerHandlers& h) {
