@@ -312,6 +312,13 @@ TEST_P(PortContract, ServerRestartIsSeenByRobots) {
 }
 
 TEST_P(PortContract, LargeMaskArrivesIntact) {
+#if defined(__SANITIZE_THREAD__)
+  if (GetParam() == "dds") {
+    // 4 MB through uninstrumented Fast DDS under TSan takes minutes; it is a throughput case,
+    // covered by the release and ASan runs and by the multi-process integration test.
+    GTEST_SKIP() << "too slow under ThreadSanitizer";
+  }
+#endif
   auto server = harness_->server();
   ServerInbox sin;
   ASSERT_TRUE(server->start(sin.handlers()).ok());
