@@ -5,4 +5,4 @@ target_include_directories(amr_traffic_server_node PUBLIC ${CMAKE_CURRENT_SOURCE
 target_link_libraries(amr_traffic_server_node PUBLIC amr_traffic amr_comm PRIVATE amr_warnings)
 
 add_executable(amr-traffic-server main.cpp)
-target_link_libraries(amr-traffic-server PRIVATE amr_traffic_server_node amr_warnings)
+target_link_libraries(amr-traffic-server PRIVATE amr_traffic_server_node amr_costmap amr_warnings)

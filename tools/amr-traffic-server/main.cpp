@@ -6,6 +6,7 @@
 #include "amr/comm/dds_ports.hpp"
 #include "amr/config/config_error.hpp"
 #include "amr/config/regions_config.hpp"
+#include "amr/costmap/map_io.hpp"
 #include "amr/traffic/control_channel.hpp"
 #include "server_node.hpp"
 
@@ -62,7 +63,16 @@ int main(int argc, char** argv) {
         return amr::core::make_error(amr::core::ErrorCode::parse_error, e.what());
       }
     };
-    // Map and mask images: the costmap map_io plugs in here (sources.grid8 / grid16).
+    // Map and mask images, read exactly as Nav2's map_server reads them.
+    sources.grid8 =
+        [](const std::filesystem::path& p) -> amr::core::Result<amr::core::Grid<std::uint8_t>> {
+      auto loaded = amr::costmap::load_map(p);
+      if (!loaded) {
+        return loaded.error();
+      }
+      return std::move(loaded->costs);
+    };
+    sources.grid16 = [](const std::filesystem::path& p) { return amr::costmap::load_lane_mask(p); };
     auto port = amr::comm::make_dds_server_port(config.comm);
     if (!port) {
       std::cerr << "amr-traffic-server: " << port.error().message << "\n";

@@ -1,34 +1,13 @@
-// Proves the control-loop building blocks allocate nothing per cycle: operator new and malloc
-// are counted for this whole binary.
+// Proves the control-loop building blocks allocate nothing per cycle (operator new counted).
 #include <gtest/gtest.h>
 
-#include <atomic>
-#include <cstdlib>
-#include <new>
+#include "../hal/alloc_counter.hpp"
 
 #include "amr/control/odometry.hpp"
 #include "amr/control/safety_supervisor.hpp"
 #include "amr/control/timing_stats.hpp"
 #include "amr/control/twist_limiter.hpp"
 #include "amr/core/seqlock.hpp"
-
-namespace {
-std::atomic<long> g_allocations{0};
-}
-
-void* operator new(std::size_t size) {
-  ++g_allocations;
-  if (void* p = std::malloc(size == 0 ? 1 : size)) {
-    return p;
-  }
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::size_t) noexcept {
-  std::free(p);
-}
 
 namespace amr::control {
 namespace {
@@ -45,7 +24,7 @@ TEST(ControlBlocks, TenThousandCyclesAllocateNothing) {
   core::SeqLock<core::Twist2> command_in;
   command_in.write({0.4, 0.2});
 
-  const long before = g_allocations.load();
+  const test_support::AllocationCounter counter;
   std::int32_t left = 0;
   std::int32_t right = 0;
   for (int cycle = 0; cycle < 10'000; ++cycle) {
@@ -63,7 +42,7 @@ TEST(ControlBlocks, TenThousandCyclesAllocateNothing) {
     odom_out.write(odom.state());
     histogram.add(cycle * 10);
   }
-  EXPECT_EQ(g_allocations.load() - before, 0);
+  EXPECT_EQ(counter.count(), 0U);
   EXPECT_GT(odom_out.read().updates, 9000U);
 }
 
