@@ -7,7 +7,10 @@ set_target_properties(comm_traffic_robot_process PROPERTIES RUNTIME_OUTPUT_DIREC
 amr_add_test(test_integration_comm_traffic SOURCES test_comm_traffic.cpp
              ${CMAKE_SOURCE_DIR}/test/unit/comm/asan_fastdds_options.cpp
              LIBS amr_traffic_server_node amr_test_support
-             LABELS integration THREADED TIMEOUT 150 NO_GTEST_MAIN)
+             LABELS integration TIMEOUT 150 NO_GTEST_MAIN)
+# Not THREADED: under TSan the child processes halt on mutex reports from inside the
+# uninstrumented libfastrtps (StatelessWriter::send_nts); the in-process contract suite
+# (test_comm_port_contract) covers our threaded code under TSan.
 if(TARGET test_integration_comm_traffic)
   add_dependencies(test_integration_comm_traffic comm_traffic_robot_process amr-traffic-server)
   target_compile_definitions(test_integration_comm_traffic PRIVATE
