@@ -14,5 +14,7 @@ add_dependencies(test_hil_can amr)
 add_test(NAME hil_can
          COMMAND ${CMAKE_SOURCE_DIR}/scripts/hil-vm --build-dir ${CMAKE_BINARY_DIR}
                  $<TARGET_FILE:test_hil_can>)
-set_tests_properties(hil_can PROPERTIES LABELS "hil" TIMEOUT 480
+# RUN_SERIAL: the stop-within-300-ms property is wall-clock; a TCG VM sharing two cores with
+# the fuzzer and lint stalls for tens of milliseconds (CI saw 319 ms that way).
+set_tests_properties(hil_can PROPERTIES LABELS "hil" TIMEOUT 480 RUN_SERIAL TRUE
                      ENVIRONMENT "AMR_SOURCE_DIR=${CMAKE_SOURCE_DIR}")

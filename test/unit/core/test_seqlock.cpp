@@ -18,7 +18,8 @@ struct Sample {
 };
 
 TEST(SeqLock, ReadersNeverSeeATornValue) {
-  SeqLock<Sample> lock;
+  // The initial value must satisfy the invariant too: readers start before the first write.
+  SeqLock<Sample> lock(Sample{0, 0.0, ~std::uint64_t{0}});
   std::atomic<bool> done{false};
   constexpr std::uint64_t kWrites = 200'000;
   std::thread writer([&] {
