@@ -18,3 +18,4 @@ relay_rate_hz: 10.0             # /multi_robot rate
 control_socket: ""              # for `amr ctl`; empty = $XDG_RUNTIME_DIR or /tmp default
 arbiter:
   ageing_per_s: 0.1             # priority gained per second of waiting (no starvation)
+  contention_window_s: 0.0      # requests this close together are decided by priority

@@ -6,6 +6,8 @@ add_executable(amr amr/main.cpp amr/command_registry.cpp amr/args.cpp ${amr_comm
 target_include_directories(amr PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/amr)
 find_package(nlohmann_json 3 REQUIRED)
 target_link_libraries(amr PRIVATE amr_warnings nlohmann_json::nlohmann_json)
+# `amr sim` runs the real traffic server node in-process (tools/amr-traffic-server).
+target_link_libraries(amr PRIVATE amr_traffic_server_node)
 foreach(module IN LISTS AMR_MODULES)
   if(TARGET amr_${module} AND NOT module STREQUAL "tools")
     target_link_libraries(amr PRIVATE amr_${module})

@@ -171,6 +171,11 @@ void TrafficServerNode::publish_changes(const traffic::MapDistribution::Changes&
 
 void TrafficServerNode::tick() {
   const auto now = clock_->now();
+  const auto ripe = arbiter_->tick();
+  if (!ripe.empty()) {
+    send(ripe);
+    publish_region_state_if_changed();
+  }
   if (now < next_relay_) {
     return;
   }

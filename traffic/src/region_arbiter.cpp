@@ -165,6 +165,23 @@ std::vector<TicketReply> RegionArbiter::handle(const Ticket& t) {
   return out;
 }
 
+std::vector<TicketReply> RegionArbiter::tick() {
+  std::vector<TicketReply> out;
+  if (config_.contention_window_s <= 0.0 || state_.queue.empty()) {
+    return out;
+  }
+  State backup = state_;
+  pending_.clear();
+  serve_queue(out);
+  if (out.empty()) {
+    return out;
+  }
+  if (!commit(std::move(backup))) {
+    return {};  // the journal refused: nothing was granted, the next tick tries again
+  }
+  return out;
+}
+
 bool RegionArbiter::commit(State backup) {
   if (journal_ != nullptr && !pending_.empty()) {
     if (!journal_->commit(pending_)) {
@@ -285,10 +302,13 @@ void RegionArbiter::serve_queue(std::vector<TicketReply>& out) {
       ++i;  // a lost robot cannot use a grant, and does not hold others back
       continue;
     }
-    const bool can = std::all_of(w.region_ids.begin(), w.region_ids.end(), [&](const auto& id) {
-      const auto h = state_.holders.find(id);
-      return (h == state_.holders.end() || h->second == w.robot_id) && !blocked.contains(id);
-    });
+    const bool ripe = core::to_seconds(clock_->now() - w.requested_at) + 1e-9 >=
+                      config_.contention_window_s;
+    const bool can =
+        ripe && std::all_of(w.region_ids.begin(), w.region_ids.end(), [&](const auto& id) {
+          const auto h = state_.holders.find(id);
+          return (h == state_.holders.end() || h->second == w.robot_id) && !blocked.contains(id);
+        });
     if (!can) {
       blocked.insert(w.region_ids.begin(), w.region_ids.end());
       ++i;

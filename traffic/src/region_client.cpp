@@ -81,6 +81,10 @@ std::vector<Ticket> RegionClient::update(core::Vec2 position, core::Nanoseconds 
   std::vector<Ticket> out;
   for (auto& e : entries_) {
     e.inside = e.region.in_inflation_region(position);
+    if (e.inside) {
+      e.wanted = false;
+    }
+    const bool needed = e.inside || e.wanted;
     const bool overdue = now - e.sent_at >= config_.retry_after;
     switch (e.state) {
       case GrantState::outside:
@@ -89,7 +93,7 @@ std::vector<Ticket> RegionClient::update(core::Vec2 position, core::Nanoseconds 
         }
         break;
       case GrantState::requesting:
-        if (!e.inside) {
+        if (!needed) {
           out.push_back(make(e, TicketAction::release, now));
         } else if (overdue) {
           out.push_back(make(e, TicketAction::reserve, now));
@@ -97,7 +101,7 @@ std::vector<Ticket> RegionClient::update(core::Vec2 position, core::Nanoseconds 
         break;
       case GrantState::queued:
       case GrantState::granted:
-        if (!e.inside) {
+        if (!needed) {
           out.push_back(make(e, TicketAction::release, now));
         }
         break;
@@ -108,6 +112,29 @@ std::vector<Ticket> RegionClient::update(core::Vec2 position, core::Nanoseconds 
         break;
       case GrantState::unavailable:
         break;
+    }
+  }
+  return out;
+}
+
+std::vector<Ticket> RegionClient::request(const std::string& region_id, core::Nanoseconds now) {
+  std::vector<Ticket> out;
+  Entry* e = find(region_id);
+  if (e == nullptr || e->state != GrantState::outside) {
+    return out;
+  }
+  e->wanted = true;
+  out.push_back(make(*e, TicketAction::reserve, now));
+  return out;
+}
+
+std::vector<Ticket> RegionClient::release_all(core::Nanoseconds now) {
+  std::vector<Ticket> out;
+  for (auto& e : entries_) {
+    e.wanted = false;
+    if (e.state == GrantState::requesting || e.state == GrantState::queued ||
+        e.state == GrantState::granted) {
+      out.push_back(make(e, TicketAction::release, now));
     }
   }
   return out;
@@ -131,21 +158,21 @@ std::vector<Ticket> RegionClient::on_reply(const TicketReply& reply, core::Nanos
       case ReplyStatus::granted:
         e->state = GrantState::granted;
         e->place = 0;
-        if (!e->inside) {
+        if (!e->inside && !e->wanted) {
           out.push_back(make(*e, TicketAction::release, now));
         }
         break;
       case ReplyStatus::queued:
         e->state = GrantState::queued;
         e->place = reply.queue_place;
-        if (!e->inside) {
+        if (!e->inside && !e->wanted) {
           out.push_back(make(*e, TicketAction::release, now));
         }
         break;
       case ReplyStatus::released:
         e->state = GrantState::outside;
         e->place = 0;
-        if (e->inside) {
+        if (e->inside || e->wanted) {
           out.push_back(make(*e, TicketAction::reserve, now));
         }
         break;

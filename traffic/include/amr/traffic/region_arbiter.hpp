@@ -19,6 +19,10 @@ struct ArbiterConfig {
   /// (priority - ageing * request time), so a robot with priority p waiting since t is served
   /// before any request of priority p + d made after t + d / ageing: nobody starves.
   double ageing_per_s = 0.1;
+  /// [s] a free region is granted only once its oldest waiting request is this old, so
+  /// requests that arrive nearly together (two robots reaching a corridor at once) are
+  /// decided by priority rather than by network order. 0 = first come, first served.
+  double contention_window_s = 0.0;
 };
 
 /// One region as shown on `/region_state` and by `amr ctl status`.
@@ -58,6 +62,8 @@ class RegionArbiter {
   /// then grants or place changes it caused for others).
   std::vector<TicketReply> handle(const Ticket& ticket);
 
+  /// Periodic (the server's tick): grants requests whose contention window has passed.
+  std::vector<TicketReply> tick();
   /// Liveliness of a robot's pose writer (the fleet relay reports it).
   std::vector<TicketReply> set_robot_alive(const std::string& robot_id, bool alive);
   /// Last known position of a robot [m], used when it is lost.

@@ -46,6 +46,13 @@ class RegionClient {
 
   /// Feed every new pose (position [m]); returns the tickets to send.
   std::vector<Ticket> update(core::Vec2 position, core::Nanoseconds now);
+  /// Asks for a region ahead of the inflation region (the robot waits at a stop target outside
+  /// it, RegionEntryGuard). The request stands while the robot stays outside; once its centre
+  /// has been inside, leaving releases as usual. Returns the reserve to send (none when the
+  /// region is unknown or already requested / held).
+  std::vector<Ticket> request(const std::string& region_id, core::Nanoseconds now);
+  /// Shutdown: releases every region held or asked for; returns the releases to send.
+  std::vector<Ticket> release_all(core::Nanoseconds now);
   /// Feed every `/ticket_reply` (others' replies are ignored).
   std::vector<Ticket> on_reply(const TicketReply& reply, core::Nanoseconds now);
   /// Feed `/region_state`: reconciles the client's view with the server's.
@@ -73,6 +80,7 @@ class RegionClient {
     core::Nanoseconds sent_at{0};
     std::uint32_t place = 0;
     bool inside = false;  ///< centre in the inflation region at the last update
+    bool wanted = false;  ///< requested from outside (request()); cleared once inside
   };
   /// keep_state: re-assert without leaving `granted` (the robot may already be inside).
   Ticket make(Entry& e, TicketAction action, core::Nanoseconds now, bool keep_state = false);

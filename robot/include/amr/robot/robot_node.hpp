@@ -1,0 +1,173 @@
+#pragma once
+
+#include <cstdint>
+#include <limits>
+#include <mutex>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "amr/comm/ports.hpp"
+#include "amr/config/robot_config.hpp"
+#include "amr/control/drive_controller.hpp"
+#include "amr/core/seqlock.hpp"
+#include "amr/costmap/costmap_builder.hpp"
+#include "amr/firmware_if/wheel_module_driver.hpp"
+#include "amr/localization/amcl.hpp"
+#include "amr/localization/laser_scan.hpp"
+#include "amr/planning/dwa_planner.hpp"
+#include "amr/planning/global_planner.hpp"
+#include "amr/planning/recovery.hpp"
+#include "amr/planning/region_entry.hpp"
+#include "amr/robot/mission.hpp"
+#include "amr/robot/robot_inbox.hpp"
+#include "amr/traffic/region_client.hpp"
+
+namespace amr::robot {
+
+struct RobotNodeOptions {
+  std::string robot_id;
+  std::int32_t priority = 0;  ///< larger wins a contested region
+  config::RobotConfig config;
+  /// Costmap layers of the local costmap; the global one takes the same minus `lane` and
+  /// `region` (the global planner evaluates lanes per edge direction and regions itself).
+  std::vector<std::string> layers;
+  core::Pose2 initial_pose{};  ///< AMCL starts around it (map frame)
+  double initial_sigma_xy_m = 0.1;
+  double initial_sigma_yaw_rad = 0.1;
+  std::uint64_t session = 1;  ///< increases across restarts (RegionClient)
+  std::uint64_t amcl_seed = 0x5EEDA3C1ULL;
+};
+
+/// What status shows: the robot's own view of itself.
+struct RobotStatus {
+  NodeState state = NodeState::idle;
+  core::Pose2 pose{};  ///< localized pose, map frame
+  core::Twist2 velocity{};
+  bool localized = false;
+  std::size_t step = 0;  ///< index of the mission step being executed
+  std::size_t steps = 0;
+  bool mission_done = false;
+  std::string waiting_for;  ///< region id while waiting_for_region
+  control::SafetyState safety = control::SafetyState::booting;
+  control::StopReason stop_reason = control::StopReason::none;
+  std::size_t failed_steps = 0;
+  std::string last_problem;  ///< the newest planning / comm problem, for the operator
+  std::string local_planner;  ///< the DWA's last status ("ok", "goal_reached", ...)
+};
+
+/// One robot, wired: wheel modules (through `driver`), control loop, odometry, AMCL, global and
+/// local layered costmaps, region client and entry guard, A* and DWA, recovery, comm port.
+///
+/// The node is a set of steps, each owned by one thread (DESIGN.md "Threads"):
+///   control     control_begin/control_end (lockstep) or control_cycle (threaded), 100 Hz
+///   localization on_scan(), per lidar scan
+///   costmap     compose()
+///   planning    plan_cycle(), 10 Hz (also drains the comm inbox and publishes the pose)
+/// Steps share data only through single-writer lock-free buffers (the DriveController's
+/// SeqLocks, the costmaps' snapshot buffers and input ports, a SeqLock for the estimate), so
+/// amrd runs them on their own threads and the simulator runs them in a fixed order on one.
+class RobotNode {
+ public:
+  /// Start-up (allocates): `map` is the static map as the server published it.
+  RobotNode(RobotNodeOptions options, firmware_if::WheelModuleDriver& driver,
+            comm::RobotPort& port, RobotInbox& inbox, const comm::Grid8Sample& map);
+  RobotNode(const RobotNode&) = delete;
+  RobotNode& operator=(const RobotNode&) = delete;
+
+  // ---- control thread ------------------------------------------------------------------
+  firmware_if::WheelModuleDriver::BootProgress poll_boot(core::Nanoseconds now);
+  void control_begin(core::Nanoseconds now) noexcept { controller_.begin(now); }
+  void control_end(core::Nanoseconds deadline) noexcept { controller_.end(deadline); }
+  void control_cycle(core::Nanoseconds now) noexcept { controller_.cycle(now); }
+
+  // ---- localization thread ---------------------------------------------------------------
+  /// One lidar scan taken now: AMCL update with the odometry delta, obstacle layers, own pose
+  /// into both costmaps.
+  void on_scan(const localization::LaserScan& scan, core::Nanoseconds now);
+
+  // ---- costmap thread ---------------------------------------------------------------------
+  void compose(core::Nanoseconds now);
+
+  // ---- planning thread ----------------------------------------------------------------------
+  /// Applies what arrived, runs the mission, the region client and guard, plans, runs the DWA
+  /// and commands the control loop; publishes the pose.
+  void plan_cycle(core::Nanoseconds now);
+  /// Replaces the mission (planning thread, or before the threads start).
+  void set_mission(Mission mission);
+  /// Clean stop: zero command, releases every region held or asked for.
+  void shutdown(core::Nanoseconds now);
+
+  // ---- any thread ---------------------------------------------------------------------------
+  RobotStatus status() const;
+  control::ControlOutputs control_outputs() const noexcept { return controller_.outputs(); }
+  control::DriveController& controller() noexcept { return controller_; }
+  const std::string& id() const noexcept { return options_.robot_id; }
+  /// Localized pose (map frame), from the newest estimate and odometry since.
+  core::Pose2 pose() const noexcept;
+
+  // ---- inspection (planning thread, or the simulator between steps) -------------------------
+  costmap::LayeredCostmap& local_costmap() noexcept { return *local_.costmap; }
+  costmap::LayeredCostmap& global_costmap() noexcept { return *global_.costmap; }
+  const planning::GlobalPlan& plan() const noexcept { return plan_; }
+  const traffic::RegionClient& region_client() const noexcept { return *client_; }
+
+ private:
+  struct Estimate {
+    core::Pose2 map_from_odom{};
+    bool valid = false;
+  };
+
+  void apply_inbox(core::Nanoseconds now);
+  void send(const std::vector<traffic::Ticket>& tickets);
+  void publish_pose(core::Nanoseconds now, const core::Pose2& pose, const core::Twist2& velocity);
+  void update_grants(core::Nanoseconds now);
+  void run_mission(core::Nanoseconds now, const core::Pose2& pose, const core::Twist2& velocity);
+  bool make_plan(const core::Pose2& from, const core::Pose2& goal);
+  void next_step(core::Nanoseconds now);
+  void command(core::Nanoseconds now, const core::Twist2& twist);
+
+  RobotNodeOptions options_;
+  firmware_if::WheelModuleDriver& driver_;
+  comm::RobotPort& port_;
+  RobotInbox& inbox_;
+  control::DriveController controller_;
+  std::unique_ptr<localization::Amcl> amcl_;
+  costmap::BuiltCostmap global_;
+  costmap::BuiltCostmap local_;
+  std::unique_ptr<traffic::RegionClient> client_;
+  planning::GlobalPlanner planner_;
+  planning::DwaPlanner dwa_;
+  planning::RegionEntryGuard guard_;
+  planning::RecoverySupervisor recovery_;
+  core::SeqLock<Estimate> estimate_;
+  costmap::LaserScan scan_buffer_;  // localization thread: reused, so on_scan does not allocate
+
+  // Planning thread state.
+  Mission mission_;
+  std::size_t step_ = 0;
+  bool step_started_ = false;
+  core::Nanoseconds dwell_until_{0};
+  planning::GlobalPlan plan_;
+  bool have_plan_ = false;
+  std::size_t plan_cursor_ = 0;
+  std::vector<core::Pose2> local_path_;
+  std::vector<core::Region> regions_;
+  std::vector<planning::RegionView> region_views_;
+  std::optional<core::Grid<std::uint16_t>> lanes_;
+  std::vector<traffic::RegionStatus> region_state_;
+  std::vector<std::string> pending_region_requests_;
+  std::optional<planning::PlanStatus> replan_result_;
+  core::Nanoseconds next_plan_try_{0};
+  core::Nanoseconds last_pose_publish_{std::numeric_limits<std::int64_t>::min()};
+  NodeState state_ = NodeState::idle;
+  std::string waiting_for_;
+  std::size_t failed_steps_ = 0;
+  std::string last_problem_;
+  planning::DwaStatus last_dwa_ = planning::DwaStatus::ok;
+  mutable std::mutex status_mutex_;  // status() copies strings; never taken by control/costmap
+  RobotStatus published_status_;
+};
+
+}  // namespace amr::robot

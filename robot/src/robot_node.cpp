@@ -1,0 +1,525 @@
+#include "amr/robot/robot_node.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <utility>
+
+#include "amr/core/angles.hpp"
+
+namespace amr::robot {
+
+std::string_view to_string(NodeState state) noexcept {
+  switch (state) {
+    case NodeState::idle:
+      return "idle";
+    case NodeState::planning:
+      return "planning";
+    case NodeState::driving:
+      return "driving";
+    case NodeState::waiting_for_region:
+      return "waiting_for_region";
+    case NodeState::dwelling:
+      return "dwelling";
+    case NodeState::recovering:
+      return "recovering";
+    case NodeState::failed:
+      return "failed";
+    case NodeState::stopped:
+      return "stopped";
+  }
+  return "?";
+}
+
+namespace {
+
+// The global costmap leaves out the yaw-dependent lane filter and the region filter: the
+// global planner evaluates both itself (lane rule per edge direction, region stops).
+config::CostmapConfig global_layers(config::CostmapConfig c) {
+  std::erase_if(c.layers, [](const std::string& l) { return l == "lane" || l == "region"; });
+  return c;
+}
+
+config::CostmapConfig local_layers(config::CostmapConfig c, const std::vector<std::string>& l) {
+  if (!l.empty()) {
+    c.layers = l;
+  }
+  return c;
+}
+
+planning::GlobalPlannerParams planner_params(const config::RobotConfig& c) {
+  return planning::GlobalPlannerParams::from_config(c.planning, costmap::lane_rule_of(c.costmap));
+}
+
+Eigen::Matrix3d initial_covariance(const RobotNodeOptions& o) {
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  cov(0, 0) = o.initial_sigma_xy_m * o.initial_sigma_xy_m;
+  cov(1, 1) = o.initial_sigma_xy_m * o.initial_sigma_xy_m;
+  cov(2, 2) = o.initial_sigma_yaw_rad * o.initial_sigma_yaw_rad;
+  return cov;
+}
+
+double distance(const core::Pose2& a, const core::Pose2& b) noexcept {
+  return std::hypot(a.x - b.x, a.y - b.y);
+}
+
+}  // namespace
+
+RobotNode::RobotNode(RobotNodeOptions options, firmware_if::WheelModuleDriver& driver,
+                     comm::RobotPort& port, RobotInbox& inbox, const comm::Grid8Sample& map)
+    : options_(std::move(options)),
+      driver_(driver),
+      port_(port),
+      inbox_(inbox),
+      controller_(driver, options_.config.wheels, options_.config.control),
+      amcl_(std::make_unique<localization::Amcl>(options_.config.amcl, map.grid,
+                                                 options_.amcl_seed)),
+      global_(costmap::build_costmap(global_layers(local_layers(options_.config.costmap,
+                                                                options_.layers)),
+                                     map.grid.geometry(), false, options_.robot_id)),
+      local_(costmap::build_costmap(local_layers(options_.config.costmap, options_.layers),
+                                    map.grid.geometry(), true, options_.robot_id)),
+      client_(std::make_unique<traffic::RegionClient>(
+          traffic::RegionClientConfig{options_.robot_id, options_.priority,
+                                      core::from_seconds(1.0)},
+          std::vector<core::Region>{}, options_.session)),
+      planner_(planner_params(options_.config)),
+      dwa_(options_.config.dwa, options_.config.costmap.robot_radius_m),
+      guard_(options_.config.planning.ticket_request_distance_m,
+             options_.config.planning.stop_tolerance_m,
+             [this](const std::string& region_id) {
+               pending_region_requests_.push_back(region_id);
+             }),
+      recovery_(options_.config.planning.recovery) {
+  const core::Nanoseconds stamp{map.stamp_ns};
+  for (auto* built : {&global_, &local_}) {
+    if (built->layers.static_layer != nullptr) {
+      (void)built->layers.static_layer->set_map(map.grid, stamp);
+    }
+  }
+  (void)amcl_->set_initial_pose(options_.initial_pose, initial_covariance(options_));
+  // Odometry starts at the origin: the map frame is the start pose until AMCL corrects it.
+  estimate_.write({options_.initial_pose, true});
+  planner_.reserve(map.grid.size());
+  const double radius = options_.config.costmap.robot_radius_m;
+  (void)global_.costmap->set_robot_pose(options_.initial_pose, radius, core::Nanoseconds{0});
+  (void)local_.costmap->set_robot_pose(options_.initial_pose, radius, core::Nanoseconds{0});
+  local_path_.reserve(4096);
+}
+
+firmware_if::WheelModuleDriver::BootProgress RobotNode::poll_boot(core::Nanoseconds now) {
+  return driver_.poll_boot(now);
+}
+
+core::Pose2 RobotNode::pose() const noexcept {
+  const Estimate e = estimate_.read();
+  return core::compose(e.map_from_odom, controller_.outputs().odometry.pose);
+}
+
+void RobotNode::on_scan(const localization::LaserScan& scan, core::Nanoseconds now) {
+  const core::Pose2 odom = controller_.outputs().odometry.pose;
+  const auto result = amcl_->update(odom, scan);
+  Estimate e = estimate_.read();
+  if (result.updated() && amcl_->estimate().valid) {
+    e.map_from_odom = core::compose(amcl_->estimate().pose, core::inverse(odom));
+    e.valid = true;
+    estimate_.write(e);
+  }
+  const core::Pose2 pose = core::compose(e.map_from_odom, odom);
+
+  // The same scan, in the map frame, for the obstacle layers.
+  costmap::LaserScan& cs = scan_buffer_;
+  cs.ranges_m.resize(scan.ranges.size());
+  cs.angles_rad.resize(scan.ranges.size());
+  for (std::size_t i = 0; i < scan.ranges.size(); ++i) {
+    cs.ranges_m[i] = static_cast<float>(scan.ranges[i]);
+    cs.angles_rad[i] = static_cast<float>(scan.bearing(i));
+  }
+  cs.sensor_pose = core::compose(pose, scan.sensor_pose);
+  cs.range_max_m = static_cast<float>(scan.range_max);
+  cs.stamp = now;
+  const double radius = options_.config.costmap.robot_radius_m;
+  for (auto* built : {&global_, &local_}) {
+    if (built->layers.obstacle != nullptr) {
+      (void)built->layers.obstacle->set_scan(cs);
+    }
+    (void)built->costmap->set_robot_pose(pose, radius, now);
+  }
+}
+
+void RobotNode::compose(core::Nanoseconds now) {
+  (void)global_.costmap->update(now);
+  (void)local_.costmap->update(now);
+}
+
+void RobotNode::set_mission(Mission mission) {
+  mission_ = std::move(mission);
+  step_ = 0;
+  step_started_ = false;
+  have_plan_ = false;
+}
+
+void RobotNode::send(const std::vector<traffic::Ticket>& tickets) {
+  for (const auto& t : tickets) {
+    if (auto s = port_.send_ticket(t); !s) {
+      last_problem_ = "ticket not sent: " + s.error().message;
+    }
+  }
+}
+
+void RobotNode::apply_inbox(core::Nanoseconds now) {
+  InboxBatch in = inbox_.drain();
+  if (in.map) {
+    for (auto* built : {&global_, &local_}) {
+      if (built->layers.static_layer != nullptr) {
+        if (auto s = built->layers.static_layer->set_map(in.map->grid, now); !s) {
+          last_problem_ = "map rejected: " + s.error().message;
+        }
+      }
+    }
+    have_plan_ = false;
+  }
+  if (in.prohibition_mask) {
+    for (auto* built : {&global_, &local_}) {
+      if (built->layers.prohibition != nullptr) {
+        if (auto s = built->layers.prohibition->set_mask(in.prohibition_mask->grid, now); !s) {
+          last_problem_ = "prohibition mask rejected: " + s.error().message;
+        }
+      }
+    }
+    have_plan_ = false;
+  }
+  if (in.lane_mask) {
+    if (local_.layers.lane != nullptr) {
+      if (auto s = local_.layers.lane->set_lanes(in.lane_mask->grid, now); !s) {
+        last_problem_ = "lane mask rejected: " + s.error().message;
+      }
+      // Only a robot with the lane filter enabled plans lane-aware.
+      lanes_ = std::move(in.lane_mask->grid);
+    }
+    have_plan_ = false;
+  }
+  if (in.regions) {
+    regions_ = in.regions->regions;
+    client_->set_regions(regions_);
+    if (local_.layers.region != nullptr) {
+      if (auto s = local_.layers.region->set_regions(regions_, now); !s) {
+        last_problem_ = "regions rejected: " + s.error().message;
+      }
+    }
+    region_views_.clear();
+    // Only a robot with the region filter enabled takes part in region traffic.
+    if (local_.layers.region != nullptr) {
+      for (const auto& r : regions_) {
+        region_views_.push_back({&r, false});
+      }
+    }
+    have_plan_ = false;
+  }
+  if (in.fleet) {
+    for (const auto& entry : *in.fleet) {
+      if (entry.pose.robot_id == options_.robot_id || !entry.alive) {
+        continue;  // a lost robot's last pose fades out in the fleet layer
+      }
+      costmap::RobotPose p;
+      p.id = costmap::RobotId::from(entry.pose.robot_id);
+      p.pose = entry.pose.pose;
+      p.radius_m = entry.pose.radius_m;
+      p.stamp = now;  // receive time on our clock: senders' clocks are not ours
+      for (auto* built : {&global_, &local_}) {
+        if (built->layers.fleet != nullptr) {
+          (void)built->layers.fleet->set_robot_pose(p);
+        }
+      }
+    }
+  }
+  for (const auto& reply : in.replies) {
+    send(client_->on_reply(reply, now));
+  }
+  if (in.region_state) {
+    region_state_ = std::move(*in.region_state);
+    send(client_->on_region_state(region_state_, now));
+  }
+  for (std::size_t i = 0; i < in.server_presence.size(); ++i) {
+    if (in.server_presence[i] && i > 0 && !in.server_presence[i - 1]) {
+      send(client_->on_server_restarted(now));
+    }
+  }
+  for (const auto& r : in.rejections) {
+    last_problem_ = "rejected message: " + r.reason;
+  }
+}
+
+void RobotNode::update_grants(core::Nanoseconds now) {
+  for (auto& view : region_views_) {
+    view.held = client_->may_enter(view.region->id);
+  }
+  if (local_.layers.region == nullptr) {
+    return;
+  }
+  costmap::GrantState grants;
+  grants.stamp = now;
+  for (const auto& r : regions_) {
+    if (client_->may_enter(r.id)) {
+      grants.held_by_me.push_back(r.id);
+      continue;
+    }
+    for (const auto& s : region_state_) {
+      if (s.region_id == r.id && !s.holder.empty() && s.holder != options_.robot_id) {
+        grants.held_by_others.push_back(r.id);
+      }
+    }
+  }
+  (void)local_.layers.region->set_grants(std::move(grants));
+}
+
+void RobotNode::publish_pose(core::Nanoseconds now, const core::Pose2& pose,
+                             const core::Twist2& velocity) {
+  comm::RobotPoseSample sample;
+  sample.robot_id = options_.robot_id;
+  sample.pose = pose;
+  sample.twist = velocity;
+  sample.radius_m = options_.config.costmap.robot_radius_m;
+  sample.stamp_ns = now.count();
+  if (auto s = port_.publish_pose(sample); !s) {
+    last_problem_ = "pose not published: " + s.error().message;
+  }
+}
+
+void RobotNode::command(core::Nanoseconds now, const core::Twist2& twist) {
+  controller_.command({twist, now});
+}
+
+bool RobotNode::make_plan(const core::Pose2& from, const core::Pose2& goal) {
+  const costmap::SnapshotHandle snapshot = global_.costmap->acquire();
+  if (!snapshot || snapshot->version() == 0) {
+    replan_result_ = planning::PlanStatus::invalid_input;
+    return false;
+  }
+  planning::PlanRequest request;
+  request.start = from;
+  request.goal = goal;
+  request.costs = &snapshot->costs();
+  if (lanes_ && lanes_->geometry().same_as(snapshot->costs().geometry())) {
+    request.lanes = &*lanes_;
+  }
+  request.regions = region_views_;
+  const planning::PlanStatus status = planner_.plan(request, plan_);
+  replan_result_ = status;
+  if (status != planning::PlanStatus::ok) {
+    last_problem_ = "no plan to (" + std::to_string(goal.x) + ", " + std::to_string(goal.y) +
+                    "): " + std::string(planning::to_string(status));
+    have_plan_ = false;
+    return false;
+  }
+  guard_.set_plan(plan_, region_views_);
+  plan_cursor_ = 0;
+  have_plan_ = true;
+  return true;
+}
+
+void RobotNode::next_step(core::Nanoseconds now) {
+  ++step_;
+  step_started_ = false;
+  have_plan_ = false;
+  dwa_.reset();
+  recovery_.reset();
+  command(now, {});
+}
+
+void RobotNode::run_mission(core::Nanoseconds now, const core::Pose2& pose,
+                            const core::Twist2& velocity) {
+  const control::ControlOutputs out = controller_.outputs();
+  if (step_ >= mission_.size()) {
+    state_ = NodeState::idle;
+    command(now, {});
+    return;
+  }
+  const bool can_drive = out.state == control::SafetyState::ready ||
+                         out.state == control::SafetyState::driving ||
+                         (out.state == control::SafetyState::stopping &&
+                          out.reason == control::StopReason::stale_command);
+  if (!can_drive) {
+    state_ = NodeState::stopped;
+    command(now, {});
+    return;
+  }
+  const MissionStep& step = mission_[step_];
+  if (step.kind == MissionStep::Kind::dwell) {
+    if (!step_started_) {
+      step_started_ = true;
+      dwell_until_ = now + core::from_seconds(step.dwell_s);
+    }
+    state_ = NodeState::dwelling;
+    command(now, {});
+    if (now >= dwell_until_) {
+      next_step(now);
+    }
+    return;
+  }
+  if (!step_started_) {
+    step_started_ = true;
+    have_plan_ = false;
+    next_plan_try_ = now;
+    dwa_.reset();
+    recovery_.reset();
+  }
+  const double time_s = core::to_seconds(now);
+  if (!have_plan_ && now >= next_plan_try_) {
+    if (!make_plan(pose, step.goal)) {
+      next_plan_try_ = now + core::from_seconds(1.0);
+    }
+  }
+  if (!have_plan_) {
+    planning::NavTick tick;
+    tick.time_s = time_s;
+    tick.pose = pose;
+    tick.replan = std::exchange(replan_result_, std::nullopt);
+    const planning::NavDecision d = recovery_.update(tick);
+    if (d.state == planning::NavState::failed) {
+      ++failed_steps_;
+      state_ = NodeState::failed;
+      next_step(now);
+      return;
+    }
+    state_ = d.use_dwa ? NodeState::planning : NodeState::recovering;
+    command(now, d.use_dwa ? core::Twist2{} : d.cmd);
+    return;
+  }
+
+  // Where the robot is along the plan: the nearest pose a little ahead of the last one.
+  const std::size_t n = plan_.poses.size();
+  const std::size_t search_end = std::min(n, plan_cursor_ + 80);
+  double best = distance(plan_.poses[plan_cursor_], pose);
+  for (std::size_t i = plan_cursor_ + 1; i < search_end; ++i) {
+    const double d = distance(plan_.poses[i], pose);
+    if (d < best) {
+      best = d;
+      plan_cursor_ = i;
+    }
+  }
+
+  const planning::RegionEntryDecision decision = guard_.update(
+      pose, [this](std::size_t i) { return i < region_views_.size() && region_views_[i].held; });
+  for (const auto& id : std::exchange(pending_region_requests_, {})) {
+    send(client_->request(id, now));
+  }
+  if (decision.violation) {
+    last_problem_ = "inside region " + std::string(decision.region_id) + " without its ticket";
+  }
+  waiting_for_ = decision.state == planning::RegionEntryState::clear
+                     ? std::string()
+                     : std::string(decision.region_id);
+
+  local_path_.clear();
+  const std::size_t end = std::min(decision.path_end, n - 1);
+  for (std::size_t i = plan_cursor_; i <= end && end >= plan_cursor_; ++i) {
+    local_path_.push_back(plan_.poses[i]);
+  }
+  local_path_.push_back(decision.target);
+
+  const costmap::SnapshotHandle snapshot = local_.costmap->acquire();
+  if (!snapshot || snapshot->version() == 0) {
+    command(now, {});
+    return;
+  }
+  planning::DwaInput input;
+  input.pose = pose;
+  input.velocity = velocity;
+  input.costs = &snapshot->costs();
+  input.path = local_path_;
+  const planning::DwaResult result = dwa_.compute(input);
+  last_dwa_ = result.status;
+  if (std::getenv("AMR_ROBOT_DEBUG") != nullptr && static_cast<int>(time_s * 10) % 20 == 0) {
+    std::fprintf(stderr, "%s t=%.1f path %zu (cursor %zu/%zu) target (%.2f %.2f) cmd %.2f %.2f: %s "
+                 "terms obst %.1f pd %.2f pa %.2f gd %.2f ga %.2f\n",
+                 options_.robot_id.c_str(), time_s, local_path_.size(), plan_cursor_, n,
+                 decision.target.x, decision.target.y, result.cmd.v, result.cmd.w,
+                 planning::describe(result).c_str(), result.terms.obstacle,
+                 result.terms.path_distance, result.terms.path_align, result.terms.goal_distance,
+                 result.terms.goal_align);
+  }
+
+  planning::NavTick tick;
+  tick.time_s = time_s;
+  tick.pose = pose;
+  tick.path_blocked = planning::path_blocked(snapshot->costs(), local_path_, 0,
+                                             options_.config.planning.recovery.blocked_lookahead_m,
+                                             options_.config.planning.lethal_cost);
+  tick.dwa = result.status;
+  tick.replan = std::exchange(replan_result_, std::nullopt);
+  const planning::NavDecision d = recovery_.update(tick);
+  if (d.state == planning::NavState::failed) {
+    ++failed_steps_;
+    state_ = NodeState::failed;
+    last_problem_ = "gave up on the goal: " + planning::describe(result);
+    next_step(now);
+    return;
+  }
+  if (d.request_replan) {
+    have_plan_ = false;
+    next_plan_try_ = now;
+  }
+  if (!d.use_dwa) {
+    state_ = NodeState::recovering;
+    command(now, d.cmd);
+    return;
+  }
+  const bool waiting = decision.state != planning::RegionEntryState::clear;
+  if (result.status == planning::DwaStatus::goal_reached) {
+    command(now, result.cmd);
+    if (!waiting) {
+      next_step(now);
+      return;
+    }
+    state_ = NodeState::waiting_for_region;
+    return;
+  }
+  state_ = waiting && decision.state == planning::RegionEntryState::waiting &&
+                   distance(pose, decision.target) < 0.5
+               ? NodeState::waiting_for_region
+               : NodeState::driving;
+  command(now, result.cmd);
+}
+
+void RobotNode::plan_cycle(core::Nanoseconds now) {
+  apply_inbox(now);
+  const core::Pose2 pose = this->pose();
+  const control::ControlOutputs out = controller_.outputs();
+  send(client_->update(pose.position(), now));
+  update_grants(now);
+  run_mission(now, pose, out.odometry.velocity);
+  publish_pose(now, pose, out.odometry.velocity);
+
+  RobotStatus s;
+  s.state = state_;
+  s.pose = pose;
+  s.velocity = out.odometry.velocity;
+  s.localized = estimate_.read().valid;
+  s.step = step_;
+  s.steps = mission_.size();
+  s.mission_done = step_ >= mission_.size();
+  s.waiting_for = state_ == NodeState::waiting_for_region ? waiting_for_ : std::string();
+  s.safety = out.state;
+  s.stop_reason = out.reason;
+  s.failed_steps = failed_steps_;
+  s.last_problem = last_problem_;
+  s.local_planner = std::string(planning::to_string(last_dwa_));
+  const std::lock_guard lock(status_mutex_);
+  published_status_ = std::move(s);
+}
+
+void RobotNode::shutdown(core::Nanoseconds now) {
+  command(now, {});
+  mission_.clear();
+  step_ = 0;
+  send(client_->release_all(now));
+}
+
+RobotStatus RobotNode::status() const {
+  const std::lock_guard lock(status_mutex_);
+  return published_status_;
+}
+
+}  // namespace amr::robot

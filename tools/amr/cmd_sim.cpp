@@ -1,0 +1,207 @@
+// amr sim: the fleet simulator on the real code paths (see sim/ and docs/simulator.md).
+#include <iostream>
+
+#include "amr/comm/dds_ports.hpp"
+#include "amr/comm/inprocess_bus.hpp"
+#include "amr/config/config_error.hpp"
+#include "amr/costmap/map_io.hpp"
+#include "amr/sim/fleet_sim.hpp"
+#include "args.hpp"
+#include "command_registry.hpp"
+#include "server_node.hpp"
+
+namespace amr {
+namespace {
+
+constexpr const char* kUsage =
+    "usage: amr sim --scenario FILE --out DIR [--comm inproc|dds] [--speed X]\n"
+    "               [--params dwa.yaml] [--domain N] [--no-video] [--quiet]\n"
+    "  Runs a scenario: the traffic server and every robot (RobotNode: control loop and CAN\n"
+    "  driver against emulated wheel modules, AMCL on simulated lidar, layered costmaps, A*,\n"
+    "  DWA, region tickets). Writes DIR/metrics.json, final.png, costmap_<robot>_<t>.png and\n"
+    "  run.avi. --comm inproc (default): lockstep and deterministic. --comm dds: real Fast DDS\n"
+    "  participants (local profile, domain --domain, default 77), paced at --speed x real time.\n"
+    "  --params: a dwa.yaml that replaces every robot's dwa: section (tuning).\n";
+
+// The scenario's world, masks and regions as the traffic server's files. Regions may be
+// inline in the scenario, so the region source hands out the scenario's parsed list.
+traffic::TrafficConfig server_config(const sim::Scenario& s, int domain) {
+  traffic::TrafficConfig c;
+  c.comm.domain_id = domain;
+  c.map = s.map;
+  c.prohibition_mask = s.prohibition_mask.value_or(std::filesystem::path{});
+  c.lane_mask = s.lane_mask.value_or(std::filesystem::path{});
+  c.regions = s.regions.empty() ? std::filesystem::path{} : s.file;
+  for (const auto& r : s.robots) {
+    c.robots.push_back(r.id);
+  }
+  if (!s.robots.empty()) {
+    c.robot_radius_m = s.robots.front().radius_m;
+  }
+  // Two robots reaching a region within half a second of each other are decided by priority
+  // (the paper's narrow path: B, the higher priority, passes first).
+  c.arbiter.contention_window_s = 0.5;
+  c.relay_rate_hz = 10.0;
+  return c;
+}
+
+traffic::MapSources map_sources(const sim::Scenario& s) {
+  traffic::MapSources src;
+  src.grid8 = [](const std::filesystem::path& p) -> core::Result<core::Grid<std::uint8_t>> {
+    auto loaded = costmap::load_map(p);
+    if (!loaded) {
+      return loaded.error();
+    }
+    return std::move(loaded->costs);
+  };
+  src.grid16 = [](const std::filesystem::path& p) { return costmap::load_lane_mask(p); };
+  src.regions = [regions = s.regions](const std::filesystem::path&)
+      -> core::Result<std::vector<core::Region>> { return regions; };
+  return src;
+}
+
+/// Lockstep: one InProcessBus; exchange() delivers until nothing is left, with the server's
+/// event handling and tick in between, so a run repeats bit for bit.
+class InprocTransport final : public sim::SimTransport {
+ public:
+  static core::Result<std::unique_ptr<InprocTransport>> make(const sim::Scenario& s,
+                                                             const core::Clock& clock) {
+    auto t = std::unique_ptr<InprocTransport>(new InprocTransport());
+    auto port = t->bus_.make_server_port();
+    if (!port) {
+      return port.error();
+    }
+    t->server_port_ = std::move(*port);
+    t->server_ = std::make_unique<tools::TrafficServerNode>(server_config(s, 0), map_sources(s),
+                                                            *t->server_port_, clock);
+    if (auto st = t->server_->start(); !st) {
+      return st.error();
+    }
+    return t;
+  }
+  core::Result<std::unique_ptr<comm::RobotPort>> make_robot_port(const std::string& id) override {
+    return bus_.make_robot_port(id);
+  }
+  void exchange() override {
+    (void)bus_.pump();
+    (void)server_->process_events();
+    server_->tick();
+    (void)bus_.pump();
+  }
+  bool realtime() const noexcept override { return false; }
+
+ private:
+  InprocTransport() = default;
+  comm::InProcessBus bus_;
+  std::unique_ptr<comm::ServerPort> server_port_;
+  std::unique_ptr<tools::TrafficServerNode> server_;
+};
+
+/// Real Fast DDS: one participant for the server and one per robot, local transport profile.
+class DdsTransport final : public sim::SimTransport {
+ public:
+  static core::Result<std::unique_ptr<DdsTransport>> make(const sim::Scenario& s,
+                                                           const core::Clock& clock, int domain) {
+    auto t = std::unique_ptr<DdsTransport>(new DdsTransport());
+    t->comm_.domain_id = domain;
+    t->comm_.transport = "local";
+    auto port = comm::make_dds_server_port(t->comm_);
+    if (!port) {
+      return port.error();
+    }
+    t->server_port_ = std::move(*port);
+    t->server_ = std::make_unique<tools::TrafficServerNode>(server_config(s, domain),
+                                                            map_sources(s), *t->server_port_, clock);
+    if (auto st = t->server_->start(); !st) {
+      return st.error();
+    }
+    return t;
+  }
+  core::Result<std::unique_ptr<comm::RobotPort>> make_robot_port(const std::string& id) override {
+    return comm::make_dds_robot_port(comm_, id);
+  }
+  void exchange() override {
+    (void)server_->process_events();
+    server_->tick();
+  }
+  bool realtime() const noexcept override { return true; }
+
+ private:
+  DdsTransport() = default;
+  config::CommConfig comm_;
+  std::unique_ptr<comm::ServerPort> server_port_;
+  std::unique_ptr<tools::TrafficServerNode> server_;
+};
+
+int run_sim(std::span<const std::string> argv) {
+  const tools::Args args(argv, {"scenario", "out", "comm", "speed", "params", "domain"},
+                         {"no-video", "quiet"});
+  const std::filesystem::path scenario_file = args.required("scenario");
+  const std::filesystem::path out = args.required("out");
+  const std::string mode = args.get_or("comm", "inproc");
+  if (mode != "inproc" && mode != "dds") {
+    throw tools::UsageError("--comm: expected inproc or dds, got \"" + mode + "\"");
+  }
+  const double speed = args.number_or("speed", 1.0);
+  if (!(speed > 0.0)) {
+    throw tools::UsageError("--speed: expected a number > 0");
+  }
+  const long long domain = args.integer_or("domain", 77);
+  if (domain < 0 || domain > 232) {
+    throw tools::UsageError("--domain: expected 0..232");
+  }
+
+  sim::Scenario scenario;
+  try {
+    scenario = sim::load_scenario(scenario_file);
+  } catch (const config::ConfigError& e) {
+    std::cerr << "amr sim: " << e.what() << "\n";
+    return 1;
+  }
+  auto world = sim::load_world(scenario);
+  if (!world) {
+    std::cerr << "amr sim: " << world.error().message << "\n";
+    return 1;
+  }
+  core::SimClock clock;
+  std::unique_ptr<sim::SimTransport> transport;
+  if (mode == "inproc") {
+    auto t = InprocTransport::make(scenario, clock);
+    if (!t) {
+      std::cerr << "amr sim: traffic server: " << t.error().message << "\n";
+      return 1;
+    }
+    transport = std::move(*t);
+  } else {
+    auto t = DdsTransport::make(scenario, clock, static_cast<int>(domain));
+    if (!t) {
+      std::cerr << "amr sim: traffic server: " << t.error().message << "\n";
+      return 1;
+    }
+    transport = std::move(*t);
+  }
+
+  sim::FleetSimOptions options;
+  options.out_dir = out;
+  options.speed = speed;
+  if (const auto p = args.get("params")) {
+    options.dwa_params = *p;
+  }
+  options.video = !args.flag("no-video");
+  if (!args.flag("quiet")) {
+    options.progress = [](const std::string& line) { std::cerr << line << "\n"; };
+  }
+  auto metrics = sim::run_fleet_sim(scenario, *world, *transport, clock, options);
+  if (!metrics) {
+    std::cerr << "amr sim: " << metrics.error().message << "\n";
+    return 1;
+  }
+  std::cout << sim::to_json(*metrics) << "\n";
+  return 0;
+}
+
+}  // namespace
+}  // namespace amr
+
+AMR_REGISTER_COMMAND(sim, "fleet simulator: a scenario on the real code paths", amr::kUsage,
+                     amr::run_sim);
