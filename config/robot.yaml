@@ -72,6 +72,7 @@ amcl:                           # names and defaults as nav2_amcl
 costmap:
   layers: [static, obstacle, inflation, prohibition, lane, fleet, region]
   robot_radius_m: 0.3
+  footprint_padding_m: 0.05      # planned-with and announced footprint = radius + this
   local_width_m: 10.0
   local_height_m: 10.0
   local_resolution_m: 0.05

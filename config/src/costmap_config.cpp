@@ -11,6 +11,7 @@ void read_section(MapReader& r, CostmapConfig& c) {
       "static", "obstacle", "inflation", "prohibition", "lane", "fleet", "region"};
   r.field("layers", c.layers, one_of(kLayerNames))
       .field("robot_radius_m", c.robot_radius_m, greater_than(0.0))
+      .field("footprint_padding_m", c.footprint_padding_m, at_least(0.0))
       .field("local_width_m", c.local_width_m, greater_than(0.0))
       .field("local_height_m", c.local_height_m, greater_than(0.0))
       .field("local_resolution_m", c.local_resolution_m, greater_than(0.0))

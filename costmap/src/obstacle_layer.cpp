@@ -27,6 +27,11 @@ core::Status ObstacleLayer::set_scan(const LaserScan& scan) {
 }
 
 void ObstacleLayer::update_bounds(const UpdateContext& ctx, CellWindow& bounds) {
+  if (clear_requested_.exchange(false, std::memory_order_acq_rel)) {
+    const CellWindow all{0, 0, grid_.width(), grid_.height()};
+    grid_.fill(all, 0);
+    mark_dirty(all);
+  }
   if (input_.fetch()) {
     apply_scan(ctx, input_.front());
     note_input(input_.front().stamp);

@@ -41,11 +41,18 @@ config::CostmapConfig global_layers(config::CostmapConfig c) {
   return c;
 }
 
+// The footprint the robot plans with (inscribed radius, DWA) is the padded one.
 config::CostmapConfig local_layers(config::CostmapConfig c, const std::vector<std::string>& l) {
   if (!l.empty()) {
     c.layers = l;
   }
+  c.robot_radius_m += c.footprint_padding_m;
+  c.footprint_padding_m = 0.0;
   return c;
+}
+
+double padded_radius(const config::RobotConfig& c) {
+  return c.costmap.robot_radius_m + c.costmap.footprint_padding_m;
 }
 
 planning::GlobalPlannerParams planner_params(const config::RobotConfig& c) {
@@ -85,7 +92,7 @@ RobotNode::RobotNode(RobotNodeOptions options, firmware_if::WheelModuleDriver& d
                                       core::from_seconds(1.0)},
           std::vector<core::Region>{}, options_.session)),
       planner_(planner_params(options_.config)),
-      dwa_(options_.config.dwa, options_.config.costmap.robot_radius_m),
+      dwa_(options_.config.dwa, padded_radius(options_.config)),
       guard_(options_.config.planning.ticket_request_distance_m,
              options_.config.planning.stop_tolerance_m,
              [this](const std::string& region_id) {
@@ -102,7 +109,7 @@ RobotNode::RobotNode(RobotNodeOptions options, firmware_if::WheelModuleDriver& d
   // Odometry starts at the origin: the map frame is the start pose until AMCL corrects it.
   estimate_.write({options_.initial_pose, true});
   planner_.reserve(map.grid.size());
-  const double radius = options_.config.costmap.robot_radius_m;
+  const double radius = padded_radius(options_.config);
   (void)global_.costmap->set_robot_pose(options_.initial_pose, radius, core::Nanoseconds{0});
   (void)local_.costmap->set_robot_pose(options_.initial_pose, radius, core::Nanoseconds{0});
   local_path_.reserve(4096);
@@ -139,7 +146,7 @@ void RobotNode::on_scan(const localization::LaserScan& scan, core::Nanoseconds n
   cs.sensor_pose = core::compose(pose, scan.sensor_pose);
   cs.range_max_m = static_cast<float>(scan.range_max);
   cs.stamp = now;
-  const double radius = options_.config.costmap.robot_radius_m;
+  const double radius = padded_radius(options_.config);
   for (auto* built : {&global_, &local_}) {
     if (built->layers.obstacle != nullptr) {
       (void)built->layers.obstacle->set_scan(cs);
@@ -280,7 +287,7 @@ void RobotNode::publish_pose(core::Nanoseconds now, const core::Pose2& pose,
   sample.robot_id = options_.robot_id;
   sample.pose = pose;
   sample.twist = velocity;
-  sample.radius_m = options_.config.costmap.robot_radius_m;
+  sample.radius_m = padded_radius(options_.config);
   sample.stamp_ns = now.count();
   if (auto s = port_.publish_pose(sample); !s) {
     last_problem_ = "pose not published: " + s.error().message;
@@ -308,6 +315,12 @@ bool RobotNode::make_plan(const core::Pose2& from, const core::Pose2& goal) {
   const planning::PlanStatus status = planner_.plan(request, plan_);
   replan_result_ = status;
   if (status != planning::PlanStatus::ok) {
+    // Clear-costmap recovery: lidar marks the robot cannot see again (another robot that
+    // passed behind a wall) would block the route forever; real obstacles come back with the
+    // next scan.
+    if (global_.layers.obstacle != nullptr) {
+      global_.layers.obstacle->request_clear();
+    }
     last_problem_ = "no plan to (" + std::to_string(goal.x) + ", " + std::to_string(goal.y) +
                     "): " + std::string(planning::to_string(status));
     have_plan_ = false;
@@ -360,6 +373,7 @@ void RobotNode::run_mission(core::Nanoseconds now, const core::Pose2& pose,
   }
   if (!step_started_) {
     step_started_ = true;
+    was_held_back_ = false;
     have_plan_ = false;
     next_plan_try_ = now;
     dwa_.reset();
@@ -411,6 +425,17 @@ void RobotNode::run_mission(core::Nanoseconds now, const core::Pose2& pose,
   waiting_for_ = decision.state == planning::RegionEntryState::clear
                      ? std::string()
                      : std::string(decision.region_id);
+  const bool held_back = decision.state != planning::RegionEntryState::clear;
+  if (was_held_back_ && !held_back) {
+    // Granted: plan again from where the robot waited (a wait point can lie off the route),
+    // so it enters through the middle of the region rather than cutting across its corner.
+    was_held_back_ = false;
+    have_plan_ = false;
+    next_plan_try_ = now;
+    command(now, {});
+    return;
+  }
+  was_held_back_ = held_back;
 
   local_path_.clear();
   const std::size_t end = std::min(decision.path_end, n - 1);

@@ -14,6 +14,10 @@ struct CostmapConfig {
   std::vector<std::string> layers{"static", "obstacle", "inflation", "prohibition",
                                   "lane",   "fleet",    "region"};
   double robot_radius_m = 0.3;        ///< circular footprint [m]
+  /// [m] added to the footprint the robot plans with and announces to the fleet (Nav2's
+  /// footprint_padding): two robots keep at least twice this apart, and a cell-sized
+  /// discretisation error never turns into contact.
+  double footprint_padding_m = 0.05;
   double local_width_m = 10.0;        ///< rolling window [m]
   double local_height_m = 10.0;       ///< [m]
   double local_resolution_m = 0.05;   ///< [m / cell]

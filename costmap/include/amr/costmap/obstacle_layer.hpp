@@ -1,5 +1,7 @@
 #pragma once
 
+#include <atomic>
+
 #include "amr/core/seqlock.hpp"
 #include "amr/costmap/layer.hpp"
 
@@ -20,6 +22,13 @@ class ObstacleLayer final : public Layer {
   /// different lengths; nothing changes then.
   core::Status set_scan(const LaserScan& scan);
 
+  /// Input port (any thread): forget every mark at the next composition (Nav2's
+  /// clear-costmap recovery: marks behind a wall the lidar cannot see again never clear).
+  void request_clear() noexcept {
+    clear_requested_.store(true, std::memory_order_release);
+    notify();
+  }
+
   void update_bounds(const UpdateContext& ctx, CellWindow& bounds) override;
   void update_costs(const UpdateContext& ctx, const CellWindow& window) override;
 
@@ -30,6 +39,7 @@ class ObstacleLayer final : public Layer {
   double max_obstacle_range_m_;
   double raytrace_max_range_m_;
   core::TripleBuffer<LaserScan> input_;
+  std::atomic<bool> clear_requested_{false};
 };
 
 }  // namespace amr::costmap

@@ -152,6 +152,7 @@ class RobotNode {
   planning::GlobalPlan plan_;
   bool have_plan_ = false;
   std::size_t plan_cursor_ = 0;
+  bool was_held_back_ = false;  ///< the entry guard held the robot before a region last cycle
   std::vector<core::Pose2> local_path_;
   std::vector<core::Region> regions_;
   std::vector<planning::RegionView> region_views_;
