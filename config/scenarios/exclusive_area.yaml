@@ -3,7 +3,7 @@
 # A waits outside; after B leaves, A enters and works.
 name: exclusive_area
 world: maps/exclusive_area.yaml
-layers: [static, obstacle, inflation, fleet, region]
+layers: [static, obstacle, fleet, region, inflation]
 regions:
   - id: work_area
     polygon: [[6.0, 5.0], [8.5, 5.0], [8.5, 7.9], [6.0, 7.9]]

@@ -2,7 +2,7 @@
 # its costmap through the server's /multi_robot relay, not only by lidar.
 name: fleet_swap
 world: maps/fleet_swap.yaml
-layers: [static, obstacle, inflation, fleet]
+layers: [static, obstacle, fleet, inflation]
 robot_defaults: { radius: 0.3, config: ../robot.yaml }
 robots:
   - id: amr_a

@@ -4,7 +4,7 @@
 name: lane_boxes
 world: maps/lane_boxes.yaml
 lane_mask: maps/lane_boxes_lanes.yaml
-layers: [static, obstacle, inflation, lane, fleet]
+layers: [static, obstacle, lane, fleet, inflation]
 robot_defaults: { radius: 0.3, config: ../robot.yaml }
 robots:
   - id: amr_a

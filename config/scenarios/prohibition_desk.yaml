@@ -3,7 +3,7 @@
 name: prohibition_desk
 world: maps/prohibition_desk.yaml
 prohibition_mask: maps/prohibition_desk_keepout.yaml
-layers: [static, obstacle, inflation, prohibition, fleet]
+layers: [static, obstacle, prohibition, fleet, inflation]
 robot_defaults: { radius: 0.3, config: ../robot.yaml }
 robots:
   - id: amr_a

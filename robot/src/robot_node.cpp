@@ -113,6 +113,7 @@ RobotNode::RobotNode(RobotNodeOptions options, firmware_if::WheelModuleDriver& d
   (void)global_.costmap->set_robot_pose(options_.initial_pose, radius, core::Nanoseconds{0});
   (void)local_.costmap->set_robot_pose(options_.initial_pose, radius, core::Nanoseconds{0});
   local_path_.reserve(4096);
+  rear_path_.reserve(64);
 }
 
 firmware_if::WheelModuleDriver::BootProgress RobotNode::poll_boot(core::Nanoseconds now) {
@@ -298,6 +299,34 @@ void RobotNode::command(core::Nanoseconds now, const core::Twist2& twist) {
   controller_.command({twist, now});
 }
 
+std::optional<core::Pose2> RobotNode::nearest_traversable(const core::Grid<std::uint8_t>& costs,
+                                                          const core::Pose2& from,
+                                                          double reach_m) const {
+  const core::GridGeometry& g = costs.geometry();
+  const auto centre = g.world_to_cell(from.position());
+  if (!centre) {
+    return std::nullopt;
+  }
+  const int r = static_cast<int>(std::ceil(reach_m / g.resolution_m));
+  std::optional<core::Pose2> best;
+  double best_d = reach_m;
+  for (int dy = -r; dy <= r; ++dy) {
+    for (int dx = -r; dx <= r; ++dx) {
+      const core::Cell c{centre->x + dx, centre->y + dy};
+      if (!g.in_bounds(c) || costs.at(c) >= options_.config.planning.lethal_cost) {
+        continue;
+      }
+      const core::Vec2 p = g.cell_center(c);
+      const double d = std::hypot(p.x - from.x, p.y - from.y);
+      if (d < best_d) {
+        best_d = d;
+        best = core::Pose2{p.x, p.y, from.yaw};
+      }
+    }
+  }
+  return best;
+}
+
 bool RobotNode::make_plan(const core::Pose2& from, const core::Pose2& goal) {
   const costmap::SnapshotHandle snapshot = global_.costmap->acquire();
   if (!snapshot || snapshot->version() == 0) {
@@ -312,7 +341,16 @@ bool RobotNode::make_plan(const core::Pose2& from, const core::Pose2& goal) {
     request.lanes = &*lanes_;
   }
   request.regions = region_views_;
-  const planning::PlanStatus status = planner_.plan(request, plan_);
+  planning::PlanStatus status = planner_.plan(request, plan_);
+  if (status == planning::PlanStatus::no_path) {
+    // The robot may stand in an inscribed cell (pushed there by a recovery, or a fleet robot
+    // came close): every edge out of it is blocked. Plan from the nearest traversable cell
+    // within reach instead; the DWA drives out to the route from where the robot is.
+    if (const auto escape = nearest_traversable(snapshot->costs(), from, 0.6)) {
+      request.start = *escape;
+      status = planner_.plan(request, plan_);
+    }
+  }
   replan_result_ = status;
   if (status != planning::PlanStatus::ok) {
     // Clear-costmap recovery: lidar marks the robot cannot see again (another robot that
@@ -330,6 +368,19 @@ bool RobotNode::make_plan(const core::Pose2& from, const core::Pose2& goal) {
   plan_cursor_ = 0;
   have_plan_ = true;
   return true;
+}
+
+bool RobotNode::rear_blocked(const core::Grid<std::uint8_t>& costs, const core::Pose2& pose) {
+  // The centre line behind the robot over the back-up distance (plus a cell): backing up is
+  // blind for the DWA, so the recovery step is cut short before the footprint meets anything.
+  const double reach = options_.config.planning.recovery.backup_distance_m + costs.resolution_m();
+  rear_path_.clear();
+  for (double d = costs.resolution_m(); d <= reach + 1e-9; d += costs.resolution_m()) {
+    rear_path_.push_back(
+        {pose.x - d * std::cos(pose.yaw), pose.y - d * std::sin(pose.yaw), pose.yaw});
+  }
+  return planning::path_blocked(costs, rear_path_, 0, reach + 1.0,
+                                options_.config.planning.lethal_cost);
 }
 
 void RobotNode::next_step(core::Nanoseconds now) {
@@ -474,6 +525,7 @@ void RobotNode::run_mission(core::Nanoseconds now, const core::Pose2& pose,
                                              options_.config.planning.lethal_cost);
   tick.dwa = result.status;
   tick.replan = std::exchange(replan_result_, std::nullopt);
+  tick.rear_blocked = rear_blocked(snapshot->costs(), pose);
   const planning::NavDecision d = recovery_.update(tick);
   if (d.state == planning::NavState::failed) {
     ++failed_steps_;

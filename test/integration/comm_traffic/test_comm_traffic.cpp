@@ -7,6 +7,7 @@
 #include <fstream>
 #include <thread>
 
+#include "amr/test_support/netns.hpp"
 #include "amr/comm/dds_ports.hpp"
 #include "amr/test_support/temp_dir.hpp"
 #include "amr/traffic/control_channel.hpp"
@@ -186,20 +187,8 @@ TEST(InProcessServerNode, LateJoinerReceivesMapAnd2000x2000MaskIntact) {
 }  // namespace amr
 
 int main(int argc, char** argv) {
-  // Inside a private network namespace when we may create one (root, iproute2 present).
-  if (::getenv("AMR_IN_NETNS") == nullptr && ::geteuid() == 0) {
-    const std::string ns = "amr_it_" + std::to_string(::getpid());
-    if (std::system(("ip netns add " + ns + " 2>/dev/null").c_str()) == 0) {
-      std::string cmd = "ip netns exec " + ns + " sh -c 'ip link set lo up && AMR_IN_NETNS=1";
-      for (int i = 0; i < argc; ++i) {
-        cmd += std::string(" ") + "\"" + argv[i] + "\"";
-      }
-      cmd += "'";
-      const int rc = std::system(cmd.c_str());
-      std::system(("ip netns del " + ns).c_str());
-      return WIFEXITED(rc) ? WEXITSTATUS(rc) : 1;
-    }
-    std::fprintf(stderr, "note: no network namespace available, using the host loopback\n");
+  if (const int rc = amr::test_support::rerun_in_private_netns(argc, argv); rc >= 0) {
+    return rc;
   }
   ::testing::InitGoogleTest(&argc, argv);
   return RUN_ALL_TESTS();

@@ -125,7 +125,10 @@ class RobotNode {
   void update_grants(core::Nanoseconds now);
   void run_mission(core::Nanoseconds now, const core::Pose2& pose, const core::Twist2& velocity);
   bool make_plan(const core::Pose2& from, const core::Pose2& goal);
+  std::optional<core::Pose2> nearest_traversable(const core::Grid<std::uint8_t>& costs,
+                                                 const core::Pose2& from, double reach_m) const;
   void next_step(core::Nanoseconds now);
+  bool rear_blocked(const core::Grid<std::uint8_t>& costs, const core::Pose2& pose);
   void command(core::Nanoseconds now, const core::Twist2& twist);
 
   RobotNodeOptions options_;
@@ -154,6 +157,7 @@ class RobotNode {
   std::size_t plan_cursor_ = 0;
   bool was_held_back_ = false;  ///< the entry guard held the robot before a region last cycle
   std::vector<core::Pose2> local_path_;
+  std::vector<core::Pose2> rear_path_;
   std::vector<core::Region> regions_;
   std::vector<planning::RegionView> region_views_;
   std::optional<core::Grid<std::uint16_t>> lanes_;
