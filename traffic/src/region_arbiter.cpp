@@ -295,6 +295,25 @@ std::uint32_t RegionArbiter::place_of(std::size_t index) const {
 
 void RegionArbiter::serve_queue(std::vector<TicketReply>& out) {
   std::set<std::string> blocked;
+  // Contention window: a region is decided once its oldest waiting request is old enough;
+  // then every request that came meanwhile competes by rank.
+  std::map<std::string, core::Nanoseconds> oldest;
+  if (config_.contention_window_s > 0.0) {
+    for (const Waiter& w : state_.queue) {
+      for (const auto& id : w.region_ids) {
+        const auto [it, inserted] = oldest.try_emplace(id, w.requested_at);
+        if (!inserted) {
+          it->second = std::min(it->second, w.requested_at);
+        }
+      }
+    }
+  }
+  const core::Nanoseconds now = clock_->now();
+  const auto ripe_region = [&](const std::string& id) {
+    const auto it = oldest.find(id);
+    return it == oldest.end() ||
+           core::to_seconds(now - it->second) + 1e-9 >= config_.contention_window_s;
+  };
   for (std::size_t i = 0; i < state_.queue.size();) {
     const Waiter& w = state_.queue[i];
     const auto info = state_.robots.find(w.robot_id);
@@ -302,8 +321,7 @@ void RegionArbiter::serve_queue(std::vector<TicketReply>& out) {
       ++i;  // a lost robot cannot use a grant, and does not hold others back
       continue;
     }
-    const bool ripe = core::to_seconds(clock_->now() - w.requested_at) + 1e-9 >=
-                      config_.contention_window_s;
+    const bool ripe = std::all_of(w.region_ids.begin(), w.region_ids.end(), ripe_region);
     const bool can =
         ripe && std::all_of(w.region_ids.begin(), w.region_ids.end(), [&](const auto& id) {
           const auto h = state_.holders.find(id);

@@ -64,6 +64,26 @@ TEST(ObstacleLayer, MarksHitsClearsBeamsAndRespectsRanges) {
   EXPECT_EQ(master_at(m, 40, 50), core::kFreeCost);  // NaN beam clears up to 3 m
 }
 
+TEST(ObstacleLayer, ClearRequestForgetsMarksTheLidarCannotSeeAgain) {
+  const auto g = geometry(100, 100, 0.1);
+  LayeredCostmap m({g, false, "me"});
+  auto& layer = m.add_layer<ObstacleLayer>(2.5, 3.0);
+  LaserScan scan;
+  scan.sensor_pose = {5.05, 5.05, 0.0};
+  scan.ranges_m = {2.0F};
+  scan.angles_rad = {0.0F};
+  scan.range_max_m = 10.0F;
+  ASSERT_TRUE(layer.set_scan(scan).ok());
+  m.update(ms(1));
+  ASSERT_EQ(master_at(m, 70, 50), core::kLethalCost);
+  layer.request_clear();  // any thread; takes effect at the next composition
+  EXPECT_TRUE(m.update(ms(2)));
+  EXPECT_EQ(master_at(m, 70, 50), core::kFreeCost);
+  ASSERT_TRUE(layer.set_scan(scan).ok());  // a real obstacle comes back with the next scan
+  m.update(ms(3));
+  EXPECT_EQ(master_at(m, 70, 50), core::kLethalCost);
+}
+
 TEST(InflationLayer, MatchesNav2DecayAroundALethalCell) {
   const auto g = geometry(41, 41, 0.05);
   LayeredCostmap m({g, false, "me"});
