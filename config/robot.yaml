@@ -83,7 +83,11 @@ costmap:
   prohibition: { cost: 254 }
   lane: { forward_cos: 0.4, backward_cos: -0.4, cost_with: 0, cost_across: 128,
           cost_against: 254, yaw_step_rad: 0.05 }
-  fleet: { stale_timeout_s: 1.0, inflation_radius_m: 0.6, cost_scaling_factor: 5.0 }
+  fleet:
+    stale_timeout_s: 1.0         # a robot's pose older than this starts to fade out
+    fade_s: 1.0                  # its costs decrease to 0 over this, then it is removed
+    inflation_radius_m: 0.6
+    cost_scaling_factor: 5.0
 
 dwa:                            # names as Nav2 DWB / dwa_local_planner
   max_vel_x: 0.5

@@ -53,6 +53,7 @@ void read_section(MapReader& r, CostmapConfig& c) {
 
   auto fleet = r.section("fleet");
   fleet.field("stale_timeout_s", c.fleet.stale_timeout_s, greater_than(0.0))
+      .field("fade_s", c.fleet.fade_s, in_range(0.0, 60.0))
       .field("inflation_radius_m", c.fleet.inflation_radius_m, at_least(0.0))
       .field("cost_scaling_factor", c.fleet.cost_scaling_factor, greater_than(0.0));
   fleet.finish();

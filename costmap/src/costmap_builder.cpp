@@ -47,7 +47,7 @@ BuiltCostmap build_costmap(const config::CostmapConfig& c, const core::GridGeome
       h.lane->set_reference_geometry(geometry);
     } else if (name == "fleet") {
       h.fleet = &m.add_layer<FleetLayer>(c.fleet.inflation_radius_m, c.fleet.cost_scaling_factor,
-                                         c.fleet.stale_timeout_s);
+                                         c.fleet.stale_timeout_s, c.fleet.fade_s);
     } else if (name == "region") {
       h.region = &m.add_layer<RegionLayer>();
     }

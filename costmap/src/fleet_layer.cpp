@@ -1,5 +1,6 @@
 #include "amr/costmap/fleet_layer.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace amr::costmap {
@@ -48,6 +49,28 @@ std::uint8_t FleetLayer::cost_at(double d_m, double radius_m) const noexcept {
                                    std::exp(-cost_scaling_factor_ * e * e));
 }
 
+int FleetLayer::fade_level(core::Nanoseconds age) const noexcept {
+  if (age <= stale_timeout_) {
+    return kFadeSteps;
+  }
+  const core::Nanoseconds over = age - stale_timeout_;
+  if (over >= fade_) {
+    return 0;
+  }
+  // Remaining fraction 1 - over / fade, rounded up to whole steps (1 .. kFadeSteps).
+  const auto remaining = (fade_ - over).count();
+  const auto steps = (remaining * kFadeSteps + fade_.count() - 1) / fade_.count();
+  return static_cast<int>(std::clamp<long long>(steps, 1, kFadeSteps));
+}
+
+std::uint8_t FleetLayer::faded_cost_at(double d_m, double radius_m, int level) const noexcept {
+  const int cost = cost_at(d_m, radius_m);
+  if (level >= kFadeSteps) {
+    return static_cast<std::uint8_t>(cost);
+  }
+  return static_cast<std::uint8_t>((cost * std::max(level, 0) + kFadeSteps / 2) / kFadeSteps);
+}
+
 CellWindow FleetLayer::box_of(const core::GridGeometry& g, const RobotPose& p) const noexcept {
   const double reach = p.radius_m + inflation_radius_m_;
   const core::Vec2 c = g.world_to_grid(p.pose.position());
@@ -67,10 +90,11 @@ void FleetLayer::update_bounds(const UpdateContext& ctx, CellWindow& bounds) {
   for (std::size_t i = 0; i < n; ++i) {
     const RobotPose p = slots_[i].read();
     const bool self = ctx.has_robot && p.id == ctx.robot.id;
-    const bool active = !self && ctx.now - p.stamp <= stale_timeout_;
+    const int level = self ? 0 : fade_level(ctx.now - p.stamp);
+    const bool active = level > 0;
     Drawn& d = drawn_[i];
-    if (active == d.active &&
-        (!active || (p.pose == d.pose.pose && p.radius_m == d.pose.radius_m && !moved))) {
+    if (active == d.active && (!active || (p.pose == d.pose.pose && p.radius_m == d.pose.radius_m &&
+                                           level == d.level && !moved))) {
       if (active && p.stamp != d.pose.stamp) {
         d.pose.stamp = p.stamp;
         note_input(p.stamp);
@@ -79,6 +103,7 @@ void FleetLayer::update_bounds(const UpdateContext& ctx, CellWindow& bounds) {
     }
     mark_dirty(d.box);
     d.active = active;
+    d.level = level;
     d.pose = p;
     d.box = active ? box_of(ctx.window, p) : CellWindow{};
     mark_dirty(d.box);
@@ -104,7 +129,7 @@ void FleetLayer::update_costs(const UpdateContext& ctx, const CellWindow& /*wind
         const core::Vec2 c = g.cell_center({x, y});
         const double dist = std::hypot(c.x - d.pose.pose.x, c.y - d.pose.pose.y);
         std::uint8_t& cell = grid_.at(x, y);
-        cell = std::max(cell, cost_at(dist, d.pose.radius_m));
+        cell = std::max(cell, faded_cost_at(dist, d.pose.radius_m, d.level));
       }
     }
   }

@@ -49,37 +49,159 @@ void InflationLayer::resize(const core::GridGeometry& window) {
   build_kernel(window.resolution_m);
   sources_.assign(window.cell_count(), 0);
   out_.assign(window.cell_count(), 0);
+  row_.assign(static_cast<std::size_t>(std::max(window.width, 0)), 0);
+  lethal_.assign(window.cell_count(), 0);
+  full_pending_ = true;
+  strip_count_ = 0;
+  departed_count_ = 0;
+}
+
+CellWindow InflationLayer::remembered_sources_in(const CellWindow& w) const noexcept {
+  CellWindow box{};
+  for (int y = w.y0; y < w.y1; ++y) {
+    for (int x = w.x0; x < w.x1; ++x) {
+      if (lethal_[grid_.index(x, y)] != 0) {
+        box = box.united({x, y, x + 1, y + 1});
+      }
+    }
+  }
+  return box;
 }
 
 void InflationLayer::on_scrolled(std::span<const CellWindow> exposed) {
-  // Lethal cells scrolling in change the inflation up to a radius inside the old area; cells
-  // near the trailing edges lose the sources that scrolled out (the window inflates only what
-  // it holds, like a freshly built one).
-  for (const CellWindow& w : exposed) {
-    grid_.fill(w, 0);
-    mark_dirty(w.grown(radius_cells_));
-  }
-  if (!exposed.empty()) {
-    const int w = grid_.width();
-    const int h = grid_.height();
-    const int r = radius_cells_;
-    mark_dirty({0, 0, r, h});
-    mark_dirty({w - r, 0, w, h});
-    mark_dirty({0, 0, w, r});
-    mark_dirty({0, h - r, w, h});
+  const int w = grid_.width();
+  const int h = grid_.height();
+  const int r = radius_cells_;
+  const CellWindow all = CellWindow::full(w, h);
+  for (const CellWindow& raw : exposed) {
+    const CellWindow e = raw.clipped(w, h);
+    if (e.empty()) {
+      continue;
+    }
+    const bool column_strip = e.y0 == 0 && e.y1 == h && e.x1 - e.x0 < w;
+    const bool row_strip = e.x0 == 0 && e.x1 == w && e.y1 - e.y0 < h;
+    if ((!column_strip && !row_strip) || strip_count_ >= kMaxPending ||
+        departed_count_ >= kMaxPending) {
+      full_pending_ = true;  // a jump (or an unexpected shape): inflate everything afresh
+      continue;
+    }
+    // The ring reuses the storage of the cells that scrolled out for the ones that came in:
+    // what is remembered there is what left. Lethal cells that left inflated a band of the
+    // radius along the opposite (trailing) edge, which a fresh window would not have.
+    if (!remembered_sources_in(e).empty()) {
+      CellWindow band{};
+      if (column_strip) {
+        band = e.x1 == w ? CellWindow{0, 0, r, h} : CellWindow{w - r, 0, w, h};
+      } else {
+        band = e.y1 == h ? CellWindow{0, 0, w, r} : CellWindow{0, h - r, w, h};
+      }
+      departed_[departed_count_++] = band.intersected(all);
+    }
+    for (int y = e.y0; y < e.y1; ++y) {
+      for (int x = e.x0; x < e.x1; ++x) {
+        lethal_[grid_.index(x, y)] = 0;
+      }
+    }
+    grid_.fill(e, 0);
+    strips_[strip_count_++] = e;
   }
 }
 
 void InflationLayer::update_bounds(const UpdateContext& /*ctx*/, CellWindow& bounds) {
-  mark_dirty(bounds.grown(radius_cells_));
-  report_dirty(bounds);
+  const int w = grid_.width();
+  const int h = grid_.height();
+  below_bounds_ = bounds.clipped(w, h);
+  CellWindow mine = below_bounds_.grown(radius_cells_);
+  for (std::size_t i = 0; i < strip_count_; ++i) {
+    mine = mine.united(strips_[i].grown(radius_cells_));
+  }
+  for (std::size_t i = 0; i < departed_count_; ++i) {
+    mine = mine.united(departed_[i]);
+  }
+  if (full_pending_ || (full_recompute_ && !mine.empty())) {
+    mine = CellWindow::full(w, h);
+  }
+  bounds = bounds.united(mine.clipped(w, h));
+}
+
+CellWindow InflationLayer::refresh_sources(const UpdateContext& ctx, const CellWindow& window) {
+  const CellWindow w = window.clipped(grid_.width(), grid_.height());
+  CellWindow changed{};
+  if (w.empty()) {
+    return changed;
+  }
+  const int n = w.x1 - w.x0;
+  for (int y = w.y0; y < w.y1; ++y) {
+    std::fill_n(row_.begin(), n, std::uint8_t{0});
+    const CellWindow row{w.x0, y, w.x1, y + 1};
+    for (const Layer* layer : ctx.below) {
+      layer->costs().for_each_run(row, [&](int, int x, const std::uint8_t* p, int count) {
+        std::uint8_t* dst = row_.data() + (x - w.x0);
+        for (int i = 0; i < count; ++i) {
+          dst[i] = std::max(dst[i], p[i]);
+        }
+      });
+    }
+    int first = -1;
+    int last = -1;
+    for (int i = 0; i < n; ++i) {
+      const std::uint8_t lethal = row_[static_cast<std::size_t>(i)] == core::kLethalCost ? 1 : 0;
+      std::uint8_t& seen = lethal_[grid_.index(w.x0 + i, y)];
+      if (seen != lethal) {
+        seen = lethal;
+        if (first < 0) {
+          first = i;
+        }
+        last = i;
+      }
+    }
+    if (first >= 0) {
+      changed = changed.united({w.x0 + first, y, w.x0 + last + 1, y + 1});
+    }
+  }
+  return changed;
 }
 
 void InflationLayer::update_costs(const UpdateContext& ctx, const CellWindow& /*window*/) {
-  const CellWindow d = take_dirty();
+  last_inflated_cells_ = 0;
+  const int w = grid_.width();
+  const int h = grid_.height();
+  const int r = radius_cells_;
+  const CellWindow all = CellWindow::full(w, h);
+  const bool anything = strip_count_ > 0 || departed_count_ > 0 || !below_bounds_.empty();
+  if (full_pending_ || (full_recompute_ && anything)) {
+    (void)refresh_sources(ctx, all);
+    inflate(ctx, all);
+  } else {
+    // At most two strips, two trailing bands and one box of changed sources.
+    std::array<CellWindow, 2 * kMaxPending + 1> boxes{};
+    std::size_t count = 0;
+    for (std::size_t i = 0; i < strip_count_; ++i) {
+      const CellWindow arrived = refresh_sources(ctx, strips_[i]);
+      boxes[count++] = strips_[i].united(arrived.grown(r)).intersected(all);
+    }
+    for (std::size_t i = 0; i < departed_count_; ++i) {
+      boxes[count++] = departed_[i];
+    }
+    if (const CellWindow changed = refresh_sources(ctx, below_bounds_); !changed.empty()) {
+      boxes[count++] = changed.grown(r).intersected(all);
+    }
+    for (std::size_t i = 0; i < count; ++i) {
+      inflate(ctx, boxes[i]);
+    }
+  }
+  full_pending_ = false;
+  strip_count_ = 0;
+  departed_count_ = 0;
+  below_bounds_ = {};
+}
+
+void InflationLayer::inflate(const UpdateContext& ctx, const CellWindow& window) {
+  const CellWindow d = window.clipped(grid_.width(), grid_.height());
   if (d.empty()) {
     return;
   }
+  last_inflated_cells_ += d.cell_count();
   const int r = radius_cells_;
   // Sources that can reach d lie in d grown by r.
   const CellWindow s = d.grown(r).clipped(grid_.width(), grid_.height());

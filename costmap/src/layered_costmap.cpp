@@ -168,7 +168,10 @@ bool LayeredCostmap::update(core::Nanoseconds now) {
   }
   CellWindow region = window_since(slot->version_);
   if (!slot->costs_.geometry().same_as(geometry_)) {
-    slot->costs_ = core::Grid<std::uint8_t>(geometry_, 0);  // rolling window moved
+    // The rolling window moved since this slot was filled: same size, new origin. Its cells
+    // are recomposed whole (region and lane layers redraw the whole window on a move anyway,
+    // and composition reads each layer cell once).
+    slot->costs_.set_origin(geometry_.origin);
     region = CellWindow::full(geometry_.width, geometry_.height);
   }
   compose(slot->costs_, region);

@@ -3,8 +3,12 @@
 //   BM_Compose/N: the seven-layer master composition of an N x N window against a memcpy
 //   touching as many bytes (7 layer reads + 1 master write = 8 N^2 bytes: memcpy of 4 N^2),
 //   as wall-clock and as thread-CPU ratios.
+//   BM_WindowMoveInflation/N: a rolling N x N window moving one cell per update over a map
+//   with 5% lethal cells, incremental inflation against full re-inflation of the window (two
+//   identical costmaps, alternated in the same loop): ratio_full_vs_incremental.
 #include <benchmark/benchmark.h>
 
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstring>
@@ -181,6 +185,74 @@ void bm_inflation_incremental(benchmark::State& state) {
 BENCHMARK(bm_inflation_incremental)
     ->Name("BM_InflationIncremental")
     ->Arg(2000)
+    ->Unit(benchmark::kMicrosecond);
+
+/// The rolling window moves one cell per update (around a square, so every direction and the
+/// diagonals occur); static + obstacle + inflation over a 2000 x 2000 map with 5% lethal
+/// cells. The same moves drive a costmap whose inflation re-inflates the whole window.
+void bm_window_move_inflation(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const core::GridGeometry map_g{2000, 2000, 0.05, {}};
+  const auto map = lethal_map(map_g, 0.05, 6);
+  config::CostmapConfig cfg;
+  cfg.layers = {"static", "obstacle", "inflation"};
+  cfg.local_width_m = n * 0.05;
+  cfg.local_height_m = n * 0.05;
+  const auto make = [&](bool full) {
+    auto b = build_costmap(cfg, map_g, true, "me");
+    b.layers.inflation->set_full_recompute(full);
+    (void)b.layers.static_layer->set_map(map, ms(1));
+    (void)b.costmap->set_robot_pose({50.0, 50.0, 0.0}, 0.3, ms(1));
+    b.costmap->update(ms(1));
+    return b;
+  };
+  auto incremental = make(false);
+  auto full = make(true);
+  // 8 legs of 10 cells: +x, +x+y, +y, -x+y, -x, -x-y, -y, +x-y (back to the start).
+  constexpr std::array<std::array<int, 2>, 8> kLegs{
+      {{1, 0}, {1, 1}, {0, 1}, {-1, 1}, {-1, 0}, {-1, -1}, {0, -1}, {1, -1}}};
+  double incremental_s = 0.0;
+  double full_s = 0.0;
+  double incremental_cpu_s = 0.0;
+  double full_cpu_s = 0.0;
+  double incremental_cells = 0.0;
+  core::Vec2 p{50.0, 50.0};
+  long long k = 2;
+  for (auto _ : state) {
+    const auto& leg = kLegs[static_cast<std::size_t>((k / 10) % 8)];
+    p.x += 0.05 * leg[0];
+    p.y += 0.05 * leg[1];
+    (void)incremental.costmap->set_robot_pose({p.x, p.y, 0.0}, 0.3, ms(k));
+    (void)full.costmap->set_robot_pose({p.x, p.y, 0.0}, 0.3, ms(k));
+    const auto t0 = std::chrono::steady_clock::now();
+    const double c0 = thread_cpu_s();
+    benchmark::DoNotOptimize(incremental.costmap->update(ms(k)));
+    const auto t1 = std::chrono::steady_clock::now();
+    const double c1 = thread_cpu_s();
+    benchmark::DoNotOptimize(full.costmap->update(ms(k)));
+    const auto t2 = std::chrono::steady_clock::now();
+    const double c2 = thread_cpu_s();
+    const double inc = std::chrono::duration<double>(t1 - t0).count();
+    incremental_s += inc;
+    full_s += std::chrono::duration<double>(t2 - t1).count();
+    incremental_cpu_s += c1 - c0;
+    full_cpu_s += c2 - c1;
+    incremental_cells += static_cast<double>(incremental.layers.inflation->last_inflated_cells());
+    state.SetIterationTime(inc);
+    ++k;
+  }
+  const auto iters = static_cast<double>(state.iterations());
+  state.counters["incremental_us"] = incremental_s / iters * 1e6;
+  state.counters["full_us"] = full_s / iters * 1e6;
+  state.counters["ratio_full_vs_incremental"] = full_s / incremental_s;
+  state.counters["cpu_ratio_full_vs_incremental"] = full_cpu_s / incremental_cpu_s;
+  state.counters["inflated_cells_incremental"] = incremental_cells / iters;
+  state.counters["window_cells"] = static_cast<double>(incremental.costmap->geometry().cell_count());
+}
+BENCHMARK(bm_window_move_inflation)
+    ->Name("BM_WindowMoveInflation")
+    ->Arg(200)
+    ->UseManualTime()
     ->Unit(benchmark::kMicrosecond);
 
 /// Lane filter recompute after a yaw change over an n x n lane mask (the layer alone).

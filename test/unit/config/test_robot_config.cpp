@@ -34,6 +34,8 @@ TEST(RobotConfig, ShippedFileLoadsAndMatchesTheDefaults) {
   EXPECT_EQ(shipped.costmap.layers, defaults.costmap.layers);
   EXPECT_DOUBLE_EQ(shipped.costmap.lane.forward_cos, 0.4);
   EXPECT_EQ(shipped.costmap.lane.cost_against, 254);
+  EXPECT_DOUBLE_EQ(shipped.costmap.fleet.fade_s, defaults.costmap.fleet.fade_s);
+  EXPECT_DOUBLE_EQ(shipped.costmap.fleet.stale_timeout_s, defaults.costmap.fleet.stale_timeout_s);
   EXPECT_EQ(shipped.dwa.vx_samples, 20);
   EXPECT_DOUBLE_EQ(shipped.dwa.critics.path_distance_bias, 32.0);
   EXPECT_EQ(shipped.comm.transport, "local");
@@ -76,6 +78,25 @@ TEST(RobotConfig, CrossFieldChecks) {
   EXPECT_THAT(message, HasSubstr("can.right_node_id: expected a node id different"));
   EXPECT_THAT(message, HasSubstr("amcl.min_particles: expected at most max_particles"));
   EXPECT_THAT(message, HasSubstr("costmap.layers: expected each layer at most once"));
+}
+
+TEST(RobotConfig, FleetFadeTimeIsReadAndChecked) {
+  TempDir dir;
+  const auto config = load_robot_config(
+      dir.write("robot.yaml", "costmap:\n  fleet: {stale_timeout_s: 0.5, fade_s: 2.5}\n"));
+  EXPECT_DOUBLE_EQ(config.costmap.fleet.stale_timeout_s, 0.5);
+  EXPECT_DOUBLE_EQ(config.costmap.fleet.fade_s, 2.5);
+  EXPECT_DOUBLE_EQ(load_robot_config(dir.write("zero.yaml", "costmap: {fleet: {fade_s: 0}}\n"))
+                       .costmap.fleet.fade_s,
+                   0.0);  // 0: a stale robot vanishes at the timeout
+  EXPECT_THAT(error_of(dir.write("config/neg.yaml", "costmap:\n  fleet:\n    fade_s: -1\n")),
+              HasSubstr("neg.yaml: costmap.fleet.fade_s: expected a number in [0, 60], got -1 "
+                        "(line 3)"));
+  EXPECT_THAT(error_of(dir.write("word.yaml", "costmap: {fleet: {fade_s: slowly}}\n")),
+              HasSubstr("word.yaml: costmap.fleet.fade_s: expected a number in [0, 60], got "
+                        "\"slowly\""));
+  EXPECT_THAT(error_of(dir.write("typo.yaml", "costmap: {fleet: {fade: 1}}\n")),
+              HasSubstr("costmap.fleet.fade: unknown key (did you mean 'fade_s'?)"));
 }
 
 TEST(RobotConfig, UnknownKeyAndUnknownSection) {

@@ -2,7 +2,7 @@
 // against the emulated wheel modules on a VirtualCanBus, counting operator new and malloc.
 #include <gtest/gtest.h>
 
-#include "../hal/alloc_counter.hpp"
+#include "amr/test_support/alloc_counter.hpp"
 #include "drive_rig.hpp"
 
 namespace amr::control {

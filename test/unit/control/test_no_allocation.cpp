@@ -1,7 +1,7 @@
 // Proves the control-loop building blocks allocate nothing per cycle (operator new counted).
 #include <gtest/gtest.h>
 
-#include "../hal/alloc_counter.hpp"
+#include "amr/test_support/alloc_counter.hpp"
 
 #include "amr/control/odometry.hpp"
 #include "amr/control/safety_supervisor.hpp"

@@ -7,6 +7,6 @@ amr_add_test(test_costmap_layered SOURCES test_layered_costmap.cpp
 amr_add_test(test_costmap_bad_input SOURCES test_bad_input.cpp
              LIBS amr_costmap amr_test_support LABELS unit)
 amr_add_test(test_costmap_no_alloc SOURCES test_no_alloc.cpp
-             LIBS amr_costmap LABELS unit)
+             LIBS amr_costmap amr_test_alloc_counter LABELS unit)
 amr_add_test(test_costmap_threads SOURCES test_threads.cpp
              LIBS amr_costmap LABELS unit THREADED TIMEOUT 120)

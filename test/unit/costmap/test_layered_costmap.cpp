@@ -1,5 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <utility>
+#include <vector>
+
 #include "amr/config/costmap_config.hpp"
 #include "amr/costmap/costmap_builder.hpp"
 #include "test_helpers.hpp"
@@ -113,6 +116,67 @@ TEST(LayeredCostmap, RollingWindowScrollsWithoutCopyAndMatchesAFreshWindow) {
           << int(fresh.costmap->layers()[1]->costs().at(c.x, c.y));
     }
   }
+}
+
+TEST(LayeredCostmap, IncrementalInflationAfterWindowMovesEqualsFullReinflation) {
+  const auto map_g = geometry(400, 300, 0.05, {-2.0, 1.0, 0.0});
+  const auto map = random_map(map_g, 7);
+  config::CostmapConfig cfg;
+  cfg.layers = {"static", "obstacle", "inflation"};
+  cfg.local_width_m = 8.0;  // 160 x 120 cells; the inflation radius is 11 cells
+  cfg.local_height_m = 6.0;
+  const auto make = [&](bool full) {
+    auto b = build_costmap(cfg, map_g, true, "me");
+    b.layers.inflation->set_full_recompute(full);
+    EXPECT_TRUE(b.layers.static_layer->set_map(map, ms(1)).ok());
+    EXPECT_TRUE(b.costmap->set_robot_pose({5.0, 6.0, 0.0}, 0.3, ms(1)).ok());
+    b.costmap->update(ms(2));
+    return b;
+  };
+  auto incremental = make(false);
+  auto full = make(true);
+  const std::size_t window_cells = incremental.costmap->geometry().cell_count();
+  // Moves in all eight directions by 1..3 cells, a jump, and scans that add lethal cells
+  // inside the window while it moves.
+  const std::vector<std::pair<double, double>> steps{
+      {0.05, 0.0},  {0.05, 0.05}, {0.0, 0.05},  {-0.05, 0.05}, {-0.05, 0.0}, {-0.05, -0.05},
+      {0.0, -0.05}, {0.05, -0.05}, {0.15, 0.0}, {0.0, -0.12},  {0.11, 0.1},  {6.0, 2.0},
+      {0.05, 0.0},  {-0.1, 0.05}};
+  core::Pose2 pose{5.0, 6.0, 0.0};
+  long long t = 3;
+  std::size_t moves_incremental = 0;
+  for (std::size_t i = 0; i < steps.size(); ++i) {
+    pose.x += steps[i].first;
+    pose.y += steps[i].second;
+    LaserScan scan;
+    scan.sensor_pose = pose;
+    scan.stamp = ms(t);
+    scan.ranges_m = {0.8F + 0.05F * static_cast<float>(i), 1.2F};
+    scan.angles_rad = {0.4F * static_cast<float>(i), -1.0F};
+    for (auto* b : {&incremental, &full}) {
+      ASSERT_TRUE(b->costmap->set_robot_pose(pose, 0.3, ms(t)).ok());
+      if (i % 3 == 1) {
+        ASSERT_TRUE(b->layers.obstacle->set_scan(scan).ok());
+      }
+      b->costmap->update(ms(t));
+    }
+    ++t;
+    const LayerGrid& a = incremental.layers.inflation->costs();
+    const LayerGrid& f = full.layers.inflation->costs();
+    for (int y = 0; y < a.height(); ++y) {
+      for (int x = 0; x < a.width(); ++x) {
+        ASSERT_EQ(a.at(x, y), f.at(x, y)) << "step " << i << " cell " << x << ", " << y;
+      }
+    }
+    EXPECT_EQ(incremental.costmap->acquire()->costs().cells(),
+              full.costmap->acquire()->costs().cells());
+    EXPECT_EQ(full.layers.inflation->last_inflated_cells(), window_cells) << i;
+    if (incremental.layers.inflation->last_inflated_cells() < window_cells / 2) {
+      ++moves_incremental;
+    }
+  }
+  // Every move but the jump re-inflated less than half the window.
+  EXPECT_GE(moves_incremental, steps.size() - 1);
 }
 
 }  // namespace

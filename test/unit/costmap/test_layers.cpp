@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "amr/config/costmap_config.hpp"
+#include "amr/costmap/costmap_builder.hpp"
 #include "amr/costmap/fleet_layer.hpp"
 #include "amr/costmap/inflation_layer.hpp"
 #include "amr/costmap/obstacle_layer.hpp"
@@ -183,6 +185,75 @@ TEST(FleetLayer, DrawsOthersNeverItselfAndDropsStalePoses) {
   // No new pose for longer than the timeout: it fades out.
   m.update(ms(1200));
   EXPECT_EQ(master_at(m, 30, 30), 0);
+}
+
+TEST(FleetLayer, StalePosesFadeOutOverTheConfiguredTimeThenGo) {
+  const auto g = geometry(60, 60, 0.05);
+  LayeredCostmap m({g, false, "me"});
+  auto& f = m.add_layer<FleetLayer>(0.6, 5.0, /*stale_timeout_s=*/1.0, /*fade_s=*/1.0);
+  ASSERT_TRUE(f.set_robot_pose({RobotId::from("amr_b"), {1.5, 1.5, 0.0}, 0.3, ms(100)}).ok());
+  const auto expect_level = [&](int level) {
+    const SnapshotHandle s = m.acquire();
+    for (int y = 0; y < 60; ++y) {
+      for (int x = 0; x < 60; ++x) {
+        const core::Vec2 c = g.cell_center({x, y});
+        const double d = std::hypot(c.x - 1.5, c.y - 1.5);
+        ASSERT_EQ(s->costs().at({x, y}), f.faded_cost_at(d, 0.3, level))
+            << x << "," << y << " level " << level;
+      }
+    }
+  };
+  m.update(ms(200));
+  expect_level(FleetLayer::kFadeSteps);
+  m.update(ms(1100));  // exactly the timeout: still fresh
+  expect_level(FleetLayer::kFadeSteps);
+  int previous = core::kLethalCost;
+  for (const long long t : {1350LL, 1600LL, 1850LL, 2090LL}) {
+    m.update(ms(t));
+    const int level = f.fade_level(ms(t - 100));
+    EXPECT_LT(level, FleetLayer::kFadeSteps);
+    EXPECT_GT(level, 0);
+    expect_level(level);
+    const int centre = master_at(m, 30, 30);
+    EXPECT_LT(centre, previous) << t;  // strictly decreasing, no longer lethal
+    previous = centre;
+  }
+  m.update(ms(2100));  // timeout + fade: removed
+  expect_level(0);
+  EXPECT_EQ(master_at(m, 30, 30), 0);
+  // A new pose brings it back at full cost.
+  ASSERT_TRUE(f.set_robot_pose({RobotId::from("amr_b"), {1.5, 1.5, 0.0}, 0.3, ms(2200)}).ok());
+  m.update(ms(2200));
+  expect_level(FleetLayer::kFadeSteps);
+}
+
+TEST(FleetLayer, FadeLevelsAndCosts) {
+  const FleetLayer f(0.6, 5.0, 1.0, 2.0);
+  EXPECT_EQ(f.fade_level(ms(0)), FleetLayer::kFadeSteps);
+  EXPECT_EQ(f.fade_level(ms(1000)), FleetLayer::kFadeSteps);
+  EXPECT_EQ(f.fade_level(ms(1001)), FleetLayer::kFadeSteps);  // rounded up to whole steps
+  EXPECT_EQ(f.fade_level(ms(2000)), FleetLayer::kFadeSteps / 2);
+  EXPECT_EQ(f.fade_level(ms(2999)), 1);
+  EXPECT_EQ(f.fade_level(ms(3000)), 0);
+  EXPECT_EQ(f.fade_level(ms(-5)), FleetLayer::kFadeSteps);  // stamp ahead of the clock
+  EXPECT_EQ(f.faded_cost_at(0.0, 0.3, FleetLayer::kFadeSteps), core::kLethalCost);
+  EXPECT_EQ(f.faded_cost_at(0.0, 0.3, FleetLayer::kFadeSteps / 2), 127);
+  EXPECT_EQ(f.faded_cost_at(0.0, 0.3, 0), 0);
+  // Without a fade time a stale pose goes at once.
+  const FleetLayer at_once(0.6, 5.0, 1.0, 0.0);
+  EXPECT_EQ(at_once.fade_level(ms(1000)), FleetLayer::kFadeSteps);
+  EXPECT_EQ(at_once.fade_level(ms(1001)), 0);
+}
+
+TEST(FleetLayer, FadeTimeComesFromTheCostmapConfig) {
+  config::CostmapConfig cfg;
+  cfg.layers = {"fleet"};
+  cfg.fleet.stale_timeout_s = 0.5;
+  cfg.fleet.fade_s = 3.0;
+  auto built = build_costmap(cfg, geometry(40, 40, 0.05), false, "me");
+  ASSERT_NE(built.layers.fleet, nullptr);
+  EXPECT_EQ(built.layers.fleet->fade_level(ms(2000)), FleetLayer::kFadeSteps / 2);
+  EXPECT_EQ(built.layers.fleet->fade_level(ms(3500)), 0);
 }
 
 TEST(RegionLayer, LethalUnlessHeldByThisRobot) {

@@ -1,37 +1,11 @@
-// Proves the compose step allocates nothing after warm-up: operator new is counted while
-// LayeredCostmap::update() runs with all seven layers and changing inputs.
-// Replacing the global allocation functions with malloc/free is intended here.
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-
+// Proves the compose step allocates nothing after warm-up: operator new is counted (this
+// thread, amr_test_alloc_counter) while LayeredCostmap::update() runs with all seven layers
+// and changing inputs, for a global costmap and for a rolling window standing still or moving.
 #include <gtest/gtest.h>
-
-#include <atomic>
-#include <cstdlib>
-#include <new>
 
 #include "amr/config/costmap_config.hpp"
 #include "amr/costmap/costmap_builder.hpp"
-
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<long> g_allocations{0};
-}  // namespace
-
-void* operator new(std::size_t n) {
-  if (g_counting.load(std::memory_order_relaxed)) {
-    g_allocations.fetch_add(1, std::memory_order_relaxed);
-  }
-  if (void* p = std::malloc(n == 0 ? 1 : n)) {
-    return p;
-  }
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::size_t) noexcept {
-  std::free(p);
-}
+#include "amr/test_support/alloc_counter.hpp"
 
 namespace amr::costmap {
 namespace {
@@ -40,7 +14,11 @@ core::Nanoseconds ms(long long v) {
   return std::chrono::milliseconds(v);
 }
 
-void exercise(bool rolling) {
+int* volatile g_sink = nullptr;
+
+enum class Motion { within_a_cell, across_cells };
+
+void exercise(bool rolling, Motion motion) {
   core::GridGeometry g{200, 160, 0.05, {-1.0, -2.0, 0.0}};
   config::CostmapConfig cfg;
   cfg.local_width_m = 4.0;
@@ -68,35 +46,62 @@ void exercise(bool rolling) {
   }
   const GrantState held{{"r"}, {}, ms(1)};
   const GrantState free_state{{}, {"r"}, ms(1)};
+  std::uint64_t allocations = 0;
   const auto step = [&](int k, bool count) {
-    const double x = 2.0 + 0.001 * k;  // stays inside one cell: the window does not move
-    ASSERT_TRUE(m.set_robot_pose({x, 1.0, 0.3 * k}, 0.3, ms(10 + k)).ok());
+    // Within a cell the window stays put; across cells it scrolls by 1-2 cells in x and y
+    // (diagonal moves expose an L of new cells), and every 10th step jumps a whole window.
+    double x = 2.0 + 0.001 * k;
+    double y = 1.0;
+    if (motion == Motion::across_cells) {
+      x = 2.0 + 0.06 * k + (k % 10 == 9 ? 5.0 : 0.0);
+      y = 1.0 + 0.03 * k;
+    }
+    ASSERT_TRUE(m.set_robot_pose({x, y, 0.3 * k}, 0.3, ms(10 + k)).ok());
     ASSERT_TRUE(
         h.fleet->set_robot_pose({RobotId::from("b"), {3.0 + 0.05 * k, 2.0, 0.0}, 0.3, ms(10 + k)})
             .ok());
     scan.stamp = ms(10 + k);
     ASSERT_TRUE(h.obstacle->set_scan(scan).ok());
     ASSERT_TRUE(h.region->set_grants(k % 2 == 0 ? held : free_state).ok());
-    g_counting.store(count);
+    const test_support::AllocationCounter counter;
     const bool published = m.update(ms(10 + k));
-    g_counting.store(false);
+    if (count) {
+      allocations += counter.count();
+    }
     EXPECT_TRUE(published);
   };
   for (int k = 0; k < 5; ++k) {
     step(k, false);  // warm-up: first use of every buffer
   }
-  g_allocations.store(0);
+  const core::GridGeometry before = m.geometry();
   for (int k = 5; k < 40; ++k) {
     step(k, true);
   }
-  EXPECT_EQ(g_allocations.load(), 0) << (rolling ? "rolling" : "global");
+  EXPECT_EQ(allocations, 0U) << (rolling ? "rolling" : "global");
+  if (motion == Motion::across_cells) {
+    EXPECT_FALSE(m.geometry().same_as(before));  // the window really moved
+    EXPECT_TRUE(m.acquire()->costs().geometry().same_as(m.geometry()));
+  } else {
+    EXPECT_TRUE(m.geometry().same_as(before));
+  }
 }
 
 TEST(ComposeNoAlloc, GlobalCostmapWithAllSevenLayers) {
-  exercise(false);
+  exercise(false, Motion::within_a_cell);
 }
 TEST(ComposeNoAlloc, RollingWindowThatDoesNotMove) {
-  exercise(true);
+  exercise(true, Motion::within_a_cell);
+}
+TEST(ComposeNoAlloc, RollingWindowThatMovesEveryStep) {
+  exercise(true, Motion::across_cells);
+}
+
+TEST(ComposeNoAlloc, CounterSeesAnAllocation) {
+  const test_support::AllocationCounter counter;
+  g_sink = new int(3);  // stored through a volatile pointer: the compiler cannot elide it
+  const std::uint64_t seen = counter.count();
+  delete g_sink;
+  EXPECT_EQ(seen, 1U);
 }
 
 }  // namespace

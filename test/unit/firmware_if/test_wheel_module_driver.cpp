@@ -2,7 +2,7 @@
 
 #include <random>
 
-#include "../hal/alloc_counter.hpp"
+#include "amr/test_support/alloc_counter.hpp"
 #include "lockstep_bench.hpp"
 
 namespace amr::firmware_if {

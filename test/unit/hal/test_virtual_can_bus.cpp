@@ -2,8 +2,8 @@
 
 #include <vector>
 
-#include "alloc_counter.hpp"
 #include "amr/hal/virtual_can_bus.hpp"
+#include "amr/test_support/alloc_counter.hpp"
 
 namespace amr::hal {
 namespace {

@@ -17,7 +17,7 @@ amr_add_test(test_localization_amcl_bad_input SOURCES test_amcl_bad_input.cpp
 amr_add_test(test_localization_amcl_config SOURCES test_amcl_config.cpp
              LIBS amr_localization amr_test_support LABELS unit)
 amr_add_test(test_localization_amcl_no_alloc SOURCES test_amcl_no_alloc.cpp
-             LIBS amr_localization LABELS unit)
+             LIBS amr_localization amr_test_alloc_counter LABELS unit)
 if(TARGET test_localization_amcl_no_alloc)
   target_link_options(test_localization_amcl_no_alloc PRIVATE
                       -Wl,--wrap=malloc -Wl,--wrap=calloc -Wl,--wrap=realloc)

@@ -5,10 +5,10 @@
 #include <cmath>
 #include <vector>
 
-#include "alloc_counter.hpp"
 #include "amr/core/angles.hpp"
 #include "amr/core/cost_values.hpp"
 #include "amr/planning/global_planner.hpp"
+#include "amr/test_support/alloc_counter.hpp"
 #include "test_costmaps.hpp"
 
 namespace amr::planning {
@@ -255,13 +255,13 @@ TEST(DwaPlanner, NoAllocationPerCycleAfterWarmUp) {
   DwaPlanner planner(config::DwaConfig{}, kRadius);
   DwaInput input{{2.0, 5.0, 0.0}, {0.3, 0.0}, &costs, path};
   ASSERT_EQ(planner.compute(input).status, DwaStatus::ok);  // warm-up
-  const std::size_t before = test::allocations_on_this_thread();
+  const std::uint64_t before = test_support::allocations_on_this_thread();
   for (int i = 0; i < 5; ++i) {
     const DwaResult r = planner.compute(input);
     ASSERT_EQ(r.status, DwaStatus::ok);
     input.velocity = r.cmd;
   }
-  EXPECT_EQ(test::allocations_on_this_thread(), before);
+  EXPECT_EQ(test_support::allocations_on_this_thread(), before);
 }
 
 }  // namespace

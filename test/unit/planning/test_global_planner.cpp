@@ -8,9 +8,9 @@
 #include <random>
 #include <vector>
 
-#include "alloc_counter.hpp"
 #include "amr/core/angles.hpp"
 #include "amr/core/cost_values.hpp"
+#include "amr/test_support/alloc_counter.hpp"
 #include "test_costmaps.hpp"
 
 namespace amr::planning {
@@ -387,11 +387,11 @@ TEST(GlobalPlanner, NoAllocationPerQueryAfterWarmUp) {
   PlanRequest request{{9.0, 1.0, 0.0}, {1.0, 1.0, 0.0}, &loop.costs, &loop.lanes, views};
   ASSERT_EQ(planner.plan(request, plan), PlanStatus::ok);  // warm-up
   ASSERT_EQ(plan.region_stops.size(), 1U);
-  const std::size_t before = test::allocations_on_this_thread();
+  const std::uint64_t before = test_support::allocations_on_this_thread();
   for (int i = 0; i < 3; ++i) {
     ASSERT_EQ(planner.plan(request, plan), PlanStatus::ok);
   }
-  EXPECT_EQ(test::allocations_on_this_thread(), before);
+  EXPECT_EQ(test_support::allocations_on_this_thread(), before);
 }
 
 }  // namespace

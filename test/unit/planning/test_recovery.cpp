@@ -2,8 +2,8 @@
 
 #include <gtest/gtest.h>
 
-#include "alloc_counter.hpp"
 #include "amr/core/cost_values.hpp"
+#include "amr/test_support/alloc_counter.hpp"
 #include "test_costmaps.hpp"
 
 namespace amr::planning {
@@ -158,9 +158,9 @@ TEST(PathBlocked, ChecksOnlyTheLookahead) {
   EXPECT_FALSE(path_blocked(costs, path, 0, 3.0));  // 4.5 m ahead
   EXPECT_TRUE(path_blocked(costs, path, 20, 3.0));
   EXPECT_FALSE(path_blocked(costs, path, 60, 3.0));  // already past it
-  const std::size_t before = test::allocations_on_this_thread();
+  const std::uint64_t before = test_support::allocations_on_this_thread();
   EXPECT_TRUE(path_blocked(costs, path, 0, 10.0));
-  EXPECT_EQ(test::allocations_on_this_thread(), before);
+  EXPECT_EQ(test_support::allocations_on_this_thread(), before);
 }
 
 }  // namespace

@@ -45,7 +45,8 @@ struct CostmapConfig {
   } lane;
 
   struct Fleet {
-    double stale_timeout_s = 1.0;     ///< poses older than this fade out
+    double stale_timeout_s = 1.0;     ///< poses older than this [s] start to fade out
+    double fade_s = 1.0;              ///< [s] costs decrease to 0 over this, then removed
     double inflation_radius_m = 0.6;  ///< bell-shaped cost around each robot's disc
     double cost_scaling_factor = 5.0;
   } fleet;

@@ -94,6 +94,11 @@ class Grid {
   const std::vector<T>& cells() const noexcept { return cells_; }
   void fill(T value) { std::fill(cells_.begin(), cells_.end(), value); }
 
+  /// Re-anchors the grid in the world without touching the cells (size and resolution stay):
+  /// a rolling window that moved reuses its storage instead of allocating a new grid. The
+  /// caller says what the cells hold afterwards (e.g. recomposes them). No allocation.
+  void set_origin(const Pose2& origin) noexcept { geometry_.origin = origin; }
+
  private:
   GridGeometry geometry_{};
   std::vector<T> cells_;

@@ -26,9 +26,9 @@ struct CostmapOptions {
 /// changed bounds, published as immutable snapshots (SnapshotBuffer).
 ///
 /// update() is the compose step (one thread). It is part of the real-time path: after warm-up
-/// it allocates nothing and takes no lock (proven by test_costmap_no_alloc), with one
-/// exception: when a rolling window moves, a snapshot slot whose grid has the old origin is
-/// replaced by a grid with the new one (core::Grid has no origin setter).
+/// it allocates nothing and takes no lock, also while a rolling window moves (the layers
+/// scroll their rings; a snapshot slot with an older origin is re-anchored with
+/// core::Grid::set_origin and recomposed). Proven by test_costmap_no_alloc.
 class LayeredCostmap {
  public:
   explicit LayeredCostmap(CostmapOptions options);
