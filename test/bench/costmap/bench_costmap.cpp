@@ -137,6 +137,7 @@ void bm_inflation(benchmark::State& state) {
   LayeredCostmap m({g, false, "me"});
   auto& st = m.add_layer<StaticLayer>(true);
   auto& inf = m.add_layer<InflationLayer>(0.55, 3.0, 0.3);
+  inf.set_full_recompute(true);  // otherwise unchanged sources would be skipped
   (void)st.set_map(lethal_map(g, 0.05, 3), ms(1));
   m.update(ms(1));
   Layer* below[] = {&st};
@@ -247,7 +248,8 @@ void bm_window_move_inflation(benchmark::State& state) {
   state.counters["ratio_full_vs_incremental"] = full_s / incremental_s;
   state.counters["cpu_ratio_full_vs_incremental"] = full_cpu_s / incremental_cpu_s;
   state.counters["inflated_cells_incremental"] = incremental_cells / iters;
-  state.counters["window_cells"] = static_cast<double>(incremental.costmap->geometry().cell_count());
+  state.counters["window_cells"] =
+      static_cast<double>(incremental.costmap->geometry().cell_count());
 }
 BENCHMARK(bm_window_move_inflation)
     ->Name("BM_WindowMoveInflation")

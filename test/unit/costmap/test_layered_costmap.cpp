@@ -139,9 +139,9 @@ TEST(LayeredCostmap, IncrementalInflationAfterWindowMovesEqualsFullReinflation) 
   // Moves in all eight directions by 1..3 cells, a jump, and scans that add lethal cells
   // inside the window while it moves.
   const std::vector<std::pair<double, double>> steps{
-      {0.05, 0.0},  {0.05, 0.05}, {0.0, 0.05},  {-0.05, 0.05}, {-0.05, 0.0}, {-0.05, -0.05},
-      {0.0, -0.05}, {0.05, -0.05}, {0.15, 0.0}, {0.0, -0.12},  {0.11, 0.1},  {6.0, 2.0},
-      {0.05, 0.0},  {-0.1, 0.05}};
+      {0.05, 0.0},    {0.05, 0.05}, {0.0, 0.05},   {-0.05, 0.05}, {-0.05, 0.0},
+      {-0.05, -0.05}, {0.0, -0.05}, {0.05, -0.05}, {0.15, 0.0},   {0.0, -0.12},
+      {0.11, 0.1},    {6.0, 2.0},   {0.05, 0.0},   {-0.1, 0.05}};
   core::Pose2 pose{5.0, 6.0, 0.0};
   long long t = 3;
   std::size_t moves_incremental = 0;

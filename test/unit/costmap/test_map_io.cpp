@@ -5,6 +5,8 @@
 
 #include <cmath>
 
+#include "amr/config/costmap_config.hpp"
+#include "amr/costmap/costmap_builder.hpp"
 #include "amr/test_support/temp_dir.hpp"
 
 namespace amr::costmap {
@@ -158,6 +160,74 @@ TEST(MapIoErrors, LaneMaskMustBeSixteenBit) {
   const auto lanes = load_lane_mask(dir.write("l.yaml", yaml("m.pgm", "")));
   ASSERT_FALSE(lanes.ok());
   EXPECT_THAT(lanes.error().message, HasSubstr("expected a single-channel 16-bit PNG"));
+}
+
+TEST(MapIo, MasksFromImagesAtANonTrivialOriginAndResolutionLandOnTheirWorldCells) {
+  test_support::TempDir dir;
+  const core::GridGeometry g{40, 30, 0.25, {-1.5, 2.25, 0.0}};
+  MapMetadata meta;
+  meta.resolution_m = g.resolution_m;
+  meta.origin = g.origin;
+  core::Grid<std::uint8_t> keepout(g, 0);  // map_saver pixel values: 0 = occupied
+  for (std::size_t i = 0; i < keepout.size(); ++i) {
+    keepout[i] = 254;
+  }
+  for (int y = 5; y < 8; ++y) {
+    for (int x = 10; x < 14; ++x) {
+      keepout.at({x, y}) = 0;
+    }
+  }
+  meta.image = "keepout.pgm";
+  ASSERT_TRUE(write_map(dir.path() / "keepout.yaml", meta, keepout).ok());
+  core::Grid<std::uint16_t> lanes(g, core::kNoLane);
+  for (int y = 10; y < 12; ++y) {
+    for (int x = 20; x < 25; ++x) {
+      lanes.at({x, y}) = 9000;  // 90 deg: across a robot facing +x
+    }
+  }
+  meta.image = "lanes.png";
+  ASSERT_TRUE(write_lane_mask(dir.path() / "lanes.yaml", meta, lanes).ok());
+  const auto mask = load_map(dir.path() / "keepout.yaml");
+  ASSERT_TRUE(mask.ok()) << mask.error().message;
+  const auto lane_mask = load_lane_mask(dir.path() / "lanes.yaml");
+  ASSERT_TRUE(lane_mask.ok()) << lane_mask.error().message;
+
+  // World centres of a few mask cells, and what the master must hold there.
+  const auto world = [&](double cx, double cy) {
+    return core::Vec2{g.origin.x + cx * g.resolution_m, g.origin.y + cy * g.resolution_m};
+  };
+  const std::vector<std::pair<core::Vec2, std::uint8_t>> expected{
+      {world(10.5, 5.5), core::kLethalCost},
+      {world(13.5, 7.5), core::kLethalCost},
+      {world(9.5, 5.5), 0},
+      {world(14.5, 7.5), 0},
+      {world(20.5, 10.5), 128},
+      {world(24.5, 11.5), 128},
+      {world(25.5, 11.5), 0},
+      {world(20.5, 12.5), 0}};
+  config::CostmapConfig cfg;
+  cfg.layers = {"prohibition", "lane"};
+  cfg.local_width_m = 6.0;
+  cfg.local_height_m = 5.0;
+  // The map itself, a rolling window on its lattice, and a finer window (0.05 m) that samples
+  // the masks by cell centre.
+  for (const auto& [rolling, resolution] :
+       {std::pair{false, 0.25}, std::pair{true, 0.25}, std::pair{true, 0.05}}) {
+    cfg.local_resolution_m = resolution;
+    auto built = build_costmap(cfg, g, rolling, "me");
+    ASSERT_TRUE(built.layers.prohibition->set_mask(mask->costs, std::chrono::milliseconds(1)).ok());
+    ASSERT_TRUE(built.layers.lane->set_lanes(*lane_mask, std::chrono::milliseconds(1)).ok());
+    ASSERT_TRUE(
+        built.costmap->set_robot_pose({2.5, 5.0, 0.0}, 0.3, std::chrono::milliseconds(1)).ok());
+    built.costmap->update(std::chrono::milliseconds(2));
+    const SnapshotHandle snap = built.costmap->acquire();
+    for (const auto& [point, cost] : expected) {
+      const auto value = snap->costs().value_at(point);
+      ASSERT_TRUE(value.has_value()) << point.x << ", " << point.y;
+      EXPECT_EQ(*value, cost) << "rolling " << rolling << " at " << resolution << " m: " << point.x
+                              << ", " << point.y;
+    }
+  }
 }
 
 }  // namespace
