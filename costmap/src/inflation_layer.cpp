@@ -144,17 +144,22 @@ CellWindow InflationLayer::refresh_sources(const UpdateContext& ctx, const CellW
     }
     int first = -1;
     int last = -1;
-    for (int i = 0; i < n; ++i) {
-      const std::uint8_t lethal = row_[static_cast<std::size_t>(i)] == core::kLethalCost ? 1 : 0;
-      std::uint8_t& seen = lethal_[grid_.index(w.x0 + i, y)];
-      if (seen != lethal) {
-        seen = lethal;
-        if (first < 0) {
-          first = i;
+    const std::uint8_t* storage = grid_.storage().data();
+    grid_.for_each_run(row, [&](int, int x, std::uint8_t* p, int count) {
+      // lethal_ shares grid_'s storage layout: the run's offset addresses it too.
+      std::uint8_t* seen = lethal_.data() + (p - storage);
+      const std::uint8_t* cost = row_.data() + (x - w.x0);
+      for (int i = 0; i < count; ++i) {
+        const std::uint8_t lethal = cost[i] == core::kLethalCost ? 1 : 0;
+        if (seen[i] != lethal) {
+          seen[i] = lethal;
+          last = x + i - w.x0;
+          if (first < 0) {
+            first = last;
+          }
         }
-        last = i;
       }
-    }
+    });
     if (first >= 0) {
       changed = changed.united({w.x0 + first, y, w.x0 + last + 1, y + 1});
     }
@@ -166,25 +171,30 @@ void InflationLayer::update_costs(const UpdateContext& ctx, const CellWindow& /*
   last_inflated_cells_ = 0;
   const int w = grid_.width();
   const int h = grid_.height();
-  const int r = radius_cells_;
   const CellWindow all = CellWindow::full(w, h);
   const bool anything = strip_count_ > 0 || departed_count_ > 0 || !below_bounds_.empty();
   if (full_pending_ || (full_recompute_ && anything)) {
     (void)refresh_sources(ctx, all);
     inflate(ctx, all);
   } else {
-    // At most two strips, two trailing bands and one box of changed sources.
-    std::array<CellWindow, 2 * kMaxPending + 1> boxes{};
+    // At most two trailing bands and one box of changed sources.
+    std::array<CellWindow, kMaxPending + 1> boxes{};
     std::size_t count = 0;
+    // Strips that came in: their own cells exactly; the overlap only gains sources from them,
+    // so their kernels are stamped on with max (exact: a cell's cost is the max over its
+    // sources). Cells that also lost sources lie in a trailing band, recomputed after this.
     for (std::size_t i = 0; i < strip_count_; ++i) {
       const CellWindow arrived = refresh_sources(ctx, strips_[i]);
-      boxes[count++] = strips_[i].united(arrived.grown(r)).intersected(all);
+      inflate(ctx, strips_[i]);
+      if (!arrived.empty()) {
+        stamp_sources_in(arrived);
+      }
     }
     for (std::size_t i = 0; i < departed_count_; ++i) {
       boxes[count++] = departed_[i];
     }
     if (const CellWindow changed = refresh_sources(ctx, below_bounds_); !changed.empty()) {
-      boxes[count++] = changed.grown(r).intersected(all);
+      boxes[count++] = changed.grown(radius_cells_).intersected(all);
     }
     for (std::size_t i = 0; i < count; ++i) {
       inflate(ctx, boxes[i]);
@@ -194,6 +204,34 @@ void InflationLayer::update_costs(const UpdateContext& ctx, const CellWindow& /*
   strip_count_ = 0;
   departed_count_ = 0;
   below_bounds_ = {};
+}
+
+void InflationLayer::stamp_sources_in(const CellWindow& w) {
+  const int width = grid_.width();
+  const int height = grid_.height();
+  for (int y = w.y0; y < w.y1; ++y) {
+    for (int x = w.x0; x < w.x1; ++x) {
+      if (lethal_[grid_.index(x, y)] == 0) {
+        continue;
+      }
+      for (const KernelRow& k : kernel_) {
+        const int ty = y + k.dy;
+        const int first = x + k.dx0;
+        const int tx0 = std::max(0, first);
+        const int tx1 = std::min(width, first + static_cast<int>(k.costs.size()));
+        if (ty < 0 || ty >= height || tx0 >= tx1) {
+          continue;
+        }
+        last_inflated_cells_ += static_cast<std::size_t>(tx1 - tx0);
+        grid_.for_each_run({tx0, ty, tx1, ty + 1}, [&](int, int rx, std::uint8_t* p, int n) {
+          const std::uint8_t* src = k.costs.data() + (rx - first);
+          for (int i = 0; i < n; ++i) {
+            p[i] = std::max(p[i], src[i]);
+          }
+        });
+      }
+    }
+  }
 }
 
 void InflationLayer::inflate(const UpdateContext& ctx, const CellWindow& window) {
@@ -220,7 +258,12 @@ void InflationLayer::inflate(const UpdateContext& ctx, const CellWindow& window)
       }
     });
   }
-  // Stamp the kernel around every lethal source (max keeps the nearest source's cost).
+  // Stamp the kernel around every lethal source (max keeps the nearest source's cost), only
+  // onto d: sources in the margin around it contribute, their kernels beyond d are not needed.
+  const int lx0 = d.x0 - s.x0;
+  const int ly0 = d.y0 - s.y0;
+  const int lx1 = d.x1 - s.x0;
+  const int ly1 = d.y1 - s.y0;
   for (int y = 0; y < sh; ++y) {
     const std::uint8_t* row = sources_.data() + at(0, y);
     for (int x = 0; x < sw; ++x) {
@@ -229,11 +272,11 @@ void InflationLayer::inflate(const UpdateContext& ctx, const CellWindow& window)
       }
       for (const KernelRow& k : kernel_) {
         const int ty = y + k.dy;
-        if (ty < 0 || ty >= sh) {
+        if (ty < ly0 || ty >= ly1) {
           continue;
         }
-        const int tx0 = std::max(0, x + k.dx0);
-        const int tx1 = std::min(sw, x + k.dx0 + static_cast<int>(k.costs.size()));
+        const int tx0 = std::max(lx0, x + k.dx0);
+        const int tx1 = std::min(lx1, x + k.dx0 + static_cast<int>(k.costs.size()));
         if (tx0 >= tx1) {
           continue;
         }

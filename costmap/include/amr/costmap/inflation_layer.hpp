@@ -15,9 +15,10 @@ namespace amr::costmap {
 /// Incremental: the layer remembers which window cells were lethal sources when it last
 /// inflated. Each update it compares them with the layers below over their changed bounds and
 /// re-inflates only the changed sources' box grown by the radius. When the rolling window
-/// moves it re-inflates the strips that came in (grown by the radius when they bring lethal
-/// cells) and, when lethal cells scrolled out, the band they reached on the trailing side;
-/// the result is the same as inflating the whole window afresh (test_costmap_layers).
+/// moves it inflates the strips that came in, stamps the kernels of the lethal cells they
+/// brought onto the overlap (it only gains sources there), and, when lethal cells scrolled
+/// out, re-inflates the band they reached on the trailing side. The result equals inflating
+/// the whole window afresh (test_costmap_layered).
 class InflationLayer final : public Layer {
  public:
   InflationLayer(double inflation_radius_m, double cost_scaling_factor, double inscribed_radius_m);
@@ -29,7 +30,7 @@ class InflationLayer final : public Layer {
   /// Baseline for benchmarks and tests: re-inflate the whole window whenever anything below
   /// changed or the window moved (what a non-incremental layer does). Off by default.
   void set_full_recompute(bool full) noexcept { full_recompute_ = full; }
-  /// Window cells re-inflated by the last update_costs() (overlapping boxes count twice).
+  /// Window cells re-inflated or stamped on by the last update_costs() (overlaps count twice).
   std::size_t last_inflated_cells() const noexcept { return last_inflated_cells_; }
 
   void resize(const core::GridGeometry& window) override;
@@ -48,6 +49,8 @@ class InflationLayer final : public Layer {
   void build_kernel(double resolution_m);
   /// Recomputes the inflated costs over `d` exactly from the layers below.
   void inflate(const UpdateContext& ctx, const CellWindow& d);
+  /// Stamps the kernel of every remembered lethal source in `w` onto the grid with max.
+  void stamp_sources_in(const CellWindow& w);
   /// Refreshes the remembered sources over `w`; returns the box of the cells that changed.
   CellWindow refresh_sources(const UpdateContext& ctx, const CellWindow& w);
   /// The box of remembered lethal sources in `w`.
