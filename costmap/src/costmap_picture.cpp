@@ -92,10 +92,9 @@ std::vector<std::uint8_t> costmap_picture(const core::Grid<std::uint8_t>& costs,
     const auto c =
         g.world_to_cell({pose.x + s * std::cos(pose.yaw), pose.y + s * std::sin(pose.yaw)});
     if (c) {
-      const std::size_t i =
-          (static_cast<std::size_t>(hh - 1 - c->y) * static_cast<std::size_t>(w) +
-           static_cast<std::size_t>(c->x)) *
-          3;
+      const std::size_t i = (static_cast<std::size_t>(hh - 1 - c->y) * static_cast<std::size_t>(w) +
+                             static_cast<std::size_t>(c->x)) *
+                            3;
       rgb[i] = 0;
       rgb[i + 1] = 60;
       rgb[i + 2] = 255;

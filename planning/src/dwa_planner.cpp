@@ -440,8 +440,7 @@ DwaResult DwaPlanner::compute(const DwaInput& input) {
   // standing still wins. Dropping alignment only within forward_point_distance left a robot
   // parked just outside that ring (0.33 m from the goal, tolerance 0.25); the xy tolerance
   // on top covers the last approach.
-  const bool align =
-      !(goal_in_window && to_goal <= p.forward_point_distance + p.xy_goal_tolerance);
+  const bool align = !(goal_in_window && to_goal <= p.forward_point_distance + p.xy_goal_tolerance);
   if (!latched_) {
     prepare_maps(input, first, local_goal);
   }

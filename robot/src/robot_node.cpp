@@ -80,11 +80,11 @@ RobotNode::RobotNode(RobotNodeOptions options, firmware_if::WheelModuleDriver& d
       port_(port),
       inbox_(inbox),
       controller_(driver, options_.config.wheels, options_.config.control),
-      amcl_(std::make_unique<localization::Amcl>(options_.config.amcl, map.grid,
-                                                 options_.amcl_seed)),
-      global_(costmap::build_costmap(global_layers(local_layers(options_.config.costmap,
-                                                                options_.layers)),
-                                     map.grid.geometry(), false, options_.robot_id)),
+      amcl_(
+          std::make_unique<localization::Amcl>(options_.config.amcl, map.grid, options_.amcl_seed)),
+      global_(costmap::build_costmap(
+          global_layers(local_layers(options_.config.costmap, options_.layers)),
+          map.grid.geometry(), false, options_.robot_id)),
       local_(costmap::build_costmap(local_layers(options_.config.costmap, options_.layers),
                                     map.grid.geometry(), true, options_.robot_id)),
       client_(std::make_unique<traffic::RegionClient>(
@@ -93,11 +93,10 @@ RobotNode::RobotNode(RobotNodeOptions options, firmware_if::WheelModuleDriver& d
           std::vector<core::Region>{}, options_.session)),
       planner_(planner_params(options_.config)),
       dwa_(options_.config.dwa, padded_radius(options_.config)),
-      guard_(options_.config.planning.ticket_request_distance_m,
-             options_.config.planning.stop_tolerance_m,
-             [this](const std::string& region_id) {
-               pending_region_requests_.push_back(region_id);
-             }),
+      guard_(
+          options_.config.planning.ticket_request_distance_m,
+          options_.config.planning.stop_tolerance_m,
+          [this](const std::string& region_id) { pending_region_requests_.push_back(region_id); }),
       recovery_(options_.config.planning.recovery) {
   const core::Nanoseconds stamp{map.stamp_ns};
   for (auto* built : {&global_, &local_}) {
@@ -508,7 +507,8 @@ void RobotNode::run_mission(core::Nanoseconds now, const core::Pose2& pose,
   const planning::DwaResult result = dwa_.compute(input);
   last_dwa_ = result.status;
   if (std::getenv("AMR_ROBOT_DEBUG") != nullptr && static_cast<int>(time_s * 10) % 20 == 0) {
-    std::fprintf(stderr, "%s t=%.1f path %zu (cursor %zu/%zu) target (%.2f %.2f) cmd %.2f %.2f: %s "
+    std::fprintf(stderr,
+                 "%s t=%.1f path %zu (cursor %zu/%zu) target (%.2f %.2f) cmd %.2f %.2f: %s "
                  "terms obst %.1f pd %.2f pa %.2f gd %.2f ga %.2f\n",
                  options_.robot_id.c_str(), time_s, local_path_.size(), plan_cursor_, n,
                  decision.target.x, decision.target.y, result.cmd.v, result.cmd.w,

@@ -1,8 +1,8 @@
 #include "amr/sim/fleet_sim.hpp"
 
 #include <chrono>
-#include <cstdlib>
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 #include <thread>
@@ -152,9 +152,9 @@ core::Result<Metrics> run_fleet_sim(const Scenario& scenario, const World& world
     booted = true;
     for (Robot& r : robots) {
       r.hardware->step(clock.now(), 0.0);
-      booted = r.node->poll_boot(clock.now()) ==
-                   firmware_if::WheelModuleDriver::BootProgress::done &&
-               booted;
+      booted =
+          r.node->poll_boot(clock.now()) == firmware_if::WheelModuleDriver::BootProgress::done &&
+          booted;
     }
   }
 
@@ -262,8 +262,8 @@ core::Result<Metrics> run_fleet_sim(const Scenario& scenario, const World& world
       },
       milliseconds(7));
   std::size_t next_snapshot = 0;
-  std::vector<double> snapshot_times = options.pictures ? options.snapshot_times_s
-                                                        : std::vector<double>{};
+  std::vector<double> snapshot_times =
+      options.pictures ? options.snapshot_times_s : std::vector<double>{};
   scheduler.add(
       "snapshots", milliseconds(100),
       [&](core::Nanoseconds now) {
@@ -283,9 +283,9 @@ core::Result<Metrics> run_fleet_sim(const Scenario& scenario, const World& world
             }
           }
           const auto& costs = snap->costs();
-          const auto rgb = costmap::costmap_picture(costs, core::Grid<std::uint16_t>{},
-                                                    world.regions, grants, r.node->pose(),
-                                                    r.hardware->body.radius_m);
+          const auto rgb =
+              costmap::costmap_picture(costs, core::Grid<std::uint16_t>{}, world.regions, grants,
+                                       r.node->pose(), r.hardware->body.radius_m);
           const auto file = options.out_dir / ("costmap_" + r.spec->id + "_" +
                                                fixed(snapshot_times[next_snapshot], 0) + ".png");
           (void)costmap::write_rgb_image(file, costs.width(), costs.height(), rgb);
@@ -301,9 +301,9 @@ core::Result<Metrics> run_fleet_sim(const Scenario& scenario, const World& world
   while (true) {
     const core::Nanoseconds now = scheduler.step();
     if (transport.realtime()) {
-      const auto due = run_wall_start + std::chrono::duration_cast<std::chrono::nanoseconds>(
-                                            std::chrono::duration<double>(sim_s(now) /
-                                                                          options.speed));
+      const auto due =
+          run_wall_start + std::chrono::duration_cast<std::chrono::nanoseconds>(
+                               std::chrono::duration<double>(sim_s(now) / options.speed));
       std::this_thread::sleep_until(due);
     }
     if (options.progress && sim_s(now) >= next_progress_s) {

@@ -39,8 +39,7 @@ void SimLidar::scan(const core::Grid<std::uint8_t>& world, const core::Pose2& po
   out.range_max = config_.range_max_m;
   out.sensor_pose = {};
   out.ranges.resize(bearings_.size());
-  localization::cast_scan(world, pose, bearings_, config_.range_max_m, out.ranges,
-                          {false, true});
+  localization::cast_scan(world, pose, bearings_, config_.range_max_m, out.ranges, {false, true});
   for (std::size_t i = 0; i < bearings_.size(); ++i) {
     double r = out.ranges[i];
     const double angle = pose.yaw + bearings_[i];

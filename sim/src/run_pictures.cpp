@@ -16,8 +16,8 @@ namespace amr::sim {
 namespace {
 
 // BGR colours per robot, in scenario order.
-const std::array<cv::Scalar, 6> kRobotColours{cv::Scalar(200, 90, 20), cv::Scalar(30, 140, 240),
-                                              cv::Scalar(60, 170, 60), cv::Scalar(160, 60, 160),
+const std::array<cv::Scalar, 6> kRobotColours{cv::Scalar(200, 90, 20),  cv::Scalar(30, 140, 240),
+                                              cv::Scalar(60, 170, 60),  cv::Scalar(160, 60, 160),
                                               cv::Scalar(20, 180, 200), cv::Scalar(90, 90, 90)};
 
 }  // namespace
@@ -52,8 +52,8 @@ struct RunPictures::Impl {
       for (int x = 0; x < w; ++x) {
         const std::uint8_t c = costs.at({x, y});
         cv::Vec3b px = c >= core::kInscribedCost && c != core::kUnknownCost ? cv::Vec3b(40, 40, 40)
-                       : c == core::kUnknownCost                           ? cv::Vec3b(150, 140, 140)
-                                                                           : cv::Vec3b(250, 250, 250);
+                       : c == core::kUnknownCost ? cv::Vec3b(150, 140, 140)
+                                                 : cv::Vec3b(250, 250, 250);
         if (world.lanes && world.lanes->size() == costs.size() && c < core::kInscribedCost) {
           const std::uint16_t lane = world.lanes->at({x, y});
           if (lane <= core::kMaxLanePixel) {
@@ -80,8 +80,8 @@ struct RunPictures::Impl {
       cv::fillConvexPoly(overlay, pts, cv::Scalar(80, 220, 240));
       cv::addWeighted(overlay, 0.35, background, 0.65, 0.0, background);
       cv::polylines(background, pts, true, cv::Scalar(0, 170, 220), 2);
-      cv::putText(background, r.id, pts.front() + cv::Point(4, -6), cv::FONT_HERSHEY_SIMPLEX,
-                  0.5, cv::Scalar(0, 120, 170), 1);
+      cv::putText(background, r.id, pts.front() + cv::Point(4, -6), cv::FONT_HERSHEY_SIMPLEX, 0.5,
+                  cv::Scalar(0, 120, 170), 1);
     }
   }
 
@@ -106,11 +106,11 @@ struct RunPictures::Impl {
     const cv::Point c = to_px(pose.position());
     const int r = static_cast<int>(std::lround(radius / world.world.costs.resolution_m() * scale));
     cv::circle(img, c, r, colour(id), 2, cv::LINE_AA);
-    const cv::Point tip = to_px({pose.x + radius * std::cos(pose.yaw),
-                                 pose.y + radius * std::sin(pose.yaw)});
+    const cv::Point tip =
+        to_px({pose.x + radius * std::cos(pose.yaw), pose.y + radius * std::sin(pose.yaw)});
     cv::line(img, c, tip, colour(id), 2, cv::LINE_AA);
-    cv::putText(img, label, c + cv::Point(r + 3, -r), cv::FONT_HERSHEY_SIMPLEX, 0.45, colour(id),
-                1, cv::LINE_AA);
+    cv::putText(img, label, c + cv::Point(r + 3, -r), cv::FONT_HERSHEY_SIMPLEX, 0.45, colour(id), 1,
+                cv::LINE_AA);
   }
 };
 
@@ -121,7 +121,9 @@ RunPictures::RunPictures(const World& world, const std::filesystem::path& out_di
   impl_->video_path = out_dir / "run.avi";
 }
 
-RunPictures::~RunPictures() { close_video(); }
+RunPictures::~RunPictures() {
+  close_video();
+}
 
 void RunPictures::record(double, const std::vector<RobotSample>& robots) {
   const auto& world = impl_->world.world.costs;
@@ -166,8 +168,8 @@ void RunPictures::frame(double t_s, const std::vector<RobotView>& robots) {
               cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   if (!impl_->video.isOpened()) {
     // 10 frames per second of a 5-per-second sampling: the video runs at twice real time.
-    impl_->video.open(impl_->video_path.string(), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'),
-                      10.0, img.size());
+    impl_->video.open(impl_->video_path.string(), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 10.0,
+                      img.size());
     if (!impl_->video.isOpened()) {
       impl_->want_video = false;
       return;
@@ -191,11 +193,10 @@ core::Status RunPictures::write_final(const std::filesystem::path& file, const M
     if (m != metrics.robots.end()) {
       text += m->second.reached ? " reached" : " not reached";
     }
-    cv::putText(img, text, {8, 20 + 18 * line++}, cv::FONT_HERSHEY_SIMPLEX, 0.5,
-                impl_->colour(id), 1, cv::LINE_AA);
+    cv::putText(img, text, {8, 20 + 18 * line++}, cv::FONT_HERSHEY_SIMPLEX, 0.5, impl_->colour(id),
+                1, cv::LINE_AA);
   }
-  cv::putText(img,
-              metrics.scenario + ": collisions " + std::to_string(metrics.collisions),
+  cv::putText(img, metrics.scenario + ": collisions " + std::to_string(metrics.collisions),
               {8, 20 + 18 * line}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1,
               cv::LINE_AA);
   if (!cv::imwrite(file.string(), img)) {

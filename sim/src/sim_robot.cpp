@@ -19,7 +19,8 @@ SimRobotHardware::SimRobotHardware(const config::RobotConfig& config, const core
     firmware_if::emulator::EmulatorConfig ec;
     ec.node_id = dc.nodes[i];
     ec.encoder_counts_per_rev = config.wheels.encoder_counts_per_rev;
-    modules_[i] = std::make_unique<firmware_if::emulator::WheelModuleEmulator>(*module_ports_[i], ec);
+    modules_[i] =
+        std::make_unique<firmware_if::emulator::WheelModuleEmulator>(*module_ports_[i], ec);
     modules_[i]->power_on(clock.now());
   }
   driver_ = std::make_unique<firmware_if::WheelModuleDriver>(*master_port_, clock, dc);

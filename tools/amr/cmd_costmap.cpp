@@ -52,7 +52,6 @@ int fail(const std::string& message) {
   return 1;
 }
 
-
 int run_render(const tools::Args& args) {
   const auto map = costmap::load_map(args.required("map"));
   if (!map) {

@@ -55,8 +55,10 @@ traffic::MapSources map_sources(const sim::Scenario& s) {
     return std::move(loaded->costs);
   };
   src.grid16 = [](const std::filesystem::path& p) { return costmap::load_lane_mask(p); };
-  src.regions = [regions = s.regions](const std::filesystem::path&)
-      -> core::Result<std::vector<core::Region>> { return regions; };
+  src.regions = [regions = s.regions](
+                    const std::filesystem::path&) -> core::Result<std::vector<core::Region>> {
+    return regions;
+  };
   return src;
 }
 
@@ -101,7 +103,7 @@ class InprocTransport final : public sim::SimTransport {
 class DdsTransport final : public sim::SimTransport {
  public:
   static core::Result<std::unique_ptr<DdsTransport>> make(const sim::Scenario& s,
-                                                           const core::Clock& clock, int domain) {
+                                                          const core::Clock& clock, int domain) {
     auto t = std::unique_ptr<DdsTransport>(new DdsTransport());
     t->comm_.domain_id = domain;
     t->comm_.transport = "local";
@@ -110,8 +112,8 @@ class DdsTransport final : public sim::SimTransport {
       return port.error();
     }
     t->server_port_ = std::move(*port);
-    t->server_ = std::make_unique<tools::TrafficServerNode>(server_config(s, domain),
-                                                            map_sources(s), *t->server_port_, clock);
+    t->server_ = std::make_unique<tools::TrafficServerNode>(
+        server_config(s, domain), map_sources(s), *t->server_port_, clock);
     if (auto st = t->server_->start(); !st) {
       return st.error();
     }

@@ -7,8 +7,8 @@
 #include <fstream>
 #include <thread>
 
-#include "amr/test_support/netns.hpp"
 #include "amr/comm/dds_ports.hpp"
+#include "amr/test_support/netns.hpp"
 #include "amr/test_support/temp_dir.hpp"
 #include "amr/traffic/control_channel.hpp"
 #include "child_process.hpp"

@@ -35,13 +35,14 @@ class Experiments : public ::testing::Test {
  protected:
   /// Runs a scenario and returns its metrics.json.
   json simulate(const std::string& scenario, const std::string& extra = "") {
-    const auto file = amr::test_support::source_dir() / "config" / "scenarios" / (scenario + ".yaml");
+    const auto file =
+        amr::test_support::source_dir() / "config" / "scenarios" / (scenario + ".yaml");
     out_ = dir_.path() / (scenario + std::to_string(runs_++));
     int status = 0;
-    const std::string log = run(std::string(AMR_TOOL) + " sim --scenario " + file.string() +
-                                    " --out " + out_.string() + " --no-video --quiet " + extra +
-                                    " 2>&1",
-                                status);
+    const std::string log =
+        run(std::string(AMR_TOOL) + " sim --scenario " + file.string() + " --out " + out_.string() +
+                " --no-video --quiet " + extra + " 2>&1",
+            status);
     EXPECT_EQ(status, 0) << log;
     std::ifstream in(out_ / "metrics.json");
     EXPECT_TRUE(in.good()) << "no metrics.json: " << log;

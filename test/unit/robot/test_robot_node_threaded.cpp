@@ -131,8 +131,8 @@ TEST(RobotNodeThreaded, StepsOnTheirOwnThreadsDriveTowardsTheGoal) {
   for (auto& t : threads) {
     t.join();
   }
-  EXPECT_GE(travelled, 0.5) << "state " << to_string(node.status().state) << ", problem: "
-                            << node.status().last_problem;
+  EXPECT_GE(travelled, 0.5) << "state " << to_string(node.status().state)
+                            << ", problem: " << node.status().last_problem;
   EXPECT_GT(status_reads.load(), 0);
 }
 

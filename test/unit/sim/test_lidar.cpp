@@ -49,7 +49,7 @@ TEST(SimLidar, SeesWallsAndOtherRobotsWithBoundedNoiseAndRepeats) {
   const auto beam_at = [&](double bearing) {
     return static_cast<std::size_t>(std::lround((bearing - sa.angle_min) / sa.angle_increment));
   };
-  EXPECT_NEAR(sa.ranges[beam_at(0.0)], 7.9, 0.06);                    // the wall ahead
+  EXPECT_NEAR(sa.ranges[beam_at(0.0)], 7.9, 0.06);                   // the wall ahead
   EXPECT_NEAR(sa.ranges[beam_at(std::numbers::pi / 2)], 1.7, 0.06);  // the other robot
   EXPECT_NEAR(sa.bearing(beam_at(0.0)), 0.0, 1e-9);
   // Behind: the grid ends at x = 0 without a wall; leaving the map counts as a hit there.

@@ -13,7 +13,7 @@ struct CostmapConfig {
   /// fleet, region).
   std::vector<std::string> layers{"static", "obstacle", "inflation", "prohibition",
                                   "lane",   "fleet",    "region"};
-  double robot_radius_m = 0.3;        ///< circular footprint [m]
+  double robot_radius_m = 0.3;  ///< circular footprint [m]
   /// [m] added to the footprint the robot plans with and announces to the fleet (Nav2's
   /// footprint_padding): two robots keep at least twice this apart, and a cell-sized
   /// discretisation error never turns into contact.

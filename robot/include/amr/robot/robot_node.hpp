@@ -2,8 +2,8 @@
 
 #include <cstdint>
 #include <limits>
-#include <mutex>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <vector>
@@ -53,7 +53,7 @@ struct RobotStatus {
   control::SafetyState safety = control::SafetyState::booting;
   control::StopReason stop_reason = control::StopReason::none;
   std::size_t failed_steps = 0;
-  std::string last_problem;  ///< the newest planning / comm problem, for the operator
+  std::string last_problem;   ///< the newest planning / comm problem, for the operator
   std::string local_planner;  ///< the DWA's last status ("ok", "goal_reached", ...)
 };
 
@@ -71,8 +71,8 @@ struct RobotStatus {
 class RobotNode {
  public:
   /// Start-up (allocates): `map` is the static map as the server published it.
-  RobotNode(RobotNodeOptions options, firmware_if::WheelModuleDriver& driver,
-            comm::RobotPort& port, RobotInbox& inbox, const comm::Grid8Sample& map);
+  RobotNode(RobotNodeOptions options, firmware_if::WheelModuleDriver& driver, comm::RobotPort& port,
+            RobotInbox& inbox, const comm::Grid8Sample& map);
   RobotNode(const RobotNode&) = delete;
   RobotNode& operator=(const RobotNode&) = delete;
 

@@ -26,7 +26,9 @@ class SimRobotHardware {
   /// Emulators handle their frames and advance; the body moves by dt_s at the modules'
   /// actual wheel speeds.
   void step(core::Nanoseconds now, double dt_s) noexcept;
-  firmware_if::emulator::WheelModuleEmulator& module(std::size_t i) noexcept { return *modules_[i]; }
+  firmware_if::emulator::WheelModuleEmulator& module(std::size_t i) noexcept {
+    return *modules_[i];
+  }
 
   DiscBody body;
   SimLidar lidar;
