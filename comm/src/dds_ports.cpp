@@ -7,6 +7,7 @@
 #include "amr/comm/participant.hpp"
 #include "amr/comm/typed_pubsub.hpp"
 #include "amr/msg/amr_msgsPubSubTypes.h"
+#include "amr/traffic/ticket_identity.hpp"
 
 namespace amr::comm {
 namespace {
@@ -63,7 +64,7 @@ core::Result<T> unwrap(core::Result<T>&& r, std::string_view what) {
 class DdsServerPort final : public ServerPort {
  public:
   core::Status init(const config::CommConfig& config, const std::string& name) {
-    auto p = Participant::create(config, name);
+    auto p = Participant::create(config, name, std::string(kServerIdentity));
     if (!p) {
       return p.error();
     }
@@ -87,9 +88,43 @@ class DdsServerPort final : public ServerPort {
 
   core::Status start(ServerHandlers handlers) override {
     handlers_ = std::move(handlers);
-    auto r = Reader<msg::Ticket, msg::TicketPubSubType>::create(
-        participant_, Topic::ticket, {},
-        accept<msg::Ticket>(Topic::ticket, &handlers_.on_ticket, &handlers_.on_rejected));
+    if (participant_->secure()) {
+      participant_->on_identity([this](const RemoteIdentity& r) {
+        if (handlers_.on_identity) {
+          handlers_.on_identity(r);
+        }
+      });
+      for (const auto& r : participant_->remote_identities()) {
+        if (handlers_.on_identity) {
+          handlers_.on_identity(r);  // those discovered before start()
+        }
+      }
+    }
+    auto plain = accept<msg::Ticket>(Topic::ticket, &handlers_.on_ticket, &handlers_.on_rejected);
+    // Secure: a ticket counts only when its robot id is the CN of the writer's certificate.
+    auto checked = [this](msg::Ticket&& m, const SampleMeta& meta) {
+      auto v = from_msg(m);
+      if (v) {
+        const auto subject = participant_->authenticated_subject(meta.writer_participant);
+        if (auto ok = traffic::check_ticket_identity(*v, subject.value_or("")); !ok) {
+          v = ok.error();
+        }
+      }
+      if (!v) {
+        if (handlers_.on_rejected) {
+          handlers_.on_rejected(Rejection{Topic::ticket, v.error().message});
+        }
+        return;
+      }
+      if (handlers_.on_ticket) {
+        handlers_.on_ticket(*v);
+      }
+    };
+    auto r = participant_->secure()
+                 ? Reader<msg::Ticket, msg::TicketPubSubType>::create(participant_, Topic::ticket,
+                                                                      {}, checked)
+                 : Reader<msg::Ticket, msg::TicketPubSubType>::create(participant_, Topic::ticket,
+                                                                      {}, plain);
     if (!r) {
       return r.error();
     }
@@ -169,6 +204,7 @@ class DdsServerPort final : public ServerPort {
   }
 
   ~DdsServerPort() override {
+    participant_->on_identity({});
     // Readers first: their listeners use handlers_.
     ticket_.reset();
     std::lock_guard lock(mutex_);

@@ -1,6 +1,8 @@
 #include "amr/comm/participant.hpp"
 
 #include <charconv>
+#include <cstdlib>
+#include <system_error>
 
 #include <fastdds/rtps/attributes/ServerAttributes.h>
 #include <fastdds/rtps/common/Locator.h>
@@ -8,6 +10,8 @@
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
+#include <fastdds/rtps/builtin/data/ParticipantProxyData.h>
 
 namespace amr::comm {
 namespace dds = eprosima::fastdds::dds;
@@ -36,10 +40,131 @@ std::shared_ptr<eprosima::fastdds::rtps::SharedMemTransportDescriptor> shm_trans
   return shm;
 }
 
+std::string file_uri(const std::filesystem::path& p) {
+  std::error_code ec;
+  const auto abs = std::filesystem::absolute(p, ec);
+  return "file://" + (ec ? p : abs).string();
+}
+
+ParticipantKey key_of(const rtps::GuidPrefix_t& prefix) {
+  ParticipantKey k{};
+  for (std::size_t i = 0; i < k.size(); ++i) {
+    k[i] = prefix.value[i];
+  }
+  return k;
+}
+
 }  // namespace
+
+/// Records what discovery and authentication say about remote participants, so a sample's
+/// writer can be tied to the certificate it authenticated with.
+class IdentityTracker final : public dds::DomainParticipantListener {
+ public:
+  void on_participant_discovery(dds::DomainParticipant* /*self*/,
+                                rtps::ParticipantDiscoveryInfo&& info) override {
+    const auto key = key_of(info.info.m_guid.guidPrefix);
+    if (info.status == rtps::ParticipantDiscoveryInfo::REMOVED_PARTICIPANT ||
+        info.status == rtps::ParticipantDiscoveryInfo::DROPPED_PARTICIPANT) {
+      std::lock_guard lock(mutex_);
+      remotes_.erase(key);
+      return;
+    }
+    const std::string* sn =
+        rtps::DataHolderHelper::find_property_value(info.info.identity_token_, "dds.cert.sn");
+    RemoteIdentity r;
+    {
+      std::lock_guard lock(mutex_);
+      auto& e = remotes_[key];
+      e.key = key;
+      e.name = info.info.m_participantName.to_string();
+      if (sn != nullptr) {
+        e.subject = *sn;
+      }
+      // With security on, Fast DDS reports a participant as discovered only once it passed
+      // authentication and its permissions were validated.
+      e.authenticated = sn != nullptr;
+      e.detail.clear();
+      r = e;
+    }
+    notify(r);
+  }
+
+  void onParticipantAuthentication(dds::DomainParticipant* /*self*/,
+                                   rtps::ParticipantAuthenticationInfo&& info) override {
+    const auto key = key_of(info.guid.guidPrefix);
+    RemoteIdentity r;
+    {
+      std::lock_guard lock(mutex_);
+      auto& e = remotes_[key];
+      e.key = key;
+      if (info.status == rtps::ParticipantAuthenticationInfo::AUTHORIZED_PARTICIPANT) {
+        e.authenticated = true;
+        e.detail.clear();
+      } else {
+        e.authenticated = false;
+        e.detail =
+            "authentication failed (certificate not issued by the site identity CA, expired, "
+            "or permissions not signed by the site permissions CA)";
+      }
+      r = e;
+    }
+    notify(r);
+  }
+
+  std::optional<std::string> subject(const ParticipantKey& key) const {
+    std::lock_guard lock(mutex_);
+    const auto it = remotes_.find(key);
+    if (it == remotes_.end() || !it->second.authenticated || it->second.subject.empty()) {
+      return std::nullopt;
+    }
+    return it->second.subject;
+  }
+
+  std::vector<RemoteIdentity> all() const {
+    std::lock_guard lock(mutex_);
+    std::vector<RemoteIdentity> out;
+    for (const auto& [k, v] : remotes_) {
+      out.push_back(v);
+    }
+    return out;
+  }
+
+  void set_callback(std::function<void(const RemoteIdentity&)> cb) {
+    std::lock_guard lock(callback_mutex_);
+    callback_ = std::move(cb);
+  }
+
+ private:
+  void notify(const RemoteIdentity& r) {
+    std::lock_guard lock(callback_mutex_);
+    if (callback_) {
+      callback_(r);
+    }
+  }
+
+  mutable std::mutex mutex_;
+  std::map<ParticipantKey, RemoteIdentity> remotes_;
+  std::mutex callback_mutex_;
+  std::function<void(const RemoteIdentity&)> callback_;
+};
+
+config::CommConfig effective_comm_config(config::CommConfig config) {
+  if (const char* ks = std::getenv(kSecureKeystoreEnv); ks != nullptr && *ks != '\0') {
+    config.secure = true;
+    config.keystore = ks;
+  }
+  return config;
+}
 
 core::Result<dds::DomainParticipantQos> participant_qos(const config::CommConfig& config,
                                                         const std::string& name) {
+  return participant_qos(config, name, name);
+}
+
+core::Result<dds::DomainParticipantQos> participant_qos(const config::CommConfig& given,
+                                                        const std::string& name,
+                                                        const std::string& identity) {
+  const config::CommConfig config = effective_comm_config(given);
   if (config.domain_id < 0 || config.domain_id > 232) {
     return bad("domain_id", "expected 0..232, got " + std::to_string(config.domain_id));
   }
@@ -103,24 +228,64 @@ core::Result<dds::DomainParticipantQos> participant_qos(const config::CommConfig
   builtin.discovery_config.leaseDuration = eprosima::fastrtps::Duration_t(3, 0);
   builtin.discovery_config.leaseDuration_announcementperiod =
       eprosima::fastrtps::Duration_t(0, 500'000'000);
+  if (config.secure) {
+    if (config.keystore.empty()) {
+      return bad("keystore", "expected a keystore directory when secure is true");
+    }
+    auto files = find_keystore(config.keystore, identity.empty() ? name : identity);
+    if (!files) {
+      return files.error();
+    }
+    auto& props = q.properties().properties();
+    props.emplace_back("dds.sec.auth.plugin", "builtin.PKI-DH");
+    props.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_ca", file_uri(files->identity_ca));
+    props.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_certificate",
+                       file_uri(files->certificate));
+    props.emplace_back("dds.sec.auth.builtin.PKI-DH.private_key", file_uri(files->private_key));
+    props.emplace_back("dds.sec.access.plugin", "builtin.Access-Permissions");
+    props.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions_ca",
+                       file_uri(files->permissions_ca));
+    props.emplace_back("dds.sec.access.builtin.Access-Permissions.governance",
+                       file_uri(files->governance));
+    props.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions",
+                       file_uri(files->permissions));
+    props.emplace_back("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
+  }
   return q;
 }
 
-core::Result<std::shared_ptr<Participant>> Participant::create(const config::CommConfig& config,
-                                                               const std::string& name) {
-  auto qos = participant_qos(config, name);
+Participant::Participant(dds::DomainParticipant* p, int domain_id,
+                         std::unique_ptr<IdentityTracker> identities)
+    : identities_(std::move(identities)), participant_(p), domain_id_(domain_id) {}
+
+core::Result<std::shared_ptr<Participant>> Participant::create(const config::CommConfig& given,
+                                                               const std::string& name,
+                                                               const std::string& identity) {
+  const config::CommConfig config = effective_comm_config(given);
+  const std::string who = identity.empty() ? name : identity;
+  auto qos = participant_qos(config, name, who);
   if (!qos) {
     return qos.error();
   }
   auto* factory = dds::DomainParticipantFactory::get_instance();
-  dds::DomainParticipant* p =
-      factory->create_participant(static_cast<dds::DomainId_t>(config.domain_id), *qos);
-  if (p == nullptr) {
-    return core::make_error(core::ErrorCode::io_error, "Fast DDS refused to create participant '" +
-                                                           name + "' on domain " +
-                                                           std::to_string(config.domain_id));
+  std::unique_ptr<IdentityTracker> tracker;
+  if (config.secure) {
+    tracker = std::make_unique<IdentityTracker>();
   }
-  std::shared_ptr<Participant> owner(new Participant(p, config.domain_id));
+  dds::DomainParticipant* p = factory->create_participant(
+      static_cast<dds::DomainId_t>(config.domain_id), *qos, tracker.get(),
+      tracker ? dds::StatusMask::none() : dds::StatusMask::all());
+  if (p == nullptr) {
+    std::string why = "Fast DDS refused to create participant '" + name + "' on domain " +
+                      std::to_string(config.domain_id);
+    if (config.secure) {
+      why += " with DDS Security (identity \"" + who + "\" in keystore " + config.keystore +
+             "): its certificate may be expired or not issued by the keystore's identity CA, or "
+             "a document not signed by its permissions CA";
+    }
+    return core::make_error(core::ErrorCode::io_error, why);
+  }
+  std::shared_ptr<Participant> owner(new Participant(p, config.domain_id, std::move(tracker)));
   owner->publisher_ = p->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
   owner->subscriber_ = p->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
   if (owner->publisher_ == nullptr || owner->subscriber_ == nullptr) {
@@ -146,6 +311,20 @@ core::Result<dds::Topic*> Participant::topic(const std::string& name, dds::TypeS
   }
   topics_[name] = t;
   return t;
+}
+
+std::optional<std::string> Participant::authenticated_subject(const ParticipantKey& key) const {
+  return identities_ ? identities_->subject(key) : std::nullopt;
+}
+
+std::vector<RemoteIdentity> Participant::remote_identities() const {
+  return identities_ ? identities_->all() : std::vector<RemoteIdentity>{};
+}
+
+void Participant::on_identity(std::function<void(const RemoteIdentity&)> callback) {
+  if (identities_) {
+    identities_->set_callback(std::move(callback));
+  }
 }
 
 Participant::~Participant() {

@@ -8,6 +8,7 @@
 
 #include <fastrtps/xmlparser/XMLProfileManager.h>
 
+#include "amr/comm/security.hpp"
 #include "amr/comm/typed_pubsub.hpp"
 #include "amr/msg/amr_msgsPubSubTypes.h"
 
@@ -80,15 +81,18 @@ core::Result<LatencyStats> measure_raw_dds_latency(const config::CommConfig& con
     eprosima::fastrtps::LibrarySettingsAttributes s;
     ~Restore() { XMLProfileManager::library_settings(s); }
   } restore{previous};
-  auto wp = Participant::create(config, "amr_latency_writer");
+  // Secure: both ends run as the server identity, whose permissions cover the probe topics.
+  const std::string identity(kServerIdentity);
+  auto wp = Participant::create(config, "amr_latency_writer", identity);
   if (!wp) {
     return wp.error();
   }
-  auto rp = Participant::create(config, "amr_latency_reader");
+  auto rp = Participant::create(config, "amr_latency_reader", identity);
   if (!rp) {
     return rp.error();
   }
-  const std::string name = "rt/amr_latency_probe";
+  // One probe topic per measured topic, protected as that topic is (security.hpp).
+  const std::string name = latency_probe_topic(like);
   auto wt = (*wp)->topic(name, dds::TypeSupport(new msg::Grid8PubSubType()));
   auto rt = (*rp)->topic(name, dds::TypeSupport(new msg::Grid8PubSubType()));
   if (!wt || !rt) {

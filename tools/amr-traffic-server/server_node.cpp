@@ -4,6 +4,8 @@
 #include <iostream>
 #include <sstream>
 
+#include "amr/traffic/ticket_identity.hpp"
+
 namespace amr::tools {
 
 TrafficServerNode::TrafficServerNode(traffic::TrafficConfig config, traffic::MapSources sources,
@@ -66,6 +68,7 @@ core::Status TrafficServerNode::start() {
     std::cerr << "amr-traffic-server: rejected a sample on " << comm::ros_name(r.topic) << ": "
               << r.reason << "\n";
   };
+  h.on_identity = [this](const comm::RemoteIdentity& r) { post([this, r] { on_identity(r); }); };
   if (auto s = port_->start(std::move(h)); !s) {
     return s;
   }
@@ -112,6 +115,32 @@ void TrafficServerNode::watch(const std::string& robot_id) {
                 << "\n";
     }
   }
+}
+
+namespace {
+
+/// A participant not yet named by discovery (authentication comes first): its GUID prefix.
+std::string guid_label(const comm::ParticipantKey& key) {
+  std::ostringstream hex;
+  hex << "guid:" << std::hex;
+  for (const auto b : key) {
+    hex << (b < 16 ? "0" : "") << static_cast<int>(b);
+  }
+  return hex.str();
+}
+
+}  // namespace
+
+void TrafficServerNode::on_identity(const comm::RemoteIdentity& r) {
+  const std::string name = r.name.empty() ? guid_label(r.key) : r.name;
+  if (r.authenticated && !r.subject.empty()) {
+    identities_.erase(guid_label(r.key));
+    std::cerr << "amr-traffic-server: authenticated participant " << name << " as " << r.subject
+              << "\n";
+  } else if (!r.authenticated) {
+    std::cerr << "amr-traffic-server: rejected participant " << name << ": " << r.detail << "\n";
+  }
+  identities_[name] = r;
 }
 
 void TrafficServerNode::on_ticket(const traffic::Ticket& t) {
@@ -218,6 +247,21 @@ std::string TrafficServerNode::status() const {
       out << (i ? " " : "") << s.queue[i];
     }
     out << "]\n";
+  }
+  if (!identities_.empty()) {
+    out << "identities:\n";
+    for (const auto& [name, r] : identities_) {
+      out << "  " << name << "  ";
+      if (r.authenticated && !r.subject.empty()) {
+        const auto cn = traffic::common_name(r.subject);
+        out << "authenticated subject=\"" << r.subject << "\"" << (cn.empty() ? "" : " robot=" + cn);
+      } else if (r.authenticated) {
+        out << "authenticating";
+      } else {
+        out << "REJECTED: " << r.detail;
+      }
+      out << "\n";
+    }
   }
   out << "masks:\n"
       << "  map v" << distribution_.map().version << "\n"

@@ -2,6 +2,7 @@
 
 #include <deque>
 #include <functional>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <set>
@@ -48,6 +49,7 @@ class TrafficServerNode {
   void publish_region_state_if_changed();
   void publish_changes(const traffic::MapDistribution::Changes& changes);
   void watch(const std::string& robot_id);
+  void on_identity(const comm::RemoteIdentity& r);
   std::string status() const;
   static std::int64_t wall_ns();
 
@@ -60,6 +62,8 @@ class TrafficServerNode {
   std::unique_ptr<traffic::RegionArbiter> arbiter_;
   traffic::FleetRelay relay_;
   std::set<std::string> watched_;
+  /// Secure site: remote participants by announced name (authenticated subject or rejection).
+  std::map<std::string, comm::RemoteIdentity> identities_;
   std::uint64_t published_state_version_ = 0;
   core::Nanoseconds next_relay_{0};
   std::mutex events_mutex_;

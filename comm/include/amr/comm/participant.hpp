@@ -1,9 +1,12 @@
 #pragma once
 
+#include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
@@ -12,6 +15,7 @@
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
+#include "amr/comm/security.hpp"
 #include "amr/config/comm_config.hpp"
 #include "amr/core/result.hpp"
 
@@ -31,12 +35,24 @@ inline constexpr std::uint32_t kShmSegmentBytes = 24U * 1024U * 1024U;
 /// Errors (bad profile, bad address) name the field.
 core::Result<eprosima::fastdds::dds::DomainParticipantQos> participant_qos(
     const config::CommConfig& config, const std::string& name);
+/// As above; when `config` is secure (or AMR_SECURE_KEYSTORE is set) the DDS Security plugins
+/// are configured with `identity`'s files from the keystore (security.hpp): PKI-DH
+/// authentication, Access-Permissions, AES-GCM-GMAC. A missing file names comm.keystore.
+core::Result<eprosima::fastdds::dds::DomainParticipantQos> participant_qos(
+    const config::CommConfig& config, const std::string& name, const std::string& identity);
+
+/// `config` with the AMR_SECURE_KEYSTORE override applied (security on, that keystore).
+config::CommConfig effective_comm_config(config::CommConfig config);
+
+class IdentityTracker;
 
 /// Owns a DomainParticipant; deletes its entities and itself on destruction.
 class Participant {
  public:
+  /// `identity` names the keystore identity when secure (default: `name`).
   static core::Result<std::shared_ptr<Participant>> create(const config::CommConfig& config,
-                                                           const std::string& name);
+                                                           const std::string& name,
+                                                           const std::string& identity = {});
   ~Participant();
   Participant(const Participant&) = delete;
   Participant& operator=(const Participant&) = delete;
@@ -50,9 +66,21 @@ class Participant {
   eprosima::fastdds::dds::Publisher* publisher() const noexcept { return publisher_; }
   eprosima::fastdds::dds::Subscriber* subscriber() const noexcept { return subscriber_; }
 
+  /// True when DDS Security is on for this participant.
+  bool secure() const noexcept { return identities_ != nullptr; }
+  /// The authenticated certificate subject of the remote participant `key`; nullopt when it is
+  /// unknown or not (yet) authenticated. Always nullopt when not secure.
+  std::optional<std::string> authenticated_subject(const ParticipantKey& key) const;
+  /// Every remote participant seen so far (secure only), authenticated or rejected.
+  std::vector<RemoteIdentity> remote_identities() const;
+  /// Called (on a Fast DDS thread) when a remote participant is authenticated or rejected.
+  /// Set once, right after create().
+  void on_identity(std::function<void(const RemoteIdentity&)> callback);
+
  private:
-  Participant(eprosima::fastdds::dds::DomainParticipant* p, int domain_id)
-      : participant_(p), domain_id_(domain_id) {}
+  Participant(eprosima::fastdds::dds::DomainParticipant* p, int domain_id,
+              std::unique_ptr<IdentityTracker> identities);
+  std::unique_ptr<IdentityTracker> identities_;  // outlives participant_ (deleted first)
   eprosima::fastdds::dds::DomainParticipant* participant_;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;

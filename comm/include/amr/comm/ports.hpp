@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "amr/comm/security.hpp"
 #include "amr/comm/topics.hpp"
 #include "amr/core/grid.hpp"
 #include "amr/core/pose.hpp"
@@ -58,6 +59,9 @@ struct ServerHandlers {
   std::function<void(const std::string& robot_id, bool alive)> on_robot_liveliness;
   std::function<void(const traffic::Ticket&)> on_ticket;
   std::function<void(const Rejection&)> on_rejected;
+  /// Secure participants only: a remote participant was authenticated (with its certificate
+  /// subject) or rejected (with the reason).
+  std::function<void(const RemoteIdentity&)> on_identity;
 };
 
 /// What the traffic server sends and receives. Handlers may run on another thread (Fast DDS

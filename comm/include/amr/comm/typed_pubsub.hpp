@@ -21,6 +21,9 @@ namespace amr::comm {
 struct SampleMeta {
   std::int64_t source_timestamp_ns = 0;     ///< [ns] when the writer wrote it (CLOCK_REALTIME)
   std::int64_t reception_timestamp_ns = 0;  ///< [ns] when it arrived
+  /// The GUID prefix of the participant whose writer sent it (Participant::
+  /// authenticated_subject() ties it to a certificate when secure).
+  ParticipantKey writer_participant{};
 };
 
 /// A DataWriter of one topic with the QoS of DESIGN.md. `PubSubT` is the fastddsgen
@@ -130,6 +133,9 @@ class Reader final : private eprosima::fastdds::dds::DataReaderListener {
       SampleMeta meta;
       meta.source_timestamp_ns = info.source_timestamp.to_ns();
       meta.reception_timestamp_ns = info.reception_timestamp.to_ns();
+      for (std::size_t i = 0; i < meta.writer_participant.size(); ++i) {
+        meta.writer_participant[i] = info.publication_handle.value[i];
+      }
       if (on_sample_) {
         on_sample_(std::move(msg), meta);
       }

@@ -1,0 +1,130 @@
+// Governance and permissions generated from the comm topic table, the ticket identity rule,
+// and the errors of a secure profile with a missing keystore.
+#include <gtest/gtest.h>
+
+#include "amr/comm/participant.hpp"
+#include "amr/comm/security.hpp"
+#include "amr/config/comm_config.hpp"
+#include "amr/config/config_error.hpp"
+#include "amr/traffic/traffic_config.hpp"
+#include <algorithm>
+#include "amr/test_support/temp_dir.hpp"
+#include "amr/traffic/ticket_identity.hpp"
+
+namespace amr {
+namespace {
+
+std::size_t count(const std::string& text, const std::string& needle) {
+  std::size_t n = 0;
+  for (auto p = text.find(needle); p != std::string::npos; p = text.find(needle, p + 1)) {
+    ++n;
+  }
+  return n;
+}
+
+TEST(SecurityDocuments, GovernanceHasARuleForEveryTopicAndDeniesTheRest) {
+  const std::string g = comm::governance_xml();
+  for (const auto& row : comm::secure_topic_table()) {
+    const std::string expr =
+        row.topic == comm::Topic::pose ? "rt/*/pose" : comm::dds_name(row.topic);
+    EXPECT_NE(g.find("<topic_expression>" + expr + "</topic_expression>"), std::string::npos)
+        << expr;
+  }
+  EXPECT_EQ(comm::secure_topic_table().size(), 9U) << "a topic of DESIGN.md is missing";
+  EXPECT_NE(g.find("<allow_unauthenticated_participants>false"), std::string::npos);
+  EXPECT_NE(g.find("<topic_expression>*</topic_expression>"), std::string::npos);
+  EXPECT_EQ(count(g, "<enable_write_access_control>true"), count(g, "<topic_rule>"));
+  // Tickets are encrypted, poses signed.
+  const auto ticket = g.find("<topic_expression>rt/ticket</topic_expression>");
+  EXPECT_NE(g.substr(ticket, 600).find("<data_protection_kind>ENCRYPT"), std::string::npos);
+  const auto pose = g.find("<topic_expression>rt/*/pose</topic_expression>");
+  EXPECT_NE(g.substr(pose, 600).find("<data_protection_kind>SIGN"), std::string::npos);
+}
+
+TEST(SecurityDocuments, RobotMayWriteOnlyItsPoseAndTicketsServerTheRest) {
+  const comm::GrantValidity v{1'700'000'000, 1'800'000'000};
+  const std::string r = comm::robot_permissions_xml("CN=amr_a,O=AMR Site", "amr_a", v);
+  const auto publish = r.substr(r.find("<publish>"), r.find("</publish>") - r.find("<publish>"));
+  EXPECT_NE(publish.find("<topic>rt/amr_a/pose</topic>"), std::string::npos) << publish;
+  EXPECT_NE(publish.find("<topic>rt/ticket</topic>"), std::string::npos) << publish;
+  EXPECT_EQ(count(publish, "<topic>"), 2U) << publish;
+  EXPECT_NE(r.find("<subject_name>CN=amr_a,O=AMR Site</subject_name>"), std::string::npos);
+  EXPECT_NE(r.find("<not_before>2023-11-14T22:13:20</not_before>"), std::string::npos) << r;
+  EXPECT_NE(r.find("<default>DENY</default>"), std::string::npos);
+
+  const std::string s = comm::server_permissions_xml("CN=amr_traffic_server,O=AMR Site", v);
+  const auto sp = s.substr(s.find("<publish>"), s.find("</publish>") - s.find("<publish>"));
+  for (const char* t : {"rt/map", "rt/prohibition_mask", "rt/lane_mask", "rt/regions",
+                        "rt/multi_robot", "rt/ticket_reply", "rt/region_state"}) {
+    EXPECT_NE(sp.find(std::string("<topic>") + t + "</topic>"), std::string::npos) << t;
+  }
+  EXPECT_EQ(sp.find("<topic>rt/ticket</topic>"), std::string::npos);
+  EXPECT_EQ(sp.find("pose"), std::string::npos);
+  EXPECT_NE(s.find("<subject_name>CN=amr_traffic_server"), std::string::npos);
+}
+
+TEST(TicketIdentity, CommonNameInEverySpelling) {
+  EXPECT_EQ(traffic::common_name("CN=amr_a,O=AMR Site"), "amr_a");
+  EXPECT_EQ(traffic::common_name("/O=AMR Site/CN=amr_b"), "amr_b");
+  EXPECT_EQ(traffic::common_name("O = AMR Site, CN = amr_c"), "amr_c");
+  EXPECT_EQ(traffic::common_name("O=CNx Site"), "");
+  EXPECT_EQ(traffic::common_name(""), "");
+}
+
+TEST(TicketIdentity, OnlyTheRobotsOwnCertificateMaySendItsTickets) {
+  traffic::Ticket t;
+  t.robot_id = "amr_b";
+  t.seq = 7;
+  EXPECT_TRUE(traffic::check_ticket_identity(t, "CN=amr_b,O=AMR Site").ok());
+  const auto forged = traffic::check_ticket_identity(t, "CN=amr_a,O=AMR Site");
+  ASSERT_FALSE(forged.ok());
+  EXPECT_NE(forged.error().message.find("ticket of \"amr_b\" seq 7 written by identity "
+                                        "\"CN=amr_a,O=AMR Site\""),
+            std::string::npos)
+      << forged.error().message;
+  EXPECT_FALSE(traffic::check_ticket_identity(t, "").ok());
+  EXPECT_FALSE(traffic::check_ticket_identity(t, "O=AMR Site").ok());
+  EXPECT_FALSE(traffic::check_ticket_identity(t, "CN=amr_bb,O=AMR Site").ok());
+}
+
+TEST(SecureProfile, MissingKeystoreFilesNameTheFieldAndTheFix) {
+  test_support::TempDir dir;
+  config::CommConfig c;
+  c.secure = true;
+  c.keystore = dir.path().string();
+  auto q = comm::participant_qos(c, "amr_a");
+  ASSERT_FALSE(q.ok());
+  EXPECT_NE(q.error().message.find("comm.keystore"), std::string::npos) << q.error().message;
+  EXPECT_NE(q.error().message.find("amr keystore init"), std::string::npos) << q.error().message;
+  c.keystore.clear();
+  q = comm::participant_qos(c, "amr_a");
+  ASSERT_FALSE(q.ok());
+  EXPECT_NE(q.error().message.find("comm.keystore"), std::string::npos) << q.error().message;
+}
+
+TEST(SecureProfile, YamlSwitchIsOffByDefaultAndNeedsAKeystore) {
+  test_support::TempDir dir;
+  EXPECT_FALSE(config::CommConfig{}.secure);
+  const auto file = dir.write("traffic.yaml", "comm: {domain_id: 3, secure: true}\n");
+  try {
+    (void)traffic::load_traffic_config(file);
+    FAIL() << "secure without keystore accepted";
+  } catch (const config::ConfigError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("traffic.yaml"), std::string::npos) << what;
+    EXPECT_NE(what.find("comm.keystore"), std::string::npos) << what;
+  }
+}
+
+TEST(SecureProfile, PlainProfileHasNoSecurityProperties) {
+  config::CommConfig c;
+  auto q = comm::participant_qos(c, "amr_a");
+  ASSERT_TRUE(q.ok());
+  EXPECT_TRUE(q->properties().properties().empty() ||
+              std::none_of(q->properties().properties().begin(),
+                           q->properties().properties().end(),
+                           [](const auto& p) { return p.name().rfind("dds.sec.", 0) == 0; }));
+}
+
+}  // namespace
+}  // namespace amr
