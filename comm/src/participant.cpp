@@ -80,10 +80,16 @@ class IdentityTracker final : public dds::DomainParticipantListener {
       if (sn != nullptr) {
         e.subject = *sn;
       }
-      // With security on, Fast DDS reports a participant as discovered only once it passed
-      // authentication and its permissions were validated.
-      e.authenticated = sn != nullptr;
-      e.detail.clear();
+      if (const std::string* ca = rtps::DataHolderHelper::find_property_value(
+              info.info.identity_token_, "dds.ca.sn");
+          ca != nullptr) {
+        e.issuer = *ca;
+      }
+      // Discovery reports a participant (and the identity it claims) before, and whether or
+      // not, it authenticates: only onParticipantAuthentication() decides `authenticated`.
+      if (sn == nullptr && !e.authenticated) {
+        e.detail = "no identity token: a participant without DDS Security";
+      }
       r = e;
     }
     notify(r);

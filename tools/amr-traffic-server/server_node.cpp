@@ -133,14 +133,49 @@ std::string guid_label(const comm::ParticipantKey& key) {
 
 void TrafficServerNode::on_identity(const comm::RemoteIdentity& r) {
   const std::string name = r.name.empty() ? guid_label(r.key) : r.name;
-  if (r.authenticated && !r.subject.empty()) {
-    identities_.erase(guid_label(r.key));
+  if (!r.name.empty()) {
+    identities_.erase(guid_label(r.key));  // named now: drop the GUID placeholder
+  }
+  const auto it = identities_.find(name);
+  if (it != identities_.end() && !r.authenticated && r.detail.empty() &&
+      !it->second.authenticated && !it->second.detail.empty() && it->second.subject == r.subject) {
+    return;  // a re-announcement of a participant already rejected
+  }
+  const bool changed = it == identities_.end() || it->second.authenticated != r.authenticated ||
+                       it->second.subject != r.subject || it->second.detail != r.detail;
+  if (changed && r.authenticated) {
     std::cerr << "amr-traffic-server: authenticated participant " << name << " as " << r.subject
               << "\n";
-  } else if (!r.authenticated) {
-    std::cerr << "amr-traffic-server: rejected participant " << name << ": " << r.detail << "\n";
+  } else if (changed && !r.detail.empty()) {
+    std::cerr << "amr-traffic-server: rejected participant " << name
+              << (r.subject.empty() ? "" : " (claims " + r.subject + ")") << ": " << r.detail
+              << "\n";
   }
   identities_[name] = r;
+  if (r.authenticated || !r.detail.empty()) {
+    pending_since_.erase(name);
+  } else {
+    pending_since_.emplace(name, clock_->now());
+  }
+}
+
+void TrafficServerNode::expire_pending_identities() {
+  // A local handshake takes well under a second; one still open after this never completes.
+  constexpr auto kHandshakeLimit = core::from_seconds(3.0);
+  const auto now = clock_->now();
+  for (auto it = pending_since_.begin(); it != pending_since_.end();) {
+    auto id = identities_.find(it->first);
+    if (id == identities_.end() || now - it->second < kHandshakeLimit) {
+      ++it;
+      continue;
+    }
+    comm::RemoteIdentity r = id->second;
+    r.detail = "not authenticated within 3 s: certificate issued by \"" +
+               (r.issuer.empty() ? std::string("?") : r.issuer) +
+               "\", not by the site identity CA, or expired, or revoked";
+    it = pending_since_.erase(it);
+    on_identity(r);
+  }
 }
 
 void TrafficServerNode::on_ticket(const traffic::Ticket& t) {
@@ -199,6 +234,7 @@ void TrafficServerNode::publish_changes(const traffic::MapDistribution::Changes&
 }
 
 void TrafficServerNode::tick() {
+  expire_pending_identities();
   const auto now = clock_->now();
   if (now < next_relay_) {
     return;
@@ -255,8 +291,8 @@ std::string TrafficServerNode::status() const {
       if (r.authenticated && !r.subject.empty()) {
         const auto cn = traffic::common_name(r.subject);
         out << "authenticated subject=\"" << r.subject << "\"" << (cn.empty() ? "" : " robot=" + cn);
-      } else if (r.authenticated) {
-        out << "authenticating";
+      } else if (r.detail.empty()) {
+        out << "authenticating" << (r.subject.empty() ? "" : " subject=\"" + r.subject + "\"");
       } else {
         out << "REJECTED: " << r.detail;
       }

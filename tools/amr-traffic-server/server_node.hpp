@@ -64,6 +64,10 @@ class TrafficServerNode {
   std::set<std::string> watched_;
   /// Secure site: remote participants by announced name (authenticated subject or rejection).
   std::map<std::string, comm::RemoteIdentity> identities_;
+  /// When each not-yet-authenticated participant was first seen (a handshake that fails,
+  /// e.g. a foreign CA, is not reported by Fast DDS: it just never completes).
+  std::map<std::string, core::Nanoseconds> pending_since_;
+  void expire_pending_identities();
   std::uint64_t published_state_version_ = 0;
   core::Nanoseconds next_relay_{0};
   std::mutex events_mutex_;

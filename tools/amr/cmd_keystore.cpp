@@ -117,6 +117,14 @@ std::string read_text(const fs::path& file) {
   return s.str();
 }
 
+/// Certificates and signed documents are not secret: 0644.
+void make_public(const fs::path& file) {
+  fs::permissions(file,
+                  fs::perms::owner_read | fs::perms::owner_write | fs::perms::group_read |
+                      fs::perms::others_read,
+                  fs::perm_options::replace);
+}
+
 /// A new EC P-256 private key, mode 0600.
 void new_key(const fs::path& key) {
   fs::remove(key);
@@ -161,9 +169,7 @@ void sign(const Site& site, const fs::path& xml, const fs::path& p7s) {
   openssl({"smime", "-sign", "-text", "-in", xml.string(), "-out", p7s.string(), "-signer",
            (site.ca_dir / "permissions_ca.pem").string(), "-inkey",
            (site.ca_dir / "permissions_ca.key").string()});
-  fs::permissions(p7s, fs::perms::owner_read | fs::perms::owner_write | fs::perms::group_read |
-                           fs::perms::others_read,
-                  fs::perm_options::replace);
+  make_public(p7s);
 }
 
 amr::comm::GrantValidity validity_days(long long days) {
@@ -194,6 +200,7 @@ int init(const fs::path& dir, const std::string& site_name) {
     const std::string title = role == "identity" ? "Identity CA" : "Permissions CA";
     openssl({"req", "-x509", "-new", "-key", key.string(), "-sha256", "-days", "3650", "-subj",
              "/O=" + site_name + "/CN=" + site_name + " " + title, "-out", pem.string()});
+    make_public(pem);
     std::cout << "created " << pem.string() << "\n";
   }
   if (!fs::exists(site.ca_dir / "site_name")) {
@@ -227,10 +234,7 @@ int add(const fs::path& dir, const std::string& identity, bool server, long long
              "0x" + openssl({"rand", "-hex", "8"}).substr(0, 16), "-sha256", "-days",
              std::to_string(days), "-out", files.certificate.string()});
     fs::remove(csr);
-    fs::permissions(files.certificate,
-                    fs::perms::owner_read | fs::perms::owner_write | fs::perms::group_read |
-                        fs::perms::others_read,
-                    fs::perm_options::replace);
+    make_public(files.certificate);
     std::cout << "issued " << files.certificate.string() << "\n";
   }
   const std::string subject = subject_of(files.certificate);

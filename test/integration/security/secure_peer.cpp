@@ -101,6 +101,7 @@ int main(int argc, char** argv) {
   bool said_granted = false;
   const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(60);
   int round = 0;
+  std::unique_ptr<amr::comm::Writer<amr::msg::RobotPose, amr::msg::RobotPosePubSubType>> own_topic;
   while (std::chrono::steady_clock::now() < give_up) {
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
     ++round;
@@ -117,6 +118,11 @@ int main(int argc, char** argv) {
       // 1. Publish on the victim's pose topic: DDS access control refuses the writer locally.
       auto p = amr::comm::Participant::create(comm, id + "_forger", id);
       if (p) {
+        auto own = amr::comm::Writer<amr::msg::RobotPose, amr::msg::RobotPosePubSubType>::create(
+            *p, amr::comm::Topic::pose, id);
+        if (own) {
+          own_topic = std::move(*own);
+        }
         auto w = amr::comm::Writer<amr::msg::RobotPose, amr::msg::RobotPosePubSubType>::create(
             *p, amr::comm::Topic::pose, victim);
         say(w ? "pose writer created" : "pose writer refused");
@@ -130,8 +136,6 @@ int main(int argc, char** argv) {
       } else {
         say("pose writer refused");
       }
-      // 2. The victim's id on our own pose topic: the server rejects the sample.
-      (void)port.publish_pose({victim, {9.0, 9.0, 0.0}, {0.0, 0.0}, 0.3, now_ns()});
       // 3. Tickets in the victim's name on the shared /ticket topic.
       ticket(victim, amr::traffic::TicketAction::release);
       ticket(victim, amr::traffic::TicketAction::reserve);
@@ -142,6 +146,16 @@ int main(int argc, char** argv) {
     }
     if (mode == "forge" && round >= 10) {
       (void)port.publish_pose({id, {1.0, 0.0, 0.0}, {0.0, 0.0}, 0.3, now_ns()});
+      // 2. The victim's id on its own pose topic (once the server listens to it): our port
+      //    refuses that locally, so through a writer of its own; the server must reject it.
+      if (round > 20 && own_topic) {
+        amr::msg::RobotPose m;
+        m.robot_id(victim);
+        m.x_m(9.0);
+        m.radius_m(0.3);
+        m.stamp_ns(static_cast<std::uint64_t>(now_ns()));
+        (void)own_topic->write(m);
+      }
     }
   }
   return 0;

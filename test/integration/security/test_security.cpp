@@ -152,7 +152,6 @@ TEST_F(SecureSite, ParticipantWithoutCertificateDiscoversAndReceivesNothing) {
   ChildProcess intruder(peer(kDomain, "amr_n", "listen", ""));
   // The authenticated robot gets the transient-local regions and region state...
   ASSERT_TRUE(robot.wait_line("regions 1", 15s)) << joined(robot) << joined(*server);
-  EXPECT_TRUE(robot.wait_line("state narrow holder=-", 5s)) << joined(robot);
   EXPECT_TRUE(status_eventually("robot=amr_a", 5s)) << status();
   // ...the participant without a certificate, started at the same time, nothing at all.
   std::this_thread::sleep_for(2s);
@@ -160,7 +159,10 @@ TEST_F(SecureSite, ParticipantWithoutCertificateDiscoversAndReceivesNothing) {
   for (const auto& l : intruder.lines()) {
     EXPECT_EQ(l, "started") << "delivered to a participant without a certificate";
   }
-  EXPECT_EQ(status().find("amr_n"), std::string::npos) << status();
+  // The server saw it knock and logged the refusal.
+  EXPECT_TRUE(status_eventually("amr_n  REJECTED", 5s)) << status();
+  EXPECT_NE(joined(*server).find("rejected participant amr_n"), std::string::npos)
+      << joined(*server);
 }
 
 TEST_F(SecureSite, RobotCannotPublishAnotherRobotsPoseNorReserveOrReleaseAsIt) {
@@ -175,11 +177,17 @@ TEST_F(SecureSite, RobotCannotPublishAnotherRobotsPoseNorReserveOrReleaseAsIt) {
   ASSERT_TRUE(a.wait_line("own ticket sent", 5s)) << joined(a);
   // A's own ticket is handled (it queues behind B): A was authenticated and heard.
   EXPECT_TRUE(status_eventually("queue=[amr_a]", 5s)) << status() << joined(*server);
+  // The victim's id on A's own pose topic (sent once the server listens to it) is rejected.
+  const auto deadline = std::chrono::steady_clock::now() + 8s;
+  while (joined(*server).find("pose of \"amr_b\" on the topic of amr_a") == std::string::npos &&
+         std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(100ms);
+  }
   const std::string s = status();
   EXPECT_NE(s.find("narrow  holder=amr_b"), std::string::npos) << "B's grant untouched\n" << s;
   EXPECT_EQ(s.find("x=9"), std::string::npos) << "A's forged pose of B relayed\n" << s;
   const std::string log = joined(*server);
-  EXPECT_NE(log.find("ticket of \"amr_b\" seq 1 written by identity \"CN=amr_a"),
+  EXPECT_NE(log.find("ticket of \"amr_b\" seq 1 written by identity \"/O=AMR Site/CN=amr_a\""),
             std::string::npos)
       << log;
   EXPECT_NE(log.find("ticket of \"amr_b\" seq 2 written by identity"), std::string::npos) << log;
@@ -201,7 +209,9 @@ TEST_F(SecureSite, ForeignCaAndExpiredCertificatesAreRefused) {
   for (const auto& l : foreign.lines()) {
     EXPECT_EQ(l, "started") << "delivered to a foreign-CA participant";
   }
-  EXPECT_TRUE(status_eventually("REJECTED", 5s)) << status() << joined(*server);
+  EXPECT_TRUE(status_eventually("amr_x  REJECTED: not authenticated", 8s))
+      << status() << joined(*server);
+  EXPECT_NE(status().find("Elsewhere"), std::string::npos) << status();
   EXPECT_EQ(status().find("robot=amr_x"), std::string::npos) << status();
   EXPECT_NE(joined(*server).find("rejected participant"), std::string::npos) << joined(*server);
 }

@@ -96,6 +96,7 @@ struct RemoteIdentity {
   ParticipantKey key{};
   std::string name;         ///< the participant name it announced (not authenticated)
   std::string subject;      ///< certificate subject from its identity token ("" if none)
+  std::string issuer;       ///< the CA subject its identity token names (claimed)
   bool authenticated = false;
   std::string detail;       ///< why it was rejected, when it was
 };
