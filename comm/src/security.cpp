@@ -35,7 +35,13 @@ std::string short_name(Topic t) {
 
 const char* kind(Protection p) { return p == Protection::encrypt ? "ENCRYPT" : "SIGN"; }
 
+/// Signed topics: the DATA submessage is signed (metadata SIGN covers the payload it carries),
+/// the payload itself is not separately protected. Fast DDS 2.9.1 fails to decode payloads
+/// protected with data_protection_kind SIGN when a writer has more than one reader (seen with
+/// /multi_robot: "Error decoding encoded payload"), and the submessage signature already makes
+/// them tamper-evident and origin-authenticated.
 void topic_rule(std::string& out, const std::string& expr, const char* protection) {
+  const bool encrypt = std::string_view(protection) == "ENCRYPT";
   out += "        <topic_rule>\n          <topic_expression>" + expr +
          "</topic_expression>\n"
          "          <enable_discovery_protection>true</enable_discovery_protection>\n"
@@ -44,7 +50,7 @@ void topic_rule(std::string& out, const std::string& expr, const char* protectio
          "          <enable_write_access_control>true</enable_write_access_control>\n"
          "          <metadata_protection_kind>" +
          protection + "</metadata_protection_kind>\n          <data_protection_kind>" +
-         protection + "</data_protection_kind>\n        </topic_rule>\n";
+         (encrypt ? "ENCRYPT" : "NONE") + "</data_protection_kind>\n        </topic_rule>\n";
 }
 
 std::string iso_utc(std::int64_t s) {

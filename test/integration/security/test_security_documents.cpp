@@ -38,7 +38,7 @@ TEST(SecurityDocuments, GovernanceHasARuleForEveryTopicAndDeniesTheRest) {
   const auto ticket = g.find("<topic_expression>rt/ticket</topic_expression>");
   EXPECT_NE(g.substr(ticket, 600).find("<data_protection_kind>ENCRYPT"), std::string::npos);
   const auto pose = g.find("<topic_expression>rt/*/pose</topic_expression>");
-  EXPECT_NE(g.substr(pose, 600).find("<data_protection_kind>SIGN"), std::string::npos);
+  EXPECT_NE(g.substr(pose, 600).find("<metadata_protection_kind>SIGN"), std::string::npos);
 }
 
 TEST(SecurityDocuments, RobotMayWriteOnlyItsPoseAndTicketsServerTheRest) {
