@@ -138,5 +138,5 @@ comm:
   transport: local              # local (shared memory + 127.0.0.1) | network
   interfaces: []
   discovery_server: ""
-  secure: false
-  keystore: ""
+  secure: false                 # DDS Security (docs/security.md): authentication, access control
+  keystore: ""                  # with secure: `amr keystore init` directory (absolute, or from cwd)

@@ -5,8 +5,8 @@ comm:
   transport: local              # local (shared memory + 127.0.0.1) | network
   interfaces: []                # for network: IPv4 addresses of the site interfaces
   discovery_server: ""          # "IPv4:port" of a Fast DDS discovery server, or empty
-  secure: false
-  keystore: ""
+  secure: false                 # DDS Security (docs/security.md): authentication, access control
+  keystore: ""                  # with secure: `amr keystore init` directory (absolute, or from cwd)
 map: ""                         # map_server YAML of the static map
 prohibition_mask: ""            # map_server YAML (8-bit image)
 lane_mask: ""                   # YAML naming a 16-bit PNG (hundredths of a degree)

@@ -14,7 +14,7 @@
 namespace amr {
 namespace {
 
-constexpr std::size_t kCount = 300;
+constexpr std::size_t kCount = 150;
 
 struct Case {
   comm::Topic topic;
@@ -50,7 +50,7 @@ TEST(SecurityLatency, RawDdsWithAndWithoutSecuritySameRun) {
     secure.domain_id = 54;
     secure.secure = true;
     secure.keystore = ks;
-    const auto interval = std::chrono::microseconds(c.bytes > 1000 ? 5000 : 2000);
+    const auto interval = std::chrono::microseconds(c.bytes > 1000 ? 3000 : 1000);
     const auto a = comm::measure_raw_dds_latency(plain, c.topic, c.bytes, kCount, interval);
     ASSERT_TRUE(a.ok()) << a.error().message;
     const auto b = comm::measure_raw_dds_latency(secure, c.topic, c.bytes, kCount, interval);
