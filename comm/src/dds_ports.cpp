@@ -120,11 +120,10 @@ class DdsServerPort final : public ServerPort {
         handlers_.on_ticket(*v);
       }
     };
-    auto r = participant_->secure()
-                 ? Reader<msg::Ticket, msg::TicketPubSubType>::create(participant_, Topic::ticket,
-                                                                      {}, checked)
-                 : Reader<msg::Ticket, msg::TicketPubSubType>::create(participant_, Topic::ticket,
-                                                                      {}, plain);
+    auto r = participant_->secure() ? Reader<msg::Ticket, msg::TicketPubSubType>::create(
+                                          participant_, Topic::ticket, {}, checked)
+                                    : Reader<msg::Ticket, msg::TicketPubSubType>::create(
+                                          participant_, Topic::ticket, {}, plain);
     if (!r) {
       return r.error();
     }

@@ -5,13 +5,13 @@
 #include <system_error>
 
 #include <fastdds/rtps/attributes/ServerAttributes.h>
+#include <fastdds/rtps/builtin/data/ParticipantProxyData.h>
 #include <fastdds/rtps/common/Locator.h>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
-#include <fastdds/rtps/builtin/data/ParticipantProxyData.h>
 
 namespace amr::comm {
 namespace dds = eprosima::fastdds::dds;
@@ -80,8 +80,8 @@ class IdentityTracker final : public dds::DomainParticipantListener {
       if (sn != nullptr) {
         e.subject = *sn;
       }
-      if (const std::string* ca = rtps::DataHolderHelper::find_property_value(
-              info.info.identity_token_, "dds.ca.sn");
+      if (const std::string* ca =
+              rtps::DataHolderHelper::find_property_value(info.info.identity_token_, "dds.ca.sn");
           ca != nullptr) {
         e.issuer = *ca;
       }

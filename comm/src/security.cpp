@@ -25,7 +25,9 @@ constexpr int kMaxDomain = 232;
 constexpr const char* kProbePrefix = "rt/amr_latency_probe/";
 
 /// The governance expression of a topic: per-robot topics as a pattern ("rt/*/pose").
-std::string expression(Topic t) { return dds_name(t, t == Topic::pose ? "*" : ""); }
+std::string expression(Topic t) {
+  return dds_name(t, t == Topic::pose ? "*" : "");
+}
 
 std::string short_name(Topic t) {
   std::string n = ros_name(t, "robot");  // "/map", "/robot/pose"
@@ -33,7 +35,9 @@ std::string short_name(Topic t) {
   return n.substr(slash + 1);
 }
 
-const char* kind(Protection p) { return p == Protection::encrypt ? "ENCRYPT" : "SIGN"; }
+const char* kind(Protection p) {
+  return p == Protection::encrypt ? "ENCRYPT" : "SIGN";
+}
 
 /// Signed topics: the DATA submessage is signed (metadata SIGN covers the payload it carries),
 /// the payload itself is not separately protected. Fast DDS 2.9.1 fails to decode payloads
@@ -111,15 +115,21 @@ std::string permissions(std::string_view grant, std::string_view subject, GrantV
       std::to_string(kMaxDomain) + "</max>\n          </id_range>\n        </domains>\n";
   topics(out, "publish", publish);
   topics(out, "subscribe", subscribe);
-  out += "      </allow_rule>\n      <default>DENY</default>\n    </grant>\n  </permissions>\n</dds>\n";
+  out +=
+      "      </allow_rule>\n      <default>DENY</default>\n    </grant>\n  "
+      "</permissions>\n</dds>\n";
   return out;
 }
 
 }  // namespace
 
-std::span<const TopicSecurity> secure_topic_table() noexcept { return kTable; }
+std::span<const TopicSecurity> secure_topic_table() noexcept {
+  return kTable;
+}
 
-std::string latency_probe_topic(Topic like) { return kProbePrefix + short_name(like); }
+std::string latency_probe_topic(Topic like) {
+  return kProbePrefix + short_name(like);
+}
 
 std::string governance_xml() {
   std::string out =
@@ -193,10 +203,10 @@ KeystorePaths keystore_paths(const std::filesystem::path& keystore, std::string_
 core::Result<KeystorePaths> find_keystore(const std::filesystem::path& keystore,
                                           std::string_view identity) {
   auto p = keystore_paths(keystore, identity);
-  const std::string add = identity == kServerIdentity
-                              ? "amr keystore add-server " + keystore.string()
-                              : "amr keystore add " + keystore.string() + " " +
-                                    std::string(identity);
+  const std::string add =
+      identity == kServerIdentity
+          ? "amr keystore add-server " + keystore.string()
+          : "amr keystore add " + keystore.string() + " " + std::string(identity);
   const std::pair<const std::filesystem::path*, std::string> files[] = {
       {&p.identity_ca, "amr keystore init " + keystore.string()},
       {&p.permissions_ca, "amr keystore init " + keystore.string()},

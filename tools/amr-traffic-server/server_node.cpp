@@ -290,7 +290,8 @@ std::string TrafficServerNode::status() const {
       out << "  " << name << "  ";
       if (r.authenticated && !r.subject.empty()) {
         const auto cn = traffic::common_name(r.subject);
-        out << "authenticated subject=\"" << r.subject << "\"" << (cn.empty() ? "" : " robot=" + cn);
+        out << "authenticated subject=\"" << r.subject << "\""
+            << (cn.empty() ? "" : " robot=" + cn);
       } else if (r.detail.empty()) {
         out << "authenticating" << (r.subject.empty() ? "" : " subject=\"" + r.subject + "\"");
       } else {

@@ -128,15 +128,14 @@ void make_public(const fs::path& file) {
 /// A new EC P-256 private key, mode 0600.
 void new_key(const fs::path& key) {
   fs::remove(key);
-  openssl({"genpkey", "-algorithm", "EC", "-pkeyopt", "ec_paramgen_curve:P-256", "-out",
-           key.string()});
-  fs::permissions(key, fs::perms::owner_read | fs::perms::owner_write,
-                  fs::perm_options::replace);
+  openssl(
+      {"genpkey", "-algorithm", "EC", "-pkeyopt", "ec_paramgen_curve:P-256", "-out", key.string()});
+  fs::permissions(key, fs::perms::owner_read | fs::perms::owner_write, fs::perm_options::replace);
 }
 
 std::string subject_of(const fs::path& cert) {
-  std::string s = openssl({"x509", "-in", cert.string(), "-noout", "-subject", "-nameopt",
-                           "RFC2253"});
+  std::string s =
+      openssl({"x509", "-in", cert.string(), "-noout", "-subject", "-nameopt", "RFC2253"});
   const auto eq = s.find('=');
   s = eq == std::string::npos ? s : s.substr(eq + 1);
   while (!s.empty() && (s.back() == '\n' || s.back() == '\r')) {
@@ -213,8 +212,7 @@ int init(const fs::path& dir, const std::string& site_name) {
   return 0;
 }
 
-int add(const fs::path& dir, const std::string& identity, bool server, long long days,
-        bool force) {
+int add(const fs::path& dir, const std::string& identity, bool server, long long days, bool force) {
   const Site site = open_site(dir);
   const auto files = amr::comm::keystore_paths(dir, identity);
   const auto id_dir = files.certificate.parent_path();
@@ -228,9 +226,8 @@ int add(const fs::path& dir, const std::string& identity, bool server, long long
     openssl({"req", "-new", "-key", files.private_key.string(), "-subj",
              "/O=" + site.name + "/CN=" + identity, "-out", csr.string()});
     // A random 64-bit serial: re-issued certificates never repeat one.
-    openssl({"x509", "-req", "-in", csr.string(), "-CA",
-             (site.ca_dir / "identity_ca.pem").string(), "-CAkey",
-             (site.ca_dir / "identity_ca.key").string(), "-set_serial",
+    openssl({"x509", "-req", "-in", csr.string(), "-CA", (site.ca_dir / "identity_ca.pem").string(),
+             "-CAkey", (site.ca_dir / "identity_ca.key").string(), "-set_serial",
              "0x" + openssl({"rand", "-hex", "8"}).substr(0, 16), "-sha256", "-days",
              std::to_string(days), "-out", files.certificate.string()});
     fs::remove(csr);
@@ -262,8 +259,7 @@ int run_keystore(std::span<const std::string> argv) {
   if (verb == "add" && words.size() == 3) {
     const std::string& id = words[2];
     if (!amr::comm::valid_robot_id(id)) {
-      throw amr::tools::UsageError("ROBOT_ID: expected [A-Za-z_][A-Za-z0-9_]*, got \"" + id +
-                                   "\"");
+      throw amr::tools::UsageError("ROBOT_ID: expected [A-Za-z_][A-Za-z0-9_]*, got \"" + id + "\"");
     }
     if (id == amr::comm::kServerIdentity) {
       throw amr::tools::UsageError("ROBOT_ID: \"" + id +

@@ -5,7 +5,9 @@
 namespace amr::traffic {
 namespace {
 
-bool separator(char c) { return c == ',' || c == '/' || c == '+' || c == ';'; }
+bool separator(char c) {
+  return c == ',' || c == '/' || c == '+' || c == ';';
+}
 
 std::string_view trim(std::string_view s) {
   while (!s.empty() && std::isspace(static_cast<unsigned char>(s.front())) != 0) {

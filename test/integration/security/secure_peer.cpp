@@ -32,7 +32,9 @@ void say(const std::string& line) {
   std::fflush(stdout);
 }
 
-std::int64_t now_ns() { return std::chrono::system_clock::now().time_since_epoch().count(); }
+std::int64_t now_ns() {
+  return std::chrono::system_clock::now().time_since_epoch().count();
+}
 
 }  // namespace
 

@@ -19,9 +19,13 @@ namespace {
 using namespace std::chrono_literals;
 using test::ChildProcess;
 
-int run(const std::string& command) { return std::system((command + " >/dev/null").c_str()); }
+int run(const std::string& command) {
+  return std::system((command + " >/dev/null").c_str());
+}
 
-std::string amr_tool() { return AMR_TOOL; }
+std::string amr_tool() {
+  return AMR_TOOL;
+}
 
 std::string slurp(const std::filesystem::path& p) {
   std::ifstream in(p);
@@ -33,7 +37,7 @@ std::string slurp(const std::filesystem::path& p) {
 std::vector<std::string> peer(int domain, const std::string& id, const std::string& mode,
                               const std::string& keystore, std::vector<std::string> extra = {}) {
   std::vector<std::string> argv{AMR_SECURE_PEER, "--domain", std::to_string(domain), "--id", id,
-                                "--mode", mode};
+                                "--mode",        mode};
   if (!keystore.empty()) {
     argv.insert(argv.end(), {"--keystore", keystore});
   }
@@ -69,14 +73,14 @@ class SecureSite : public ::testing::Test {
     work_.write("regions.yaml",
                 "- {id: narrow, polygon: [[4, -1], [6, -1], [6, 1], [4, 1]], margin: 0.5}\n");
     socket_ = (work_.path() / "ctl.sock").string();
-    const auto yaml = work_.write(
-        "traffic.yaml", "comm: {domain_id: " + std::to_string(domain) +
-                            ", secure: true, keystore: " + site_ +
-                            "}\nregions: regions.yaml\ncontrol_socket: ctl.sock\n"
-                            "relay_rate_hz: 20\n");
+    const auto yaml =
+        work_.write("traffic.yaml", "comm: {domain_id: " + std::to_string(domain) +
+                                        ", secure: true, keystore: " + site_ +
+                                        "}\nregions: regions.yaml\ncontrol_socket: ctl.sock\n"
+                                        "relay_rate_hz: 20\n");
     auto server = std::make_unique<ChildProcess>(std::vector<std::string>{
-        "/bin/sh", "-c", std::string("exec '") + AMR_TRAFFIC_SERVER + "' --config '" +
-                             yaml.string() + "' 2>&1"});
+        "/bin/sh", "-c",
+        std::string("exec '") + AMR_TRAFFIC_SERVER + "' --config '" + yaml.string() + "' 2>&1"});
     const auto deadline = std::chrono::steady_clock::now() + 15s;
     while (std::chrono::steady_clock::now() < deadline) {
       if (traffic::control_request(socket_, "status", 200ms).ok()) {
@@ -134,15 +138,16 @@ TEST_F(SecureSite, KeystoreIsPrivateAndRerunningKeepsKeys) {
   EXPECT_EQ(slurp(key), key_before);
   EXPECT_EQ(slurp(site_ + "/ca/identity_ca.pem"), ca_before);
   // The generated permissions name the robot's own topics only.
-  const std::string perms = slurp(std::filesystem::path(site_) / "identities/amr_a/permissions.xml");
+  const std::string perms =
+      slurp(std::filesystem::path(site_) / "identities/amr_a/permissions.xml");
   EXPECT_NE(perms.find("<topic>rt/amr_a/pose</topic>"), std::string::npos) << perms;
   EXPECT_EQ(perms.find("rt/amr_b/pose"), std::string::npos) << perms;
   EXPECT_NE(perms.find("CN=amr_a,O=AMR Site"), std::string::npos) << perms;
   // Bad input: usage errors exit 2, a missing site 1.
   EXPECT_NE(run(amr_tool() + " keystore add " + site_ + " 9bad 2>/dev/null"), 0);
-  EXPECT_NE(run(amr_tool() + " keystore add " + (dir_->path() / "none").string() +
-                " amr_a 2>/dev/null"),
-            0);
+  EXPECT_NE(
+      run(amr_tool() + " keystore add " + (dir_->path() / "none").string() + " amr_a 2>/dev/null"),
+      0);
 }
 
 TEST_F(SecureSite, ParticipantWithoutCertificateDiscoversAndReceivesNothing) {
@@ -171,7 +176,8 @@ TEST_F(SecureSite, RobotCannotPublishAnotherRobotsPoseNorReserveOrReleaseAsIt) {
   ChildProcess b(peer(kDomain, "amr_b", "reserve", site_, {"--region", "narrow"}));
   ASSERT_TRUE(b.wait_line("granted narrow", 15s)) << joined(b) << joined(*server);
   ASSERT_TRUE(status_eventually("narrow  holder=amr_b", 5s)) << status();
-  ChildProcess a(peer(kDomain, "amr_a", "forge", site_, {"--region", "narrow", "--victim", "amr_b"}));
+  ChildProcess a(
+      peer(kDomain, "amr_a", "forge", site_, {"--region", "narrow", "--victim", "amr_b"}));
   ASSERT_TRUE(a.wait_line("forged tickets sent", 15s)) << joined(a);
   EXPECT_TRUE(a.wait_line("pose writer refused", 1s)) << joined(a);
   ASSERT_TRUE(a.wait_line("own ticket sent", 5s)) << joined(a);

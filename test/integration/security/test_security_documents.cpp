@@ -2,14 +2,14 @@
 // and the errors of a secure profile with a missing keystore.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include "amr/comm/participant.hpp"
 #include "amr/comm/security.hpp"
 #include "amr/config/comm_config.hpp"
 #include "amr/config/config_error.hpp"
-#include "amr/traffic/traffic_config.hpp"
-#include <algorithm>
 #include "amr/test_support/temp_dir.hpp"
 #include "amr/traffic/ticket_identity.hpp"
+#include "amr/traffic/traffic_config.hpp"
 
 namespace amr {
 namespace {
@@ -121,8 +121,7 @@ TEST(SecureProfile, PlainProfileHasNoSecurityProperties) {
   auto q = comm::participant_qos(c, "amr_a");
   ASSERT_TRUE(q.ok());
   EXPECT_TRUE(q->properties().properties().empty() ||
-              std::none_of(q->properties().properties().begin(),
-                           q->properties().properties().end(),
+              std::none_of(q->properties().properties().begin(), q->properties().properties().end(),
                            [](const auto& p) { return p.name().rfind("dds.sec.", 0) == 0; }));
 }
 

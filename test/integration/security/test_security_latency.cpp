@@ -57,10 +57,9 @@ TEST(SecurityLatency, RawDdsWithAndWithoutSecuritySameRun) {
     ASSERT_TRUE(b.ok()) << b.error().message;
     EXPECT_GE(a->count, kCount * 9 / 10);
     EXPECT_GE(b->count, kCount * 9 / 10) << "secure probe lost most samples";
-    const std::string line = std::string("{\"topic\": \"") + c.name +
-                             "\", \"bytes\": " + std::to_string(c.bytes) +
-                             ", \"plain\": " + stats_json(*a) + ", \"secure\": " +
-                             stats_json(*b) + "}";
+    const std::string line =
+        std::string("{\"topic\": \"") + c.name + "\", \"bytes\": " + std::to_string(c.bytes) +
+        ", \"plain\": " + stats_json(*a) + ", \"secure\": " + stats_json(*b) + "}";
     std::printf("%s\n", line.c_str());
     out += line + "\n";
   }

@@ -94,11 +94,11 @@ using ParticipantKey = std::array<std::uint8_t, 12>;
 /// What the secure participant learnt about a remote participant.
 struct RemoteIdentity {
   ParticipantKey key{};
-  std::string name;         ///< the participant name it announced (not authenticated)
-  std::string subject;      ///< certificate subject from its identity token ("" if none)
-  std::string issuer;       ///< the CA subject its identity token names (claimed)
+  std::string name;     ///< the participant name it announced (not authenticated)
+  std::string subject;  ///< certificate subject from its identity token ("" if none)
+  std::string issuer;   ///< the CA subject its identity token names (claimed)
   bool authenticated = false;
-  std::string detail;       ///< why it was rejected, when it was
+  std::string detail;  ///< why it was rejected, when it was
 };
 
 }  // namespace amr::comm
