@@ -23,6 +23,9 @@ std::int64_t steady_ns() {
       .count();
 }
 
+/// Marks warm-up samples: not measured.
+constexpr std::uint32_t kWarmUpVersion = 0xFFFFFFFFU;
+
 class ProbeListener final : public dds::DataReaderListener {
  public:
   void on_data_available(dds::DataReader* reader) override {
@@ -32,9 +35,14 @@ class ProbeListener final : public dds::DataReaderListener {
       if (!info.valid_data) {
         continue;
       }
+      std::lock_guard lock(mutex);
+      if (m.version() == kWarmUpVersion) {
+        warmed_up = true;
+        cv.notify_all();
+        continue;
+      }
       const double ms =
           static_cast<double>(steady_ns() - static_cast<std::int64_t>(m.stamp_ns())) * 1e-6;
-      std::lock_guard lock(mutex);
       samples.push_back(ms);
       cv.notify_all();
     }
@@ -42,6 +50,7 @@ class ProbeListener final : public dds::DataReaderListener {
   std::mutex mutex;
   std::condition_variable cv;
   std::vector<double> samples;
+  bool warmed_up = false;
 };
 
 }  // namespace
@@ -131,6 +140,22 @@ core::Result<LatencyStats> measure_raw_dds_latency(const config::CommConfig& con
   m.geometry().height(1);
   m.geometry().resolution_m(0.05);
   m.data().assign(std::max<std::size_t>(payload_bytes, 1), 0x5A);
+  // Warm up until one sample got through: with DDS Security the endpoints' keys are exchanged
+  // after matching, and a sample sent before that is repaired later, which would be start-up
+  // cost, not per-sample latency.
+  m.version(kWarmUpVersion);
+  const auto warm_deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  for (;;) {
+    m.stamp_ns(static_cast<std::uint64_t>(steady_ns()));
+    writer->write(&m);
+    std::unique_lock lock(listener.mutex);
+    if (listener.cv.wait_for(lock, std::chrono::milliseconds(20),
+                             [&] { return listener.warmed_up; }) ||
+        std::chrono::steady_clock::now() > warm_deadline) {
+      break;
+    }
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
   for (std::size_t i = 0; i < count; ++i) {
     m.version(static_cast<std::uint32_t>(i));
     m.stamp_ns(static_cast<std::uint64_t>(steady_ns()));
