@@ -4,6 +4,7 @@
 #include <string>
 
 #include "amr/comm/dds_ports.hpp"
+#include "amr/comm/participant.hpp"
 #include "amr/config/config_error.hpp"
 #include "amr/config/regions_config.hpp"
 #include "amr/costmap/map_io.hpp"
@@ -92,8 +93,10 @@ int main(int argc, char** argv) {
     std::signal(SIGHUP, on_signal);
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
+    const auto comm = amr::comm::effective_comm_config(config.comm);
     std::cerr << "amr-traffic-server: domain " << config.comm.domain_id << ", control "
-              << config.control_socket.string() << "\n";
+              << config.control_socket.string()
+              << (comm.secure ? ", DDS Security on (keystore " + comm.keystore + ")" : "") << "\n";
     while (g_stop == 0) {
       control->poll(std::chrono::milliseconds(5),
                     [&](const std::string& request) { return node.control(request); });
