@@ -6,6 +6,10 @@ add_executable(amr amr/main.cpp amr/command_registry.cpp amr/args.cpp ${amr_comm
 target_include_directories(amr PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/amr)
 find_package(nlohmann_json 3 REQUIRED)
 target_link_libraries(amr PRIVATE amr_warnings nlohmann_json::nlohmann_json)
+# `amr latency` draws its histogram PNG with OpenCV (the costmap links it privately).
+find_package(OpenCV REQUIRED COMPONENTS core imgcodecs imgproc)
+target_include_directories(amr SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(amr PRIVATE ${OpenCV_LIBS})
 foreach(module IN LISTS AMR_MODULES)
   if(TARGET amr_${module} AND NOT module STREQUAL "tools")
     target_link_libraries(amr PRIVATE amr_${module})

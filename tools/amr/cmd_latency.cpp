@@ -1,0 +1,667 @@
+// amr latency: how fast cost updates reach the planner, end to end over real Fast DDS, against
+// the bare writer / reader floor measured in the same run.
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <mutex>
+#include <optional>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <random>
+#include <thread>
+
+#include "amr/comm/dds_ports.hpp"
+#include "amr/comm/raw_latency.hpp"
+#include "amr/config/costmap_config.hpp"
+#include "amr/costmap/costmap_runner.hpp"
+#include "amr/costmap/fleet_layer.hpp"
+#include "amr/costmap/lane_layer.hpp"
+#include "amr/costmap/layered_costmap.hpp"
+#include "amr/costmap/map_io.hpp"
+#include "amr/costmap/prohibition_layer.hpp"
+#include "amr/traffic/control_channel.hpp"
+#include "args.hpp"
+#include "command_registry.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace amr;
+using namespace std::chrono_literals;
+
+constexpr const char* kUsage =
+    "usage: amr latency --source pose|mask|lane [--count N] [--json] [--csv FILE]\n"
+    "                   [--histogram FILE.png] [--out DIR] [--domain D] [--interval-ms MS]\n"
+    "                   [--relay-rate HZ] [--compose-rate HZ] [--server PATH]\n"
+    "\n"
+    "Starts a real amr-traffic-server process (local transport profile) and a robot-side\n"
+    "participant with a layered costmap, and measures per update the time from the DDS\n"
+    "write() to the moment the robot's master costmap snapshot (what the planner reads)\n"
+    "contains it:\n"
+    "  pose  /<robot>/pose of a second robot participant -> server fleet relay ->\n"
+    "        /multi_robot -> fleet layer -> master snapshot (two DDS hops)\n"
+    "  mask  /prohibition_mask (server, after `amr ctl reload` of a changed file) ->\n"
+    "        prohibition layer -> master snapshot (one hop)\n"
+    "  lane  /lane_mask (16-bit) the same way -> lane layer -> master snapshot (one hop)\n"
+    "Then, in the same run, the raw Fast DDS one-way latency of a bare writer / reader pair\n"
+    "with the same QoS and payload size (the floor).\n"
+    "  --count N          updates to measure (default 100)\n"
+    "  --json             print one JSON object (DESIGN.md, Profiling and benchmark output)\n"
+    "  --csv FILE         every end-to-end sample [ms], one per line\n"
+    "  --histogram FILE   histogram of the samples as a PNG, raw DDS p50 / p99 marked\n"
+    "  --out DIR          shorthand for --csv DIR/latency_<source>.csv and\n"
+    "                     --histogram DIR/latency_<source>.png\n"
+    "  --domain D         DDS domain id (default 0)\n"
+    "  --interval-ms MS   mean gap between updates (default 20; each gap is random in\n"
+    "                     [0.5, 1.5] x MS so updates fall at every phase of the relay tick)\n"
+    "  --relay-rate HZ    the server's relay_rate_hz (default 10, as config/traffic.yaml)\n"
+    "  --compose-rate HZ  the robot costmap's event-driven compose cap (default: the robot\n"
+    "                     config default, max_compose_rate_hz)\n"
+    "  --server PATH      amr-traffic-server binary (default: next to this amr binary)\n";
+
+constexpr std::chrono::seconds kSampleTimeout{3};
+constexpr const char* kTxRobot = "amr_lat_tx";
+constexpr const char* kRxRobot = "amr_lat_rx";
+constexpr int kSlots = 6;            // probe positions cycled through, 1.4 m apart
+constexpr int kBlockHalfCells = 5;   // mask block: 10 x 10 cells around the probe
+constexpr int kGridCells = 200;      // the 200 x 200 window of the target
+constexpr double kResolutionM = 0.05;
+
+enum class Source { pose, mask, lane };
+
+std::int64_t wall_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+core::GridGeometry window_geometry() {
+  core::GridGeometry g;
+  g.width = kGridCells;
+  g.height = kGridCells;
+  g.resolution_m = kResolutionM;
+  return g;
+}
+
+/// World position of probe slot `slot` (0..kSlots-1); kSlots = the parking spot.
+core::Vec2 probe(int slot) {
+  if (slot >= kSlots) {
+    return {5.0, 8.5};
+  }
+  return {1.5 + 1.4 * slot, 5.0};
+}
+
+/// An amr-traffic-server child process; its output goes to a log file. Stopped (SIGTERM,
+/// then SIGKILL after 5 s) when destroyed: only this child, by its pid.
+class ServerProcess {
+ public:
+  ServerProcess(const fs::path& exe, const fs::path& config, const fs::path& log) : log_(log) {
+    pid_ = ::fork();
+    if (pid_ == 0) {
+      if (std::freopen(log.c_str(), "w", stdout) == nullptr ||
+          std::freopen(log.c_str(), "a", stderr) == nullptr) {
+        ::_exit(126);
+      }
+      ::execl(exe.c_str(), exe.c_str(), "--config", config.c_str(), nullptr);
+      ::_exit(127);
+    }
+  }
+  ~ServerProcess() { stop(); }
+  ServerProcess(const ServerProcess&) = delete;
+  ServerProcess& operator=(const ServerProcess&) = delete;
+
+  bool running() {
+    if (pid_ <= 0) {
+      return false;
+    }
+    int status = 0;
+    if (::waitpid(pid_, &status, WNOHANG) == pid_) {
+      pid_ = -1;
+      return false;
+    }
+    return true;
+  }
+  void stop() {
+    if (pid_ <= 0) {
+      return;
+    }
+    ::kill(pid_, SIGTERM);
+    const auto deadline = std::chrono::steady_clock::now() + 5s;
+    int status = 0;
+    while (::waitpid(pid_, &status, WNOHANG) == 0) {
+      if (std::chrono::steady_clock::now() > deadline) {
+        ::kill(pid_, SIGKILL);
+        ::waitpid(pid_, &status, 0);
+        break;
+      }
+      std::this_thread::sleep_for(10ms);
+    }
+    pid_ = -1;
+  }
+  std::string log_tail() const {
+    std::ifstream in(log_);
+    std::string all((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    return all.size() > 2000 ? all.substr(all.size() - 2000) : all;
+  }
+
+ private:
+  pid_t pid_ = -1;
+  fs::path log_;
+};
+
+/// A private temporary folder, removed with its content when destroyed.
+class TempFolder {
+ public:
+  TempFolder() {
+    std::string pattern = (fs::temp_directory_path() / "amr-latency-XXXXXX").string();
+    if (::mkdtemp(pattern.data()) == nullptr) {
+      throw std::runtime_error("cannot create a temporary folder under " +
+                               fs::temp_directory_path().string());
+    }
+    path_ = pattern;
+  }
+  ~TempFolder() {
+    std::error_code ec;
+    fs::remove_all(path_, ec);
+  }
+  TempFolder(const TempFolder&) = delete;
+  TempFolder& operator=(const TempFolder&) = delete;
+  const fs::path& path() const noexcept { return path_; }
+
+ private:
+  fs::path path_;
+};
+
+costmap::MapMetadata mask_metadata(const std::string& image) {
+  costmap::MapMetadata m;
+  m.image = image;
+  m.resolution_m = kResolutionM;
+  return m;
+}
+
+/// Mask file for update `slot` (kSlots: no block at all): a 10 x 10 cell block at the probe.
+core::Status write_mask_file(Source source, const fs::path& dir, int slot) {
+  const auto g = window_geometry();
+  const bool lane = source == Source::lane;
+  core::Grid<std::uint8_t> pixels(g);
+  core::Grid<std::uint16_t> lanes(g);
+  pixels.fill(costmap::cost_to_pixel(core::kFreeCost));
+  lanes.fill(65535);
+  if (slot < kSlots) {
+    const auto c = g.world_to_cell_unchecked(probe(slot));
+    for (int y = c.y - kBlockHalfCells; y < c.y + kBlockHalfCells; ++y) {
+      for (int x = c.x - kBlockHalfCells; x < c.x + kBlockHalfCells; ++x) {
+        pixels.at({x, y}) = costmap::cost_to_pixel(core::kLethalCost);
+        lanes.at({x, y}) = 18000;  // 180 deg: against a robot heading along +x -> lethal
+      }
+    }
+  }
+  return lane ? costmap::write_lane_mask(dir / "lane.yaml", mask_metadata("lane.png"), lanes)
+              : costmap::write_map(dir / "mask.yaml", mask_metadata("mask.png"), pixels);
+}
+
+/// True when `snapshot` shows update `slot` and no longer the one before (`previous`).
+bool shows(const costmap::CostmapSnapshot& snapshot, int slot, int previous) {
+  const auto& costs = snapshot.costs();
+  const auto now = costs.value_at(probe(slot));
+  const auto before = costs.value_at(probe(previous));
+  return now && before && *now >= core::kInscribedCost && *before < core::kInscribedCost;
+}
+
+struct Options {
+  Source source = Source::pose;
+  std::string source_name;
+  std::size_t count = 100;
+  int domain = 0;
+  double interval_ms = 20.0;
+  double relay_rate_hz = 10.0;
+  double compose_rate_hz = config::CostmapConfig{}.max_compose_rate_hz;
+  fs::path server;
+  std::optional<fs::path> csv;
+  std::optional<fs::path> histogram;
+  bool json = false;
+};
+
+struct Measurement {
+  std::vector<double> samples_ms;
+  std::size_t lost = 0;
+  std::size_t payload_bytes = 0;
+  int dds_hops = 1;
+  comm::Topic like = comm::Topic::pose;
+};
+
+/// The robot side: a DDS robot port feeding one costmap layer, composed by the real
+/// CostmapRunner; the main thread plays the planner and polls for new snapshots.
+class Receiver {
+ public:
+  Receiver(const Options& o, const config::CommConfig& comm)
+      : costmap_({window_geometry(), false, kRxRobot}) {
+    const auto g = window_geometry();
+    switch (o.source) {
+      case Source::pose:
+        fleet_ = &costmap_.add_layer<costmap::FleetLayer>(0.5, 3.0, 30.0);
+        break;
+      case Source::mask:
+        prohibition_ = &costmap_.add_layer<costmap::ProhibitionLayer>(core::kLethalCost);
+        prohibition_->set_reference_geometry(g);
+        break;
+      case Source::lane:
+        lane_ = &costmap_.add_layer<costmap::LaneLayer>(core::LaneRule{}, 0.05);
+        lane_->set_reference_geometry(g);
+        break;
+    }
+    // This robot parks in a corner heading along +x (the lane layer reads its yaw).
+    (void)costmap_.set_robot_pose({0.5, 0.5, 0.0}, 0.3, clock_.now());
+    auto port = comm::make_dds_robot_port(comm, kRxRobot);
+    if (!port) {
+      throw std::runtime_error(port.error().message);
+    }
+    port_ = std::move(*port);
+    comm::RobotHandlers h;
+    h.on_multi_robot = [this](const std::vector<comm::FleetEntry>& fleet) {
+      for (const auto& e : fleet) {
+        if (fleet_ == nullptr || e.pose.robot_id != kTxRobot ||
+            e.pose.stamp_ns == last_pose_stamp_) {
+          continue;  // the relay republishes unchanged poses every tick
+        }
+        last_pose_stamp_ = e.pose.stamp_ns;
+        (void)fleet_->set_robot_pose({costmap::RobotId::from(e.pose.robot_id), e.pose.pose,
+                                      e.pose.radius_m, clock_.now()});
+      }
+    };
+    h.on_prohibition_mask = [this](const comm::Grid8Sample& m) {
+      if (prohibition_ != nullptr) {
+        note_stamp(m.stamp_ns);
+        if (auto s = prohibition_->set_mask(m.grid, clock_.now()); !s) {
+          std::cerr << "amr latency: prohibition mask rejected: " << s.error().message << "\n";
+        }
+      }
+    };
+    h.on_lane_mask = [this](const comm::Grid16Sample& m) {
+      if (lane_ != nullptr) {
+        note_stamp(m.stamp_ns);
+        if (auto s = lane_->set_lanes(m.grid, clock_.now()); !s) {
+          std::cerr << "amr latency: lane mask rejected: " << s.error().message << "\n";
+        }
+      }
+    };
+    h.on_rejected = [](const comm::Rejection& r) {
+      std::cerr << "amr latency: rejected on " << comm::ros_name(r.topic) << ": " << r.reason
+                << "\n";
+    };
+    if (auto s = port_->start(h); !s) {
+      throw std::runtime_error(s.error().message);
+    }
+    const config::CostmapConfig defaults;
+    runner_ = std::make_unique<costmap::CostmapRunner>(costmap_, clock_, o.compose_rate_hz,
+                                                       defaults.tick_rate_hz);
+    runner_->start();
+  }
+  ~Receiver() {
+    runner_->stop();
+    port_.reset();  // its listeners use the layers
+  }
+  Receiver(const Receiver&) = delete;
+  Receiver& operator=(const Receiver&) = delete;
+
+  /// Polls the newest snapshot (as a planner would) until it shows `slot` instead of
+  /// `previous`; returns the wall time [ns] it was seen, or -1 after `timeout`.
+  std::int64_t wait_for(int slot, int previous, std::chrono::milliseconds timeout) {
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    std::uint64_t seen = 0;
+    while (std::chrono::steady_clock::now() < deadline) {
+      if (costmap_.snapshots().latest_version() != seen) {
+        const auto snapshot = costmap_.acquire();
+        seen = snapshot->version();
+        if (shows(*snapshot, slot, previous)) {
+          return wall_ns();
+        }
+      }
+      std::this_thread::sleep_for(20us);
+    }
+    return -1;
+  }
+  /// Source stamp [ns, wall] of the newest mask received.
+  std::int64_t last_mask_stamp() const {
+    std::lock_guard lock(mutex_);
+    return last_mask_stamp_;
+  }
+
+ private:
+  void note_stamp(std::int64_t stamp) {
+    std::lock_guard lock(mutex_);
+    last_mask_stamp_ = stamp;
+  }
+
+  core::SteadyClock clock_;
+  costmap::LayeredCostmap costmap_;
+  costmap::FleetLayer* fleet_ = nullptr;
+  costmap::ProhibitionLayer* prohibition_ = nullptr;
+  costmap::LaneLayer* lane_ = nullptr;
+  std::unique_ptr<comm::RobotPort> port_;
+  std::unique_ptr<costmap::CostmapRunner> runner_;
+  std::int64_t last_pose_stamp_ = -1;  ///< listener thread only
+  mutable std::mutex mutex_;
+  std::int64_t last_mask_stamp_ = -1;
+};
+
+void pause_between(const Options& o, std::mt19937& rng) {
+  std::uniform_real_distribution<double> gap(0.5 * o.interval_ms, 1.5 * o.interval_ms);
+  std::this_thread::sleep_for(std::chrono::duration<double, std::milli>(gap(rng)));
+}
+
+Measurement measure_pose(const Options& o, const config::CommConfig& comm, Receiver& rx) {
+  auto tx = comm::make_dds_robot_port(comm, kTxRobot);
+  if (!tx) {
+    throw std::runtime_error(tx.error().message);
+  }
+  if (auto s = (*tx)->start({}); !s) {
+    throw std::runtime_error(s.error().message);
+  }
+  auto publish = [&](int slot) {
+    const auto p = probe(slot);
+    comm::RobotPoseSample pose{kTxRobot, {p.x, p.y, 0.0}, {}, 0.3, wall_ns()};
+    const auto t0 = pose.stamp_ns;
+    if (auto s = (*tx)->publish_pose(pose); !s) {
+      throw std::runtime_error("publishing the pose: " + s.error().message);
+    }
+    return t0;
+  };
+  // Warm-up: park the robot until the whole path (discovery, relay, costmap) works.
+  const auto warm_deadline = std::chrono::steady_clock::now() + 15s;
+  for (;;) {
+    publish(kSlots);
+    if (rx.wait_for(kSlots, 0, 200ms) >= 0) {
+      break;
+    }
+    if (std::chrono::steady_clock::now() > warm_deadline) {
+      throw std::runtime_error("no pose came back through the server's /multi_robot in 15 s");
+    }
+  }
+  Measurement m;
+  m.dds_hops = 2;
+  m.like = comm::Topic::multi_robot;
+  m.payload_bytes = 96;  // one RobotPose / FleetEntry on the wire
+  std::mt19937 rng(1);
+  int previous = kSlots;
+  for (std::size_t i = 0; i < o.count; ++i) {
+    pause_between(o, rng);
+    const int slot = static_cast<int>(i % kSlots);
+    const auto t0 = publish(slot);
+    const auto t1 = rx.wait_for(slot, previous, kSampleTimeout);
+    if (t1 < 0) {
+      ++m.lost;
+      (void)rx.wait_for(slot, previous, kSampleTimeout);  // resynchronise if it is just late
+    } else {
+      m.samples_ms.push_back(static_cast<double>(t1 - t0) * 1e-6);
+    }
+    previous = slot;
+  }
+  return m;
+}
+
+Measurement measure_mask(const Options& o, const fs::path& dir, const fs::path& socket,
+                         Receiver& rx) {
+  Measurement m;
+  const bool lane = o.source == Source::lane;
+  m.like = lane ? comm::Topic::lane_mask : comm::Topic::prohibition_mask;
+  m.payload_bytes = static_cast<std::size_t>(kGridCells * kGridCells) * (lane ? 2U : 1U);
+  // The server published the empty mask at start-up (transient-local): wait until it is in.
+  const auto first_deadline = std::chrono::steady_clock::now() + 15s;
+  while (rx.last_mask_stamp() < 0) {
+    if (std::chrono::steady_clock::now() > first_deadline) {
+      throw std::runtime_error("the server's initial mask did not arrive in 15 s");
+    }
+    std::this_thread::sleep_for(10ms);
+  }
+  std::mt19937 rng(1);
+  int previous = kSlots;
+  for (std::size_t i = 0; i < o.count; ++i) {
+    pause_between(o, rng);
+    const int slot = static_cast<int>(i % kSlots);
+    if (auto s = write_mask_file(o.source, dir, slot); !s) {
+      throw std::runtime_error(s.error().message);
+    }
+    // The server reads the file, then stamps the sample (wall clock) and writes it.
+    auto reply = traffic::control_request(socket, "reload", 5000ms);
+    if (!reply || reply->rfind("ok", 0) != 0) {
+      throw std::runtime_error("amr ctl reload failed: " +
+                               (reply ? *reply : reply.error().message));
+    }
+    const auto t1 = rx.wait_for(slot, previous, kSampleTimeout);
+    if (t1 < 0) {
+      ++m.lost;
+      (void)rx.wait_for(slot, previous, kSampleTimeout);
+    } else {
+      m.samples_ms.push_back(static_cast<double>(t1 - rx.last_mask_stamp()) * 1e-6);
+    }
+    previous = slot;
+  }
+  return m;
+}
+
+void write_csv(const fs::path& path, const std::vector<double>& samples) {
+  std::ofstream out(path);
+  out << "end_to_end_ms\n";
+  for (const double v : samples) {
+    out << v << "\n";
+  }
+  if (!out) {
+    throw std::runtime_error("cannot write " + path.string());
+  }
+}
+
+void write_histogram(const fs::path& path, const std::string& title,
+                     const std::vector<double>& samples, const comm::LatencyStats& raw) {
+  constexpr int kW = 900, kH = 480, kLeft = 70, kRight = 30, kTop = 50, kBottom = 60;
+  constexpr int kBins = 50;
+  cv::Mat img(kH, kW, CV_8UC3, cv::Scalar(255, 255, 255));
+  const double hi = std::max(1e-3, *std::max_element(samples.begin(), samples.end())) * 1.05;
+  std::vector<int> bins(kBins, 0);
+  for (const double v : samples) {
+    bins[static_cast<std::size_t>(std::clamp(static_cast<int>(v / hi * kBins), 0, kBins - 1))]++;
+  }
+  const int top = std::max(1, *std::max_element(bins.begin(), bins.end()));
+  const double px_per_ms = (kW - kLeft - kRight) / hi;
+  const int base = kH - kBottom;
+  for (int b = 0; b < kBins; ++b) {
+    const int x0 = kLeft + b * (kW - kLeft - kRight) / kBins;
+    const int x1 = kLeft + (b + 1) * (kW - kLeft - kRight) / kBins - 1;
+    const int y = base - bins[static_cast<std::size_t>(b)] * (base - kTop) / top;
+    cv::rectangle(img, {x0, y}, {x1, base}, cv::Scalar(180, 110, 40), cv::FILLED);
+  }
+  cv::line(img, {kLeft, base}, {kW - kRight, base}, cv::Scalar(0, 0, 0), 1);
+  cv::line(img, {kLeft, kTop}, {kLeft, base}, cv::Scalar(0, 0, 0), 1);
+  for (int t = 0; t <= 5; ++t) {
+    const double ms = hi * t / 5.0;
+    const int x = kLeft + static_cast<int>(ms * px_per_ms);
+    cv::line(img, {x, base}, {x, base + 5}, cv::Scalar(0, 0, 0), 1);
+    char label[32];
+    std::snprintf(label, sizeof label, "%.2f", ms);
+    cv::putText(img, label, {x - 18, base + 22}, cv::FONT_HERSHEY_SIMPLEX, 0.45,
+                cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  }
+  cv::putText(img, "end-to-end latency [ms]", {kW / 2 - 90, kH - 12}, cv::FONT_HERSHEY_SIMPLEX,
+              0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  cv::putText(img, std::to_string(top), {10, kTop + 5}, cv::FONT_HERSHEY_SIMPLEX, 0.45,
+              cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  cv::putText(img, title, {kLeft, 30}, cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(0, 0, 0), 1,
+              cv::LINE_AA);
+  auto mark = [&](double ms, const char* name, const cv::Scalar& colour) {
+    const int x = kLeft + static_cast<int>(std::min(ms, hi) * px_per_ms);
+    cv::line(img, {x, kTop}, {x, base}, colour, 2);
+    cv::putText(img, name, {x + 4, kTop + 14}, cv::FONT_HERSHEY_SIMPLEX, 0.45, colour, 1,
+                cv::LINE_AA);
+  };
+  mark(raw.p50_ms, "raw DDS p50", cv::Scalar(40, 160, 40));
+  mark(raw.p99_ms, "raw DDS p99", cv::Scalar(40, 40, 200));
+  if (!cv::imwrite(path.string(), img)) {
+    throw std::runtime_error("cannot write " + path.string());
+  }
+}
+
+Options parse(std::span<const std::string> argv) {
+  const tools::Args args(argv,
+                         {"source", "count", "csv", "histogram", "out", "domain", "interval-ms",
+                          "relay-rate", "compose-rate", "server"},
+                         {"json"});
+  Options o;
+  o.source_name = args.required("source");
+  if (o.source_name == "pose") {
+    o.source = Source::pose;
+  } else if (o.source_name == "mask" || o.source_name == "prohibition") {
+    o.source = Source::mask;
+    o.source_name = "mask";
+  } else if (o.source_name == "lane") {
+    o.source = Source::lane;
+  } else {
+    throw tools::UsageError("--source: expected pose, mask or lane, got \"" + o.source_name + "\"");
+  }
+  const long long count = args.integer_or("count", 100);
+  if (count < 1 || count > 1'000'000) {
+    throw tools::UsageError("--count: expected 1..1000000");
+  }
+  o.count = static_cast<std::size_t>(count);
+  const long long domain = args.integer_or("domain", 0);
+  if (domain < 0 || domain > 232) {
+    throw tools::UsageError("--domain: expected 0..232");
+  }
+  o.domain = static_cast<int>(domain);
+  o.interval_ms = args.number_or("interval-ms", o.interval_ms);
+  if (!(o.interval_ms >= 0.0 && o.interval_ms <= 10'000.0)) {
+    throw tools::UsageError("--interval-ms: expected 0..10000");
+  }
+  o.relay_rate_hz = args.number_or("relay-rate", o.relay_rate_hz);
+  if (!(o.relay_rate_hz > 0.0 && o.relay_rate_hz < 1000.0)) {
+    throw tools::UsageError("--relay-rate: expected a number in (0, 1000)");
+  }
+  o.compose_rate_hz = args.number_or("compose-rate", o.compose_rate_hz);
+  if (!(o.compose_rate_hz > 0.0 && o.compose_rate_hz <= 10'000.0)) {
+    throw tools::UsageError("--compose-rate: expected a number in (0, 10000]");
+  }
+  o.json = args.flag("json");
+  if (const auto out = args.get("out")) {
+    fs::create_directories(*out);
+    o.csv = fs::path(*out) / ("latency_" + o.source_name + ".csv");
+    o.histogram = fs::path(*out) / ("latency_" + o.source_name + ".png");
+  }
+  if (const auto csv = args.get("csv")) {
+    o.csv = *csv;
+  }
+  if (const auto png = args.get("histogram")) {
+    o.histogram = *png;
+  }
+  o.server = args.get_or("server",
+                         (fs::read_symlink("/proc/self/exe").parent_path() / "amr-traffic-server")
+                             .string());
+  if (!fs::exists(o.server)) {
+    throw tools::UsageError("--server: " + o.server.string() + " does not exist");
+  }
+  return o;
+}
+
+int run_latency(std::span<const std::string> argv) {
+  const Options o = parse(argv);
+  config::CommConfig comm;
+  comm.domain_id = o.domain;
+  comm.transport = "local";
+  TempFolder dir;
+  const fs::path socket = dir.path() / "ctl.sock";
+  std::string config = "comm: {domain_id: " + std::to_string(o.domain) +
+                       ", transport: local}\nrelay_rate_hz: " + std::to_string(o.relay_rate_hz) +
+                       "\ncontrol_socket: ctl.sock\nrobots: [" + kTxRobot + "]\n";
+  if (o.source != Source::pose) {
+    if (auto s = write_mask_file(o.source, dir.path(), kSlots); !s) {
+      std::cerr << "amr latency: " << s.error().message << "\n";
+      return 1;
+    }
+    config += o.source == Source::lane ? "lane_mask: lane.yaml\n" : "prohibition_mask: mask.yaml\n";
+  }
+  std::ofstream(dir.path() / "traffic.yaml") << config;
+
+  ServerProcess server(o.server, dir.path() / "traffic.yaml", dir.path() / "server.log");
+  const auto up_deadline = std::chrono::steady_clock::now() + 15s;
+  while (!traffic::control_request(socket, "status", 200ms).ok()) {
+    if (!server.running() || std::chrono::steady_clock::now() > up_deadline) {
+      std::cerr << "amr latency: amr-traffic-server did not come up:\n" << server.log_tail();
+      return 1;
+    }
+    std::this_thread::sleep_for(20ms);
+  }
+
+  Measurement m;
+  comm::LatencyStats raw;
+  try {
+    Receiver rx(o, comm);
+    m = o.source == Source::pose ? measure_pose(o, comm, rx)
+                                 : measure_mask(o, dir.path(), socket, rx);
+    // The floor, in the same run with the server still up: a bare pair, same QoS and size.
+    auto r = comm::measure_raw_dds_latency(comm, m.like, m.payload_bytes, o.count, 5ms);
+    if (!r) {
+      throw std::runtime_error("raw DDS probe: " + r.error().message);
+    }
+    raw = std::move(*r);
+  } catch (const std::runtime_error& e) {
+    std::cerr << "amr latency: " << e.what() << "\nserver log:\n" << server.log_tail();
+    return 1;
+  }
+  server.stop();
+  if (m.samples_ms.empty()) {
+    std::cerr << "amr latency: no update reached the costmap snapshot\n";
+    return 1;
+  }
+  const auto e2e = comm::summarize_latency(m.samples_ms);
+  if (o.csv) {
+    write_csv(*o.csv, m.samples_ms);
+  }
+  if (o.histogram) {
+    write_histogram(*o.histogram,
+                    "amr latency --source " + o.source_name + " (" +
+                        std::to_string(m.samples_ms.size()) + " samples)",
+                    m.samples_ms, raw);
+  }
+  nlohmann::json j;
+  j["source"] = o.source_name;
+  j["count"] = o.count;
+  j["p50_ms"] = e2e.p50_ms;
+  j["p90_ms"] = e2e.p90_ms;
+  j["p99_ms"] = e2e.p99_ms;
+  j["max_ms"] = e2e.max_ms;
+  j["raw_dds"] = {{"p50_ms", raw.p50_ms}, {"p99_ms", raw.p99_ms}, {"max_ms", raw.max_ms}};
+  j["received"] = m.samples_ms.size();
+  j["lost"] = m.lost;
+  j["dds_hops"] = m.dds_hops;
+  j["payload_bytes"] = m.payload_bytes;
+  j["compose_rate_hz"] = o.compose_rate_hz;
+  if (o.source == Source::pose) {
+    j["relay_rate_hz"] = o.relay_rate_hz;
+  }
+  if (o.json) {
+    std::cout << j.dump() << "\n";
+  } else {
+    std::printf("source %s: %zu of %zu updates reached the snapshot (%d DDS hop%s)\n",
+                o.source_name.c_str(), m.samples_ms.size(), o.count, m.dds_hops,
+                m.dds_hops == 1 ? "" : "s");
+    std::printf("%-12s %9s %9s %9s %9s\n", "", "p50 ms", "p90 ms", "p99 ms", "max ms");
+    std::printf("%-12s %9.3f %9.3f %9.3f %9.3f\n", "end-to-end", e2e.p50_ms, e2e.p90_ms,
+                e2e.p99_ms, e2e.max_ms);
+    std::printf("%-12s %9.3f %9.3f %9.3f %9.3f\n", "raw DDS", raw.p50_ms, raw.p90_ms, raw.p99_ms,
+                raw.max_ms);
+  }
+  return m.lost == 0 ? 0 : 1;
+}
+
+}  // namespace
+
+AMR_REGISTER_COMMAND(latency, "cost-update latency to the planner's snapshot (vs raw Fast DDS)",
+                     kUsage, run_latency);
