@@ -13,10 +13,10 @@
 #include <fstream>
 #include <iostream>
 #include <mutex>
-#include <optional>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 #include <random>
 #include <thread>
 
@@ -63,7 +63,9 @@ constexpr const char* kUsage =
     "                     --histogram DIR/latency_<source>.png\n"
     "  --domain D         DDS domain id (default 0)\n"
     "  --interval-ms MS   mean gap between updates (default 20; each gap is random in\n"
-    "                     [0.5, 1.5] x MS so updates fall at every phase of the relay tick)\n"
+    "                     [0.5, 1.5] x MS plus a random phase over the longest periodic step\n"
+    "                     of the path, so updates meet the relay and costmap ticks at every\n"
+    "                     phase)\n"
     "  --relay-rate HZ    the server's relay_rate_hz (default 10, as config/traffic.yaml)\n"
     "  --compose-rate HZ  the robot costmap's event-driven compose cap (default: the robot\n"
     "                     config default, max_compose_rate_hz)\n"
@@ -72,9 +74,9 @@ constexpr const char* kUsage =
 constexpr std::chrono::seconds kSampleTimeout{3};
 constexpr const char* kTxRobot = "amr_lat_tx";
 constexpr const char* kRxRobot = "amr_lat_rx";
-constexpr int kSlots = 6;            // probe positions cycled through, 1.4 m apart
-constexpr int kBlockHalfCells = 5;   // mask block: 10 x 10 cells around the probe
-constexpr int kGridCells = 200;      // the 200 x 200 window of the target
+constexpr int kSlots = 6;           // probe positions cycled through, 1.4 m apart
+constexpr int kBlockHalfCells = 5;  // mask block: 10 x 10 cells around the probe
+constexpr int kGridCells = 200;     // the 200 x 200 window of the target
 constexpr double kResolutionM = 0.05;
 
 enum class Source { pose, mask, lane };
@@ -275,8 +277,8 @@ class Receiver {
           continue;  // the relay republishes unchanged poses every tick
         }
         last_pose_stamp_ = e.pose.stamp_ns;
-        (void)fleet_->set_robot_pose({costmap::RobotId::from(e.pose.robot_id), e.pose.pose,
-                                      e.pose.radius_m, clock_.now()});
+        (void)fleet_->set_robot_pose(
+            {costmap::RobotId::from(e.pose.robot_id), e.pose.pose, e.pose.radius_m, clock_.now()});
       }
     };
     h.on_prohibition_mask = [this](const comm::Grid8Sample& m) {
@@ -355,9 +357,16 @@ class Receiver {
   std::int64_t last_mask_stamp_ = -1;
 };
 
+/// One update is in flight at a time, so the next one would start at a fixed phase of the
+/// periodic parts of the path (the server's relay tick, the costmap's tick and rate cap) and
+/// see the same wait every time. A random phase over the longest period makes the samples
+/// cover every phase equally, as updates of real robots do.
 void pause_between(const Options& o, std::mt19937& rng) {
+  const double period_ms =
+      1000.0 / std::min({o.relay_rate_hz, o.compose_rate_hz, config::CostmapConfig{}.tick_rate_hz});
   std::uniform_real_distribution<double> gap(0.5 * o.interval_ms, 1.5 * o.interval_ms);
-  std::this_thread::sleep_for(std::chrono::duration<double, std::milli>(gap(rng)));
+  std::uniform_real_distribution<double> phase(0.0, period_ms);
+  std::this_thread::sleep_for(std::chrono::duration<double, std::milli>(gap(rng) + phase(rng)));
 }
 
 Measurement measure_pose(const Options& o, const config::CommConfig& comm, Receiver& rx) {
@@ -491,8 +500,8 @@ void write_histogram(const fs::path& path, const std::string& title,
     cv::putText(img, label, {x - 18, base + 22}, cv::FONT_HERSHEY_SIMPLEX, 0.45,
                 cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   }
-  cv::putText(img, "end-to-end latency [ms]", {kW / 2 - 90, kH - 12}, cv::FONT_HERSHEY_SIMPLEX,
-              0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  cv::putText(img, "end-to-end latency [ms]", {kW / 2 - 90, kH - 12}, cv::FONT_HERSHEY_SIMPLEX, 0.5,
+              cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   cv::putText(img, std::to_string(top), {10, kTop + 5}, cv::FONT_HERSHEY_SIMPLEX, 0.45,
               cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   cv::putText(img, title, {kLeft, 30}, cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(0, 0, 0), 1,
@@ -561,9 +570,8 @@ Options parse(std::span<const std::string> argv) {
   if (const auto png = args.get("histogram")) {
     o.histogram = *png;
   }
-  o.server = args.get_or("server",
-                         (fs::read_symlink("/proc/self/exe").parent_path() / "amr-traffic-server")
-                             .string());
+  o.server = args.get_or(
+      "server", (fs::read_symlink("/proc/self/exe").parent_path() / "amr-traffic-server").string());
   if (!fs::exists(o.server)) {
     throw tools::UsageError("--server: " + o.server.string() + " does not exist");
   }
@@ -653,8 +661,8 @@ int run_latency(std::span<const std::string> argv) {
                 o.source_name.c_str(), m.samples_ms.size(), o.count, m.dds_hops,
                 m.dds_hops == 1 ? "" : "s");
     std::printf("%-12s %9s %9s %9s %9s\n", "", "p50 ms", "p90 ms", "p99 ms", "max ms");
-    std::printf("%-12s %9.3f %9.3f %9.3f %9.3f\n", "end-to-end", e2e.p50_ms, e2e.p90_ms,
-                e2e.p99_ms, e2e.max_ms);
+    std::printf("%-12s %9.3f %9.3f %9.3f %9.3f\n", "end-to-end", e2e.p50_ms, e2e.p90_ms, e2e.p99_ms,
+                e2e.max_ms);
     std::printf("%-12s %9.3f %9.3f %9.3f %9.3f\n", "raw DDS", raw.p50_ms, raw.p90_ms, raw.p99_ms,
                 raw.max_ms);
   }

@@ -107,7 +107,8 @@ TEST(LatencyCli, PosePathThroughTheServerRelayPrintsTheContractCsvAndHistogram) 
 TEST(LatencyCli, ProhibitionMaskPathAfterReload) {
   amr::test_support::TempDir dir;
   int status = 0;
-  const std::string out = run(latency_command("mask", 15, 41, "--json --out " + dir.path().string()), status);
+  const std::string out =
+      run(latency_command("mask", 15, 41, "--json --out " + dir.path().string()), status);
   ASSERT_EQ(status, 0) << out;
   const auto j = nlohmann::json::parse(out);
   expect_contract(j, "mask", 15);
@@ -135,8 +136,8 @@ TEST(LatencyCli, RejectsBadOptionsWithAUsageError) {
   out = run(std::string(AMR_TOOL) + " latency --source pose --count 0 2>&1", status);
   EXPECT_EQ(WEXITSTATUS(status), 2);
   EXPECT_NE(out.find("--count: expected 1..1000000"), std::string::npos) << out;
-  out = run(std::string(AMR_TOOL) + " latency --source pose --server /nonexistent/srv 2>&1",
-            status);
+  out =
+      run(std::string(AMR_TOOL) + " latency --source pose --server /nonexistent/srv 2>&1", status);
   EXPECT_EQ(WEXITSTATUS(status), 2);
   EXPECT_NE(out.find("/nonexistent/srv does not exist"), std::string::npos) << out;
 }

@@ -70,10 +70,10 @@ TEST_F(ServerFilesTest, RepositoryMapAndAmrMaskFilesArriveBitExactInAnotherProce
   const fs::path maps = test_support::source_dir() / "config" / "maps";
   const auto prohibition = dir_.path() / "keepout.yaml";
   const auto lanes = dir_.path() / "lanes.yaml";
-  ASSERT_EQ(run(std::string(AMR_TOOL) + " mask --spec " +
-                (maps / "test_corridor_masks.yaml").string() + " --prohibition " +
-                prohibition.string() + " --lane " + lanes.string()),
-            0);
+  ASSERT_EQ(
+      run(std::string(AMR_TOOL) + " mask --spec " + (maps / "test_corridor_masks.yaml").string() +
+          " --prohibition " + prohibition.string() + " --lane " + lanes.string()),
+      0);
   auto map = costmap::load_map(maps / "test_corridor.yaml");
   ASSERT_TRUE(map.ok()) << map.error().message;
   auto mask = costmap::load_map(prohibition);
@@ -140,11 +140,15 @@ TEST_F(ServerFilesTest, Big16BitLaneMaskIsBitExactAcrossProcessesAndReloadsLive)
   // An 8-bit image where a 16-bit lane mask belongs: rejected naming the file, nothing sent,
   // and a robot that joins now still gets version 2.
   core::Grid<std::uint8_t> eight(v2.geometry(), 7);
-  ASSERT_TRUE(costmap::write_map(dir_.path() / "lanes.yaml", [] {
-                auto m = lane_metadata();
-                m.image = "lanes8.png";
-                return m;
-              }(), eight).ok());
+  ASSERT_TRUE(costmap::write_map(
+                  dir_.path() / "lanes.yaml",
+                  [] {
+                    auto m = lane_metadata();
+                    m.image = "lanes8.png";
+                    return m;
+                  }(),
+                  eight)
+                  .ok());
   const std::string rejected = control("reload");
   EXPECT_EQ(rejected.rfind("error", 0), 0U) << rejected;
   EXPECT_NE(rejected.find("lanes.yaml"), std::string::npos) << rejected;
