@@ -329,7 +329,7 @@ class Receiver {
           return wall_ns();
         }
       }
-      std::this_thread::sleep_for(20us);
+      std::this_thread::sleep_for(50us);
     }
     return -1;
   }
@@ -472,7 +472,7 @@ void write_csv(const fs::path& path, const std::vector<double>& samples) {
 
 void write_histogram(const fs::path& path, const std::string& title,
                      const std::vector<double>& samples, const comm::LatencyStats& raw) {
-  constexpr int kW = 900, kH = 480, kLeft = 70, kRight = 30, kTop = 50, kBottom = 60;
+  constexpr int kW = 900, kH = 480, kLeft = 70, kRight = 50, kTop = 50, kBottom = 60;
   constexpr int kBins = 50;
   cv::Mat img(kH, kW, CV_8UC3, cv::Scalar(255, 255, 255));
   const double hi = std::max(1e-3, *std::max_element(samples.begin(), samples.end())) * 1.05;
@@ -506,14 +506,14 @@ void write_histogram(const fs::path& path, const std::string& title,
               cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   cv::putText(img, title, {kLeft, 30}, cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(0, 0, 0), 1,
               cv::LINE_AA);
-  auto mark = [&](double ms, const char* name, const cv::Scalar& colour) {
+  auto mark = [&](double ms, const char* name, const cv::Scalar& colour, int row) {
     const int x = kLeft + static_cast<int>(std::min(ms, hi) * px_per_ms);
     cv::line(img, {x, kTop}, {x, base}, colour, 2);
-    cv::putText(img, name, {x + 4, kTop + 14}, cv::FONT_HERSHEY_SIMPLEX, 0.45, colour, 1,
+    cv::putText(img, name, {x + 4, kTop + 14 + 18 * row}, cv::FONT_HERSHEY_SIMPLEX, 0.45, colour, 1,
                 cv::LINE_AA);
   };
-  mark(raw.p50_ms, "raw DDS p50", cv::Scalar(40, 160, 40));
-  mark(raw.p99_ms, "raw DDS p99", cv::Scalar(40, 40, 200));
+  mark(raw.p50_ms, "raw DDS p50", cv::Scalar(40, 160, 40), 0);
+  mark(raw.p99_ms, "raw DDS p99", cv::Scalar(40, 40, 200), 1);
   if (!cv::imwrite(path.string(), img)) {
     throw std::runtime_error("cannot write " + path.string());
   }
