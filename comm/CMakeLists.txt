@@ -24,3 +24,7 @@ target_link_libraries(amr_comm_msgs PUBLIC fastrtps fastcdr)
 
 amr_add_module(comm DEPS amr_core amr_config amr_traffic PUBLIC_LIBS amr_comm_msgs fastrtps
                Threads::Threads)
+
+# Sanitizer defaults for executables that use Fast DDS (see the file): add it to their sources.
+set(AMR_FASTDDS_SANITIZER_OPTIONS ${CMAKE_CURRENT_SOURCE_DIR}/sanitizer/fastdds_sanitizer_options.cpp
+    CACHE INTERNAL "")

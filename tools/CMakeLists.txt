@@ -8,6 +8,9 @@ find_package(nlohmann_json 3 REQUIRED)
 target_link_libraries(amr PRIVATE amr_warnings nlohmann_json::nlohmann_json)
 # `amr sim` runs the real traffic server node in-process (tools/amr-traffic-server).
 target_link_libraries(amr PRIVATE amr_traffic_server_node)
+if(NOT AMR_SANITIZER STREQUAL "none")
+  target_sources(amr PRIVATE ${AMR_FASTDDS_SANITIZER_OPTIONS})
+endif()
 # `amr latency` draws its histogram PNG with OpenCV (the costmap links it privately).
 find_package(OpenCV REQUIRED COMPONENTS core imgcodecs imgproc)
 target_include_directories(amr SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})

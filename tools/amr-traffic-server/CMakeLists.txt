@@ -5,4 +5,7 @@ target_include_directories(amr_traffic_server_node PUBLIC ${CMAKE_CURRENT_SOURCE
 target_link_libraries(amr_traffic_server_node PUBLIC amr_traffic amr_comm PRIVATE amr_warnings)
 
 add_executable(amr-traffic-server main.cpp)
+if(NOT AMR_SANITIZER STREQUAL "none")
+  target_sources(amr-traffic-server PRIVATE ${AMR_FASTDDS_SANITIZER_OPTIONS})
+endif()
 target_link_libraries(amr-traffic-server PRIVATE amr_traffic_server_node amr_costmap amr_warnings)

@@ -1,11 +1,11 @@
 # Multi-process tests over real Fast DDS: amr-traffic-server and robot-side processes.
 add_executable(comm_traffic_robot_process robot_process.cpp
-               ${CMAKE_SOURCE_DIR}/test/unit/comm/asan_fastdds_options.cpp)
+               ${AMR_FASTDDS_SANITIZER_OPTIONS})
 target_link_libraries(comm_traffic_robot_process PRIVATE amr_comm amr_traffic amr_warnings)
 set_target_properties(comm_traffic_robot_process PROPERTIES RUNTIME_OUTPUT_DIRECTORY
                                                             ${CMAKE_BINARY_DIR}/tests)
 amr_add_test(test_integration_comm_traffic SOURCES test_comm_traffic.cpp
-             ${CMAKE_SOURCE_DIR}/test/unit/comm/asan_fastdds_options.cpp
+             ${AMR_FASTDDS_SANITIZER_OPTIONS}
              LIBS amr_traffic_server_node amr_test_support
              LABELS integration TIMEOUT 150 NO_GTEST_MAIN)
 # Not THREADED: under TSan the child processes halt on mutex reports from inside the

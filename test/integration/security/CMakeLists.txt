@@ -13,7 +13,7 @@ set_target_properties(security_keystore_cli PROPERTIES RUNTIME_OUTPUT_DIRECTORY
                                                        ${CMAKE_BINARY_DIR}/tests)
 
 add_executable(security_secure_peer secure_peer.cpp
-               ${CMAKE_SOURCE_DIR}/test/unit/comm/asan_fastdds_options.cpp)
+               ${AMR_FASTDDS_SANITIZER_OPTIONS})
 target_link_libraries(security_secure_peer PRIVATE amr_comm amr_traffic amr_warnings)
 set_target_properties(security_secure_peer PROPERTIES RUNTIME_OUTPUT_DIRECTORY
                                                       ${CMAKE_BINARY_DIR}/tests)
@@ -36,7 +36,7 @@ if(TARGET test_integration_security)
 endif()
 
 amr_add_test(test_security_latency SOURCES test_security_latency.cpp
-             ${CMAKE_SOURCE_DIR}/test/unit/comm/asan_fastdds_options.cpp
+             ${AMR_FASTDDS_SANITIZER_OPTIONS}
              LIBS amr_comm amr_test_support LABELS integration TIMEOUT 60)
 if(TARGET test_security_latency)
   add_dependencies(test_security_latency security_keystore_cli)

@@ -1,10 +1,10 @@
 amr_add_test(test_comm_converters SOURCES test_converters.cpp test_topics_qos.cpp
              LIBS amr_comm LABELS unit)
-amr_add_test(test_comm_port_contract SOURCES test_port_contract.cpp asan_fastdds_options.cpp
+amr_add_test(test_comm_port_contract SOURCES test_port_contract.cpp ${AMR_FASTDDS_SANITIZER_OPTIONS}
              LIBS amr_comm LABELS unit THREADED TIMEOUT 120)
-amr_add_test(test_comm_wire_rejections SOURCES test_wire_rejections.cpp asan_fastdds_options.cpp
+amr_add_test(test_comm_wire_rejections SOURCES test_wire_rejections.cpp ${AMR_FASTDDS_SANITIZER_OPTIONS}
              LIBS amr_comm LABELS unit THREADED TIMEOUT 60)
 # Not THREADED: the races TSan reports here are inside libfastrtps (not instrumented), between
 # its own threads; our side of the probe is single-threaded. ASan + UBSan still run it.
-amr_add_test(test_comm_raw_latency SOURCES test_raw_latency.cpp asan_fastdds_options.cpp
+amr_add_test(test_comm_raw_latency SOURCES test_raw_latency.cpp ${AMR_FASTDDS_SANITIZER_OPTIONS}
              LIBS amr_comm LABELS unit TIMEOUT 60)
