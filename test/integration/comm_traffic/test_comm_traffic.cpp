@@ -81,9 +81,11 @@ class ServerFixture : public ::testing::Test {
 TEST_F(ServerFixture, ContestedRegionGoesToHigherPriorityThenHandsOverAndPosesAreRelayed) {
   auto server = start_server();
   // c holds the region first and drives out slowly; a (priority 1) and b (priority 5)
-  // arrive from both sides meanwhile and queue.
+  // arrive from both sides meanwhile and queue. c holds it for about 9 s: with DDS Security
+  // (the _secure variant) each new participant's handshake takes seconds under ASan, and b's
+  // ticket must still find the region held.
   ChildProcess c(robot(domain_, "amr_c", "drive",
-                       {"--from", "5", "--to", "7.2", "--speed", "0.4", "--priority", "0"}));
+                       {"--from", "5", "--to", "7.2", "--speed", "0.25", "--priority", "0"}));
   ASSERT_TRUE(c.wait_line("granted narrow", 10s)) << status();
   ChildProcess a(robot(domain_, "amr_a", "drive",
                        {"--from", "2", "--to", "9", "--speed", "1.5", "--priority", "1"}));
