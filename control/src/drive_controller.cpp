@@ -115,8 +115,13 @@ void DriveController::apply(core::Nanoseconds now, firmware_if::CycleStatus stat
       driver_.quick_stop(true);
       limiter_.reset();
       break;
-    case DriveMode::zero_now:
     case DriveMode::disabled:
+      // Booting (also right after a recovery): the modules must be enabled again, which a
+      // quick stop left over from an e-stop would block forever. Targets stay zero.
+      driver_.quick_stop(false);
+      limiter_.reset();
+      break;
+    case DriveMode::zero_now:
       limiter_.reset();
       break;
   }

@@ -12,7 +12,7 @@ target_link_libraries(test_hil_can PRIVATE amr_firmware_if amr_test_support amr_
                                            GTest::gtest GTest::gtest_main)
 add_dependencies(test_hil_can amr)
 add_test(NAME hil_can
-         COMMAND ${CMAKE_SOURCE_DIR}/scripts/hil-vm --build-dir ${CMAKE_BINARY_DIR}
+         COMMAND ${CMAKE_SOURCE_DIR}/scripts/hil-vm --build-dir ${CMAKE_BINARY_DIR} --bins amr
                  $<TARGET_FILE:test_hil_can>)
 # RUN_SERIAL: the stop-within-300-ms property is wall-clock; a TCG VM sharing two cores with
 # the fuzzer and lint stalls for tens of milliseconds (CI saw 319 ms that way).

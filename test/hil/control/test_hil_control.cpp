@@ -9,6 +9,8 @@
 #include <time.h>
 
 #include <algorithm>
+#include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <functional>
 #include <memory>

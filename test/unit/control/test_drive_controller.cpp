@@ -121,6 +121,26 @@ TEST(DriveController, EstopQuickStops) {
   EXPECT_EQ(rig.controller.outputs().state, SafetyState::fault);
 }
 
+TEST(DriveController, EstopReleasedAndRecoveredDrivesAgain) {
+  DriveRig rig;
+  drive_to_half_a_metre_per_second(rig);
+  rig.controller.set_estop(true);
+  for (int i = 0; i < 100; ++i) {
+    rig.command(0.5, 0.0);
+    rig.cycle();
+  }
+  ASSERT_EQ(rig.controller.outputs().state, SafetyState::fault);
+  rig.controller.set_estop(false);
+  rig.controller.request_recovery();
+  for (int i = 0; i < 100; ++i) {
+    rig.command(0.2, 0.0);
+    rig.cycle();
+  }
+  EXPECT_EQ(rig.controller.outputs().state, SafetyState::driving);
+  EXPECT_EQ(rig.bench.emulators[0]->snapshot().state,
+            firmware_if::cia402::State::operation_enabled);
+}
+
 TEST(DriveController, UnpluggedModuleIsDetectedAndTheOtherWheelStopped) {
   DriveRig rig;
   drive_to_half_a_metre_per_second(rig);
