@@ -33,7 +33,8 @@ constexpr const char* kUsage =
     "usage: amr drive --iface IF [--script FILE] [--config robot.yaml] [--nodes L,R]\n"
     "                 [--rate HZ] [--cmd-rate HZ] [--cmd-timeout-s S] [--seconds S]\n"
     "                 [--heartbeat-ms MS] [--consumer-ms MS] [--sdo-timeout-s S]\n"
-    "                 [--tpdo-deadline-ms MS] [--rt-priority P] [--cpu N] [--no-mlock]\n"
+    "                 [--tpdo-deadline-ms MS] [--tpdo-miss-limit N] [--rt-priority P]\n"
+    "                 [--cpu N] [--no-mlock]\n"
     "\n"
     "Boots the two wheel modules (left, right) on SocketCAN interface IF and runs the robot's\n"
     "real control loop: DriveController (CiA 402 driver, odometry, limits, safety supervisor)\n"
@@ -57,7 +58,9 @@ constexpr const char* kUsage =
     "  t=T wall=W input LINE\n"
     "  stats cycles=N overruns=N period_us p50=.. p99=.. max=.. wake_us ... exec_us ...\n"
     "Defaults come from --config (robot.yaml: can, wheels, control) or the built-in ones;\n"
-    "flags override them. --tpdo-deadline-ms defaults to 40 % of the period. --rt-priority 0\n"
+    "flags override them. --tpdo-deadline-ms defaults to 40 % of the period; a module whose\n"
+    "TPDOs miss it --tpdo-miss-limit cycles in a row (control.tpdo_miss_limit) stops the robot.\n"
+    "--rt-priority 0\n"
     "runs SCHED_OTHER; --no-mlock skips mlockall (sanitizer builds reserve terabytes).\n"
     "Exit status: 0, 1 when the modules do not boot or an `until` times out, 2 on bad usage.\n";
 
@@ -297,6 +300,11 @@ Settings settings_from(const tools::Args& args) {
     throw tools::UsageError("--rt-priority: expected 0..99 (0 = SCHED_OTHER)");
   }
   s.control.cpu_affinity = static_cast<int>(args.integer_or("cpu", s.control.cpu_affinity));
+  s.control.tpdo_miss_limit =
+      static_cast<int>(args.integer_or("tpdo-miss-limit", s.control.tpdo_miss_limit));
+  if (s.control.tpdo_miss_limit < 1 || s.control.tpdo_miss_limit > 1000) {
+    throw tools::UsageError("--tpdo-miss-limit: expected 1..1000 cycles");
+  }
   if (args.flag("no-mlock")) {
     s.control.lock_memory = false;
   }
@@ -337,7 +345,8 @@ int run_drive(std::span<const std::string> argv) {
   const tools::Args args(
       argv,
       {"iface", "script", "config", "nodes", "rate", "cmd-rate", "cmd-timeout-s", "seconds",
-       "heartbeat-ms", "consumer-ms", "sdo-timeout-s", "tpdo-deadline-ms", "rt-priority", "cpu"},
+       "heartbeat-ms", "consumer-ms", "sdo-timeout-s", "tpdo-deadline-ms", "tpdo-miss-limit",
+       "rt-priority", "cpu"},
       {"no-mlock"});
   if (!args.positional().empty()) {
     throw tools::UsageError("unexpected argument \"" + args.positional()[0] + "\"");
@@ -369,10 +378,13 @@ int run_drive(std::span<const std::string> argv) {
     std::cerr << "amr drive: boot failed: " << st.error().message << "\n";
     return 1;
   }
-  std::printf("booted 2 modules (nodes %u, %u) on %s in %.3f s; loop %.1f Hz, TPDO deadline %.1f ms\n",
-              settings.driver.nodes[0], settings.driver.nodes[1], iface.c_str(),
-              core::to_seconds(clock.now() - t0), settings.control.rate_hz,
-              core::to_seconds(settings.driver.tpdo_deadline) * 1e3);
+  std::printf(
+      "booted 2 modules (nodes %u, %u) on %s in %.3f s; loop %.1f Hz, TPDO deadline %.1f ms, "
+      "miss limit %d, cmd_timeout %.2f s\n",
+      settings.driver.nodes[0], settings.driver.nodes[1], iface.c_str(),
+      core::to_seconds(clock.now() - t0), settings.control.rate_hz,
+      core::to_seconds(settings.driver.tpdo_deadline) * 1e3, settings.control.tpdo_miss_limit,
+      settings.control.cmd_timeout_s);
   std::fflush(stdout);
 
   control::DriveController controller(driver, settings.wheels, settings.control);

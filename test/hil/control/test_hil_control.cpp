@@ -35,6 +35,10 @@ constexpr int kRateHz = 20;
 constexpr double kPeriodS = 1.0 / kRateHz;
 constexpr double kCmdTimeoutS = 0.5;  // ControlConfig default
 constexpr double kHeartbeatS = 0.1;   // CanConfig default producer time
+// A TCG guest answers a SYNC late now and then (a 20 ms deadline was missed 3 cycles in a row
+// at rest): 35 ms of the 50 ms period, and 6 misses (0.3 s, the heartbeat's 3 periods) before
+// the supervisor stops for a missing TPDO.
+constexpr int kTpdoMissLimit = 6;
 
 fs::path amr_binary() {
   return fs::read_symlink("/proc/self/exe").parent_path().parent_path() / "bin" / "amr";
@@ -214,7 +218,8 @@ TEST_F(HilControl, SupervisorTransitionsOnVcan) {
   drive_ = std::make_unique<Process>(
       std::vector<std::string>{amr_binary(), "drive", "--iface", "vcan0", "--rate",
                                std::to_string(kRateHz), "--cmd-rate", "10", "--rt-priority", "70",
-                               "--no-mlock"},
+                               "--no-mlock", "--tpdo-deadline-ms", "35", "--tpdo-miss-limit",
+                               std::to_string(kTpdoMissLimit)},
       dir_.path() / "drive.log", true);
   ASSERT_TRUE(drive_->started());
   const auto ready = await({"state booting -> ready"}, 0, 60s);
@@ -376,6 +381,33 @@ TEST_F(HilControl, SupervisorTransitionsOnVcan) {
   // --- the CAN trace ----------------------------------------------------------------------
   const auto trace = read_candump_log(dir_.path() / "trace.log");
   ASSERT_GT(trace.size(), 500u);
+  // How fast the emulated modules answer a SYNC here (what the TPDO deadline must allow).
+  std::vector<double> answer_ms;
+  int unanswered = 0;
+  for (std::size_t i = 0; i < trace.size(); ++i) {
+    if (trace[i].id != 0x080 || trace[i].t > lost_wall - 1.0) {
+      continue;
+    }
+    bool got[2] = {false, false};
+    double last = 0.0;
+    for (std::size_t j = i + 1; j < trace.size() && trace[j].id != 0x080; ++j) {
+      if (trace[j].id == 0x181 || trace[j].id == 0x182) {
+        got[trace[j].id - 0x181] = true;
+        last = trace[j].t;
+      }
+    }
+    if (got[0] && got[1]) {
+      answer_ms.push_back((last - trace[i].t) * 1e3);
+    } else {
+      ++unanswered;
+    }
+  }
+  ASSERT_FALSE(answer_ms.empty());
+  std::sort(answer_ms.begin(), answer_ms.end());
+  std::printf("trace: SYNC -> both TPDO1 p50 %.1f ms, p99 %.1f ms, max %.1f ms; %d of %zu "
+              "SYNCs not answered by both before the next\n",
+              answer_ms[answer_ms.size() / 2], answer_ms[answer_ms.size() * 99 / 100],
+              answer_ms.back(), unanswered, answer_ms.size() + static_cast<std::size_t>(unanswered));
   auto first_after = [&](double wall, const std::function<bool(const TraceFrame&)>& pred) {
     for (const auto& f : trace) {
       if (f.t >= wall && pred(f)) {
