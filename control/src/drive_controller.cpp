@@ -90,6 +90,11 @@ void DriveController::apply(core::Nanoseconds now, firmware_if::CycleStatus stat
     (void)driver_.fault_reset();  // the rising edge of controlword bit 7
     recovery_cycles_left_ = kRecoveryWindowCycles;
   }
+  if (in.estop) {
+    // A recovery asked for while the e-stop is held is refused, not deferred: releasing the
+    // e-stop must never restart the robot by itself (found by the HIL control test).
+    recovery_cycles_left_ = 0;
+  }
   if (recovery_cycles_left_ > 0) {
     // The modules need a few cycles to leave their fault state; the request stays pending
     // that long, and lapses if a fault persists (recovery is never automatic).

@@ -265,9 +265,11 @@ TEST_F(HilControl, SupervisorTransitionsOnVcan) {
   const auto estop_fault = await({"state stopping -> fault", "reason=\"emergency stop\""}, *quick);
   ASSERT_TRUE(estop_fault) << drive_->output();
   const double quick_s = line(*quick).t - line(estop).t;
-  std::printf("e-stop: quick stop %.3f s after the input (period %.3f s), at rest (fault) after "
-              "%.3f s more\n",
+  // The line carries its cycle's start: the input may land during that cycle's TPDO wait.
+  std::printf("e-stop: quick stop in the cycle starting %.3f s after the input (period %.3f s), "
+              "at rest (fault) after %.3f s more\n",
               quick_s, kPeriodS, line(*estop_fault).t - line(*quick).t);
+  EXPECT_GE(quick_s, -kPeriodS);
   EXPECT_LE(quick_s, 1.0);
   ::usleep(500000);  // twist is still streaming: fresh commands alone never leave fault
   EXPECT_TRUE(still_fault(*estop_fault)) << drive_->output();

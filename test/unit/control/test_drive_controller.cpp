@@ -130,7 +130,15 @@ TEST(DriveController, EstopReleasedAndRecoveredDrivesAgain) {
     rig.cycle();
   }
   ASSERT_EQ(rig.controller.outputs().state, SafetyState::fault);
+  // A recovery requested while the e-stop is held is refused, and not replayed on release.
+  rig.controller.request_recovery();
+  rig.cycles(5);
   rig.controller.set_estop(false);
+  for (int i = 0; i < 100; ++i) {
+    rig.command(0.2, 0.0);
+    rig.cycle();
+  }
+  ASSERT_EQ(rig.controller.outputs().state, SafetyState::fault);
   rig.controller.request_recovery();
   for (int i = 0; i < 100; ++i) {
     rig.command(0.2, 0.0);
