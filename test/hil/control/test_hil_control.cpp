@@ -323,11 +323,15 @@ TEST_F(HilControl, SupervisorTransitionsOnVcan) {
   const auto encoder_fault = await({"-> fault", "reason=\"module fault\""}, before_encoder);
   ASSERT_TRUE(encoder_fault) << drive_->output();
   command("recover");
-  ::usleep(1000000);
+  // DriveController keeps a request pending for 50 cycles (2.5 s here) while modules reset;
+  // past that it lapses: clearing the condition later must not restart the robot.
+  ::usleep(3000000);
   EXPECT_TRUE(still_fault(*encoder_fault)) << "recovered while the encoder fault persists:\n"
                                            << drive_->output();
   ASSERT_TRUE(emu1->send("clear"));
-  ::usleep(200000);
+  ::usleep(500000);
+  EXPECT_TRUE(still_fault(*encoder_fault)) << "recovered without a request:\n"
+                                           << drive_->output();
   const std::size_t recover3 = command("recover");
   const auto out_of_encoder = await({"state fault -> "}, recover3);
   ASSERT_TRUE(out_of_encoder) << drive_->output();
