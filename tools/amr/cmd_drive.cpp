@@ -262,8 +262,8 @@ Settings settings_from(const tools::Args& args) {
     s.wheels = robot.wheels;
     s.control = robot.control;
   }
-  const auto nodes = args.list_or(
-      "nodes", {std::to_string(can.left_node_id), std::to_string(can.right_node_id)});
+  const auto nodes =
+      args.list_or("nodes", {std::to_string(can.left_node_id), std::to_string(can.right_node_id)});
   if (nodes.size() != 2) {
     throw tools::UsageError("--nodes: expected two node ids, left and right (e.g. 1,2)");
   }
@@ -342,12 +342,11 @@ std::vector<Step> read_script(const std::string& path) {
 }
 
 int run_drive(std::span<const std::string> argv) {
-  const tools::Args args(
-      argv,
-      {"iface", "script", "config", "nodes", "rate", "cmd-rate", "cmd-timeout-s", "seconds",
-       "heartbeat-ms", "consumer-ms", "sdo-timeout-s", "tpdo-deadline-ms", "tpdo-miss-limit",
-       "rt-priority", "cpu"},
-      {"no-mlock"});
+  const tools::Args args(argv,
+                         {"iface", "script", "config", "nodes", "rate", "cmd-rate", "cmd-timeout-s",
+                          "seconds", "heartbeat-ms", "consumer-ms", "sdo-timeout-s",
+                          "tpdo-deadline-ms", "tpdo-miss-limit", "rt-priority", "cpu"},
+                         {"no-mlock"});
   if (!args.positional().empty()) {
     throw tools::UsageError("unexpected argument \"" + args.positional()[0] + "\"");
   }
@@ -486,10 +485,10 @@ int run_drive(std::span<const std::string> argv) {
         std::printf(
             "status state=%.*s reason=\"%.*s\" bus=%.*s x=%.4f y=%.4f yaw=%.4f v=%.4f w=%.4f "
             "cmd_v=%.4f cmd_w=%.4f cycles=%llu\n",
-            static_cast<int>(st.size()), st.data(), static_cast<int>(reason.size()),
-            reason.data(), static_cast<int>(bus_status.size()), bus_status.data(),
-            out.odometry.pose.x, out.odometry.pose.y, out.odometry.pose.yaw,
-            out.odometry.velocity.v, out.odometry.velocity.w, out.commanded.v, out.commanded.w,
+            static_cast<int>(st.size()), st.data(), static_cast<int>(reason.size()), reason.data(),
+            static_cast<int>(bus_status.size()), bus_status.data(), out.odometry.pose.x,
+            out.odometry.pose.y, out.odometry.pose.yaw, out.odometry.velocity.v,
+            out.odometry.velocity.w, out.commanded.v, out.commanded.w,
             static_cast<unsigned long long>(out.cycles));
         break;
       }
@@ -507,9 +506,9 @@ int run_drive(std::span<const std::string> argv) {
 
   while (!g_stop.load()) {
     const auto now = clock.now();
-    const bool entered = drain(waiting && waiting->kind == Step::Kind::until
-                                   ? std::optional(waiting->state)
-                                   : std::nullopt);
+    const bool entered =
+        drain(waiting && waiting->kind == Step::Kind::until ? std::optional(waiting->state)
+                                                            : std::nullopt);
     if (settings.seconds > 0.0 && now - t0 >= core::from_seconds(settings.seconds)) {
       break;
     }

@@ -235,8 +235,8 @@ TEST_F(HilControl, SupervisorTransitionsOnVcan) {
 
   // --- 2. command timeout -> controlled stop, not a fault -------------------------------
   const std::size_t silence = command("silence");
-  const auto stale =
-      await({"state driving -> stopping", "reason=\"stale command\"", "mode=ramp_to_zero"}, silence);
+  const auto stale = await(
+      {"state driving -> stopping", "reason=\"stale command\"", "mode=ramp_to_zero"}, silence);
   ASSERT_TRUE(stale) << drive_->output();
   const auto at_rest = await({"state stopping -> ready"}, *stale);
   ASSERT_TRUE(at_rest) << drive_->output();
@@ -266,9 +266,10 @@ TEST_F(HilControl, SupervisorTransitionsOnVcan) {
   ASSERT_TRUE(estop_fault) << drive_->output();
   const double quick_s = line(*quick).t - line(estop).t;
   // The line carries its cycle's start: the input may land during that cycle's TPDO wait.
-  std::printf("e-stop: quick stop in the cycle starting %.3f s after the input (period %.3f s), "
-              "at rest (fault) after %.3f s more\n",
-              quick_s, kPeriodS, line(*estop_fault).t - line(*quick).t);
+  std::printf(
+      "e-stop: quick stop in the cycle starting %.3f s after the input (period %.3f s), "
+      "at rest (fault) after %.3f s more\n",
+      quick_s, kPeriodS, line(*estop_fault).t - line(*quick).t);
   EXPECT_GE(quick_s, -kPeriodS);
   EXPECT_LE(quick_s, 1.0);
   ::usleep(500000);  // twist is still streaming: fresh commands alone never leave fault
@@ -299,7 +300,8 @@ TEST_F(HilControl, SupervisorTransitionsOnVcan) {
   ASSERT_TRUE(module_stop) << drive_->output();
   const auto module_line = await({"module node=1", "402=\"fault\""}, before_fault);
   ASSERT_TRUE(module_line) << drive_->output();
-  const auto module_fault = await({"state stopping -> fault", "reason=\"module fault\""}, *module_stop);
+  const auto module_fault =
+      await({"state stopping -> fault", "reason=\"module fault\""}, *module_stop);
   ASSERT_TRUE(module_fault) << drive_->output();
   std::printf("module fault: %s; supervisor stopping %.3f s after the injection\n",
               line(*module_line).text.c_str(), line(*module_stop).wall - fault_wall);
@@ -330,8 +332,7 @@ TEST_F(HilControl, SupervisorTransitionsOnVcan) {
                                            << drive_->output();
   ASSERT_TRUE(emu1->send("clear"));
   ::usleep(500000);
-  EXPECT_TRUE(still_fault(*encoder_fault)) << "recovered without a request:\n"
-                                           << drive_->output();
+  EXPECT_TRUE(still_fault(*encoder_fault)) << "recovered without a request:\n" << drive_->output();
   const std::size_t recover3 = command("recover");
   const auto out_of_encoder = await({"state fault -> "}, recover3);
   ASSERT_TRUE(out_of_encoder) << drive_->output();
@@ -350,10 +351,11 @@ TEST_F(HilControl, SupervisorTransitionsOnVcan) {
   const auto lost_reason = await({"reason=\"module lost\""}, before_kill);
   ASSERT_TRUE(lost_reason) << drive_->output();
   const double detect_s = line(*lost).wall - kill_wall;
-  std::printf("module killed: supervisor stops %.3f s later (%s); heartbeat loss detected after "
-              "%.3f s (3 periods = %.1f s)\n",
-              line(*first_stop).wall - kill_wall, line(*first_stop).text.c_str(), detect_s,
-              3 * kHeartbeatS);
+  std::printf(
+      "module killed: supervisor stops %.3f s later (%s); heartbeat loss detected after "
+      "%.3f s (3 periods = %.1f s)\n",
+      line(*first_stop).wall - kill_wall, line(*first_stop).text.c_str(), detect_s,
+      3 * kHeartbeatS);
   // Lost after 3 heartbeat periods of silence; the last heartbeat left up to one period
   // before the kill, the check runs once per cycle.
   EXPECT_GE(detect_s, 2 * kHeartbeatS - 0.05);
@@ -410,10 +412,11 @@ TEST_F(HilControl, SupervisorTransitionsOnVcan) {
   }
   ASSERT_FALSE(answer_ms.empty());
   std::sort(answer_ms.begin(), answer_ms.end());
-  std::printf("trace: SYNC -> both TPDO1 p50 %.1f ms, p99 %.1f ms, max %.1f ms; %d of %zu "
-              "SYNCs not answered by both before the next\n",
-              answer_ms[answer_ms.size() / 2], answer_ms[answer_ms.size() * 99 / 100],
-              answer_ms.back(), unanswered, answer_ms.size() + static_cast<std::size_t>(unanswered));
+  std::printf(
+      "trace: SYNC -> both TPDO1 p50 %.1f ms, p99 %.1f ms, max %.1f ms; %d of %zu "
+      "SYNCs not answered by both before the next\n",
+      answer_ms[answer_ms.size() / 2], answer_ms[answer_ms.size() * 99 / 100], answer_ms.back(),
+      unanswered, answer_ms.size() + static_cast<std::size_t>(unanswered));
   auto first_after = [&](double wall, const std::function<bool(const TraceFrame&)>& pred) {
     for (const auto& f : trace) {
       if (f.t >= wall && pred(f)) {

@@ -22,8 +22,8 @@ struct ControlEvent {
   SafetyState to = SafetyState::booting;
   StopReason reason = StopReason::none;
   DriveMode mode = DriveMode::disabled;
-  double x_m = 0.0;   ///< odometry x at the change
-  double v_m_s = 0.0; ///< odometry velocity at the change
+  double x_m = 0.0;    ///< odometry x at the change
+  double v_m_s = 0.0;  ///< odometry velocity at the change
   // Kind::module
   std::uint8_t node = 0;
   bool lost = false;
