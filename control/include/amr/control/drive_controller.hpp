@@ -52,7 +52,9 @@ class DriveController {
   /// Single writer (the planner). A command older than cmd_timeout ramps to zero.
   void command(const VelocityCommand& cmd) noexcept { command_.write(cmd); }
   void set_estop(bool on) noexcept { estop_.store(on, std::memory_order_release); }
-  /// Leaves the fault state once every fault input is clear (never automatic).
+  /// Leaves the fault state once every fault input is clear (never automatic). The request
+  /// stays pending a few cycles while the modules reset; one made while the e-stop is held is
+  /// refused, so releasing the e-stop never restarts the robot by itself.
   void request_recovery() noexcept { recovery_.store(true, std::memory_order_release); }
 
   // ---- outputs, any thread ------------------------------------------------------------
