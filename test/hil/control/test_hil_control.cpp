@@ -377,6 +377,12 @@ TEST_F(HilControl, SupervisorTransitionsOnVcan) {
   }
   ASSERT_FALSE(stats_line.empty()) << drive_->output();
   std::printf("loop: %s\n", stats_line.c_str());
+  std::printf("--- supervisor transitions ---\n");
+  for (const auto& l : drive_lines(drive_->output())) {
+    if (l.text.find(" state ") != std::string::npos) {
+      std::printf("%9.3f %s\n", l.t, l.text.c_str());
+    }
+  }
   const auto p50 = stats_line.find("period_us p50=");
   ASSERT_NE(p50, std::string::npos);
   EXPECT_NEAR(std::stod(stats_line.substr(p50 + 14)), kPeriodS * 1e6, 0.2 * kPeriodS * 1e6);
