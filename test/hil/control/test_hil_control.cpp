@@ -39,6 +39,11 @@ constexpr double kHeartbeatS = 0.1;   // CanConfig default producer time
 // at rest): 35 ms of the 50 ms period, and 6 misses (0.3 s, the heartbeat's 3 periods) before
 // the supervisor stops for a missing TPDO.
 constexpr int kTpdoMissLimit = 6;
+// The modules' heartbeat consumer and RPDO deadline (0x1016, 0x1400:05). The default 300 ms
+// was once outlasted by a stall of the whole guest on a loaded host: node 2 quick-stopped on
+// "RPDO timeout", correctly, but outside the scenario. The module's own reaction to a silent
+// master is test/hil/can's subject; here it only has to stay out of the way.
+constexpr int kConsumerMs = 1000;
 
 fs::path amr_binary() {
   return fs::read_symlink("/proc/self/exe").parent_path().parent_path() / "bin" / "amr";
@@ -219,7 +224,8 @@ TEST_F(HilControl, SupervisorTransitionsOnVcan) {
       std::vector<std::string>{amr_binary(), "drive", "--iface", "vcan0", "--rate",
                                std::to_string(kRateHz), "--cmd-rate", "10", "--rt-priority", "70",
                                "--no-mlock", "--tpdo-deadline-ms", "35", "--tpdo-miss-limit",
-                               std::to_string(kTpdoMissLimit)},
+                               std::to_string(kTpdoMissLimit), "--consumer-ms",
+                               std::to_string(kConsumerMs)},
       dir_.path() / "drive.log", true);
   ASSERT_TRUE(drive_->started());
   const auto ready = await({"state booting -> ready"}, 0, 60s);
