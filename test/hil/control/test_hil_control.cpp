@@ -251,8 +251,11 @@ TEST_F(HilControl, SupervisorTransitionsOnVcan) {
   const double v0 = field(line(*stale).text, "v");
   const double stop_m = field(line(*at_rest).text, "x") - field(line(*stale).text, "x");
   // The slower of our 1.5 m/s^2 and the module's 3000 rpm/s at the motor (1.26 m/s^2 at the
-  // rim) governs; plus one period of command latency and the motor lag.
-  const double stop_budget_m = v0 * v0 / (2.0 * 1.25) + v0 * (kPeriodS + 0.02);
+  // rim) governs; plus the command latency: up to two periods when a cycle runs late in the
+  // guest (overruns happen there), and the motor lag. The speed is the larger of the
+  // commanded 0.3 m/s and the odometry's, which a late cycle can under-read.
+  const double v_stop = std::max(v0, 0.3);
+  const double stop_budget_m = v_stop * v_stop / (2.0 * 1.25) + v_stop * (2 * kPeriodS + 0.05);
   std::printf(
       "command timeout: stopping %.3f s after the last input (cmd_timeout %.1f s), at rest "
       "after %.3f s more, %.3f m from %.3f m/s (budget %.3f m)\n",
