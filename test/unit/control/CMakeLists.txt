@@ -12,8 +12,8 @@ amr_add_test(test_control_loop_no_alloc SOURCES test_control_loop_no_alloc.cpp
              LIBS amr_control amr_test_alloc_counter LABELS unit)
 amr_add_test(test_control_drive_controller_threaded SOURCES test_drive_controller_threaded.cpp
              LIBS amr_control LABELS unit THREADED TIMEOUT 120)
-amr_add_test(test_control_event_log SOURCES test_control_event_log.cpp ../hal/alloc_counter.cpp
-             LIBS amr_control LABELS unit)
+amr_add_test(test_control_event_log SOURCES test_control_event_log.cpp
+             LIBS amr_control amr_test_alloc_counter LABELS unit)
 amr_add_test(test_control_event_log_threaded SOURCES test_control_event_log.cpp
-             ../hal/alloc_counter.cpp LIBS amr_control LABELS unit THREADED
+             LIBS amr_control amr_test_alloc_counter LABELS unit THREADED
              ARGS --gtest_filter=*Threaded*)

@@ -8,7 +8,7 @@
 #include <thread>
 #include <vector>
 
-#include "../hal/alloc_counter.hpp"
+#include "amr/test_support/alloc_counter.hpp"
 #include "drive_rig.hpp"
 
 namespace amr::control {
