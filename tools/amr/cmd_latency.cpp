@@ -42,7 +42,7 @@ using namespace std::chrono_literals;
 constexpr const char* kUsage =
     "usage: amr latency --source pose|mask|lane [--count N] [--json] [--csv FILE]\n"
     "                   [--histogram FILE.png] [--out DIR] [--domain D] [--interval-ms MS]\n"
-    "                   [--relay-rate HZ] [--compose-rate HZ] [--server PATH]\n"
+    "                   [--relay-rate HZ] [--compose-rate HZ] [--server PATH] [--timeout S]\n"
     "\n"
     "Starts a real amr-traffic-server process (local transport profile) and a robot-side\n"
     "participant with a layered costmap, and measures per update the time from the DDS\n"
@@ -69,11 +69,16 @@ constexpr const char* kUsage =
     "  --relay-rate HZ    the server's relay_rate_hz (default 10, as config/traffic.yaml)\n"
     "  --compose-rate HZ  the robot costmap's event-driven compose cap (default: the robot\n"
     "                     config default, max_compose_rate_hz)\n"
-    "  --server PATH      amr-traffic-server binary (default: next to this amr binary)\n";
+    "  --server PATH      amr-traffic-server binary (default: next to this amr binary)\n"
+    "  --timeout S        give up after S seconds with exit status 3 (default 120)\n";
 
 constexpr std::chrono::seconds kSampleTimeout{3};
 constexpr const char* kTxRobot = "amr_lat_tx";
 constexpr const char* kRxRobot = "amr_lat_rx";
+
+// The server child's pid, for the watchdog (which may fire while the run is stuck in DDS).
+std::atomic<pid_t> g_server_pid{0};
+
 constexpr int kSlots = 6;           // probe positions cycled through, 1.4 m apart
 constexpr int kBlockHalfCells = 5;  // mask block: 10 x 10 cells around the probe
 constexpr int kGridCells = 200;     // the 200 x 200 window of the target
@@ -109,6 +114,9 @@ class ServerProcess {
  public:
   ServerProcess(const fs::path& exe, const fs::path& config, const fs::path& log) : log_(log) {
     pid_ = ::fork();
+    if (pid_ > 0) {
+      g_server_pid = pid_;
+    }
     if (pid_ == 0) {
       if (std::freopen(log.c_str(), "w", stdout) == nullptr ||
           std::freopen(log.c_str(), "a", stderr) == nullptr) {
@@ -232,7 +240,24 @@ struct Options {
   std::optional<fs::path> csv;
   std::optional<fs::path> histogram;
   bool json = false;
+  double timeout_s = 120.0;
 };
+
+/// A run that does not finish in time (a DDS path that stalled) ends with exit status 3 and a
+/// message, instead of hanging its caller; the server child is killed first.
+void start_watchdog(double timeout_s) {
+  std::thread([timeout_s] {
+    std::this_thread::sleep_for(std::chrono::duration<double>(timeout_s));
+    std::fprintf(stderr,
+                 "amr latency: no result after %.1f s: the measured DDS path stalled (see the "
+                 "server log); giving up\n",
+                 timeout_s);
+    if (const pid_t pid = g_server_pid.load(); pid > 0) {
+      ::kill(pid, SIGKILL);
+    }
+    std::_Exit(3);
+  }).detach();
+}
 
 struct Measurement {
   std::vector<double> samples_ms;
@@ -522,7 +547,7 @@ void write_histogram(const fs::path& path, const std::string& title,
 Options parse(std::span<const std::string> argv) {
   const tools::Args args(argv,
                          {"source", "count", "csv", "histogram", "out", "domain", "interval-ms",
-                          "relay-rate", "compose-rate", "server"},
+                          "relay-rate", "compose-rate", "server", "timeout"},
                          {"json"});
   Options o;
   o.source_name = args.required("source");
@@ -559,6 +584,10 @@ Options parse(std::span<const std::string> argv) {
     throw tools::UsageError("--compose-rate: expected a number in (0, 10000]");
   }
   o.json = args.flag("json");
+  o.timeout_s = args.number_or("timeout", o.timeout_s);
+  if (!(o.timeout_s > 0.0)) {
+    throw tools::UsageError("--timeout: expected a number of seconds > 0");
+  }
   if (const auto out = args.get("out")) {
     fs::create_directories(*out);
     o.csv = fs::path(*out) / ("latency_" + o.source_name + ".csv");
@@ -580,6 +609,7 @@ Options parse(std::span<const std::string> argv) {
 
 int run_latency(std::span<const std::string> argv) {
   const Options o = parse(argv);
+  start_watchdog(o.timeout_s);
   config::CommConfig comm;
   comm.domain_id = o.domain;
   comm.transport = "local";

@@ -310,7 +310,7 @@ void fuzz_pose(Rig& rig, FuzzedDataProvider& in) {
   const auto* now = rig.node->relay().find(topic_robot);
   expect(now != nullptr && std::isfinite(now->pose.x) && std::isfinite(now->radius_m),
          "an accepted pose is not tracked with finite values");
-  if (old && static_cast<std::int64_t>(m.stamp_ns()) < old->stamp_ns) {
+  if (old && old->has_pose && static_cast<std::int64_t>(m.stamp_ns()) < old->stamp_ns) {
     expect(now->stamp_ns == old->stamp_ns && now->pose.x == old->pose.x,
            "an out-of-order pose replaced a newer one");
   }

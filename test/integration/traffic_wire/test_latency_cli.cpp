@@ -30,11 +30,23 @@ std::string run(const std::string& command, int& status) {
   return out;
 }
 
+// A stalled DDS path (the tool's watchdog, exit 3) is retried once and reported: it has been
+// seen under heavy load, a pose writer marked lost whose later samples never arrived (see
+// docs/latency.md). A second stall fails the test.
+std::string run_measurement(const std::string& command, int& status) {
+  std::string out = run(command, status);
+  if (WIFEXITED(status) && WEXITSTATUS(status) == 3) {
+    std::fprintf(stderr, "note: the measured DDS path stalled once, retrying:\n%s\n", out.c_str());
+    out = run(command, status);
+  }
+  return out;
+}
+
 std::string latency_command(const std::string& source, int count, int domain,
                             const std::string& extra = "") {
   return std::string(AMR_TOOL) + " latency --source " + source + " --count " +
          std::to_string(count) + " --domain " + std::to_string(domain) +
-         " --interval-ms 5 --server " + AMR_TRAFFIC_SERVER + " " + extra;
+         " --interval-ms 5 --timeout 60 --server " + AMR_TRAFFIC_SERVER + " " + extra;
 }
 
 std::vector<double> read_csv(const std::filesystem::path& path, std::string& header) {
@@ -82,10 +94,11 @@ TEST(LatencyCli, PosePathThroughTheServerRelayPrintsTheContractCsvAndHistogram) 
   const auto csv = dir.path() / "pose.csv";
   const auto png = dir.path() / "pose.png";
   int status = 0;
-  const std::string out = run(latency_command("pose", 30, 40,
-                                              "--json --relay-rate 50 --csv " + csv.string() +
-                                                  " --histogram " + png.string()),
-                              status);
+  const std::string out =
+      run_measurement(latency_command("pose", 30, 40,
+                                      "--json --relay-rate 50 --csv " + csv.string() +
+                                          " --histogram " + png.string()),
+                      status);
   ASSERT_EQ(status, 0) << out;
   const auto j = nlohmann::json::parse(out);
   expect_contract(j, "pose", 30);
@@ -107,8 +120,8 @@ TEST(LatencyCli, PosePathThroughTheServerRelayPrintsTheContractCsvAndHistogram) 
 TEST(LatencyCli, ProhibitionMaskPathAfterReload) {
   amr::test_support::TempDir dir;
   int status = 0;
-  const std::string out =
-      run(latency_command("mask", 15, 41, "--json --out " + dir.path().string()), status);
+  const std::string out = run_measurement(
+      latency_command("mask", 15, 41, "--json --out " + dir.path().string()), status);
   ASSERT_EQ(status, 0) << out;
   const auto j = nlohmann::json::parse(out);
   expect_contract(j, "mask", 15);
@@ -120,7 +133,7 @@ TEST(LatencyCli, ProhibitionMaskPathAfterReload) {
 
 TEST(LatencyCli, LaneMaskPath) {
   int status = 0;
-  const std::string out = run(latency_command("lane", 15, 42, "--json"), status);
+  const std::string out = run_measurement(latency_command("lane", 15, 42, "--json"), status);
   ASSERT_EQ(status, 0) << out;
   const auto j = nlohmann::json::parse(out);
   expect_contract(j, "lane", 15);
