@@ -368,6 +368,11 @@ void RegionArbiter::serve_queue(std::vector<TicketReply>& out) {
       }
     }
     r.detail = "place " + std::to_string(place) + (holders.empty() ? "" : "; " + join(holders));
+    if (holders.empty() && config_.contention_window_s > 0.0) {
+      r.detail += "; free, decided by priority once the " +
+                  std::to_string(config_.contention_window_s).substr(0, 4) +
+                  " s contention window has passed";
+    }
     out.push_back(std::move(r));
   }
 }

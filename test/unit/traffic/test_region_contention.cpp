@@ -27,6 +27,7 @@ TEST(ContentionWindow, NearlySimultaneousRequestsAreDecidedByPriority) {
   auto low = arbiter.handle(reserve("low", {"a"}, 1, 1));
   ASSERT_EQ(low.size(), 1U);
   EXPECT_EQ(low[0].status, ReplyStatus::queued);
+  EXPECT_NE(low[0].detail.find("contention window"), std::string::npos) << low[0].detail;
   clock.advance(milliseconds(200));
   auto high = arbiter.handle(reserve("high", {"a"}, 1, 5));
   ASSERT_FALSE(high.empty());
