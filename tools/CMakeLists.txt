@@ -2,7 +2,10 @@
 # registers itself (compiled into the executable, so static registration survives linking).
 # Each executable links only what it uses; the amr tool belt links every module that exists.
 file(GLOB amr_commands CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/amr/cmd_*.cpp)
-add_executable(amr amr/main.cpp amr/command_registry.cpp amr/args.cpp ${amr_commands})
+# Parts of a command too big for its one file live in amr/<command>/.
+file(GLOB amr_command_parts CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/amr/*/*.cpp)
+add_executable(amr amr/main.cpp amr/command_registry.cpp amr/args.cpp ${amr_commands}
+                   ${amr_command_parts})
 target_include_directories(amr PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/amr)
 find_package(nlohmann_json 3 REQUIRED)
 target_link_libraries(amr PRIVATE amr_warnings nlohmann_json::nlohmann_json)

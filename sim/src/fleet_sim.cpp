@@ -2,7 +2,6 @@
 
 #include <chrono>
 #include <cmath>
-#include <cstdlib>
 #include <fstream>
 #include <sstream>
 #include <thread>
@@ -321,13 +320,6 @@ core::Result<Metrics> run_fleet_sim(const Scenario& scenario, const World& world
         }
         line << " (" << fixed(r.hardware->body.pose.x) << ", " << fixed(r.hardware->body.pose.y)
              << ") step " << std::min(st.step + 1, st.steps) << "/" << st.steps;
-        if (std::getenv("AMR_SIM_DEBUG") != nullptr) {
-          const auto out = r.node->control_outputs();
-          line << " est (" << fixed(st.pose.x, 2) << ", " << fixed(st.pose.y, 2) << ", "
-               << fixed(st.pose.yaw, 2) << ") cmd (" << fixed(out.commanded.v, 2) << ", "
-               << fixed(out.commanded.w, 2) << ") safety " << static_cast<int>(out.state)
-               << " reason " << static_cast<int>(out.reason) << " dwa " << st.local_planner;
-        }
       }
       options.progress(line.str());
     }

@@ -1,7 +1,6 @@
 // amr latency: how fast cost updates reach the planner, end to end over real Fast DDS, against
 // the bare writer / reader floor measured in the same run.
 #include <signal.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -14,8 +13,6 @@
 #include <iostream>
 #include <mutex>
 #include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
 #include <optional>
 #include <random>
 #include <thread>
@@ -32,6 +29,8 @@
 #include "amr/traffic/control_channel.hpp"
 #include "args.hpp"
 #include "command_registry.hpp"
+#include "latency/latency_report.hpp"
+#include "latency/server_process.hpp"
 
 namespace {
 
@@ -107,90 +106,6 @@ core::Vec2 probe(int slot) {
   }
   return {1.5 + 1.4 * slot, 5.0};
 }
-
-/// An amr-traffic-server child process; its output goes to a log file. Stopped (SIGTERM,
-/// then SIGKILL after 5 s) when destroyed: only this child, by its pid.
-class ServerProcess {
- public:
-  ServerProcess(const fs::path& exe, const fs::path& config, const fs::path& log) : log_(log) {
-    pid_ = ::fork();
-    if (pid_ > 0) {
-      g_server_pid = pid_;
-    }
-    if (pid_ == 0) {
-      if (std::freopen(log.c_str(), "w", stdout) == nullptr ||
-          std::freopen(log.c_str(), "a", stderr) == nullptr) {
-        ::_exit(126);
-      }
-      ::execl(exe.c_str(), exe.c_str(), "--config", config.c_str(), nullptr);
-      ::_exit(127);
-    }
-  }
-  ~ServerProcess() { stop(); }
-  ServerProcess(const ServerProcess&) = delete;
-  ServerProcess& operator=(const ServerProcess&) = delete;
-
-  bool running() {
-    if (pid_ <= 0) {
-      return false;
-    }
-    int status = 0;
-    if (::waitpid(pid_, &status, WNOHANG) == pid_) {
-      pid_ = -1;
-      return false;
-    }
-    return true;
-  }
-  void stop() {
-    if (pid_ <= 0) {
-      return;
-    }
-    ::kill(pid_, SIGTERM);
-    const auto deadline = std::chrono::steady_clock::now() + 5s;
-    int status = 0;
-    while (::waitpid(pid_, &status, WNOHANG) == 0) {
-      if (std::chrono::steady_clock::now() > deadline) {
-        ::kill(pid_, SIGKILL);
-        ::waitpid(pid_, &status, 0);
-        break;
-      }
-      std::this_thread::sleep_for(10ms);
-    }
-    pid_ = -1;
-  }
-  std::string log_tail() const {
-    std::ifstream in(log_);
-    std::string all((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    return all.size() > 2000 ? all.substr(all.size() - 2000) : all;
-  }
-
- private:
-  pid_t pid_ = -1;
-  fs::path log_;
-};
-
-/// A private temporary folder, removed with its content when destroyed.
-class TempFolder {
- public:
-  TempFolder() {
-    std::string pattern = (fs::temp_directory_path() / "amr-latency-XXXXXX").string();
-    if (::mkdtemp(pattern.data()) == nullptr) {
-      throw std::runtime_error("cannot create a temporary folder under " +
-                               fs::temp_directory_path().string());
-    }
-    path_ = pattern;
-  }
-  ~TempFolder() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  TempFolder(const TempFolder&) = delete;
-  TempFolder& operator=(const TempFolder&) = delete;
-  const fs::path& path() const noexcept { return path_; }
-
- private:
-  fs::path path_;
-};
 
 costmap::MapMetadata mask_metadata(const std::string& image) {
   costmap::MapMetadata m;
@@ -484,66 +399,6 @@ Measurement measure_mask(const Options& o, const fs::path& dir, const fs::path& 
   return m;
 }
 
-void write_csv(const fs::path& path, const std::vector<double>& samples) {
-  std::ofstream out(path);
-  out << "end_to_end_ms\n";
-  for (const double v : samples) {
-    out << v << "\n";
-  }
-  if (!out) {
-    throw std::runtime_error("cannot write " + path.string());
-  }
-}
-
-void write_histogram(const fs::path& path, const std::string& title,
-                     const std::vector<double>& samples, const comm::LatencyStats& raw) {
-  constexpr int kW = 900, kH = 480, kLeft = 70, kRight = 50, kTop = 50, kBottom = 60;
-  constexpr int kBins = 50;
-  cv::Mat img(kH, kW, CV_8UC3, cv::Scalar(255, 255, 255));
-  const double hi = std::max(1e-3, *std::max_element(samples.begin(), samples.end())) * 1.05;
-  std::vector<int> bins(kBins, 0);
-  for (const double v : samples) {
-    bins[static_cast<std::size_t>(std::clamp(static_cast<int>(v / hi * kBins), 0, kBins - 1))]++;
-  }
-  const int top = std::max(1, *std::max_element(bins.begin(), bins.end()));
-  const double px_per_ms = (kW - kLeft - kRight) / hi;
-  const int base = kH - kBottom;
-  for (int b = 0; b < kBins; ++b) {
-    const int x0 = kLeft + b * (kW - kLeft - kRight) / kBins;
-    const int x1 = kLeft + (b + 1) * (kW - kLeft - kRight) / kBins - 1;
-    const int y = base - bins[static_cast<std::size_t>(b)] * (base - kTop) / top;
-    cv::rectangle(img, {x0, y}, {x1, base}, cv::Scalar(180, 110, 40), cv::FILLED);
-  }
-  cv::line(img, {kLeft, base}, {kW - kRight, base}, cv::Scalar(0, 0, 0), 1);
-  cv::line(img, {kLeft, kTop}, {kLeft, base}, cv::Scalar(0, 0, 0), 1);
-  for (int t = 0; t <= 5; ++t) {
-    const double ms = hi * t / 5.0;
-    const int x = kLeft + static_cast<int>(ms * px_per_ms);
-    cv::line(img, {x, base}, {x, base + 5}, cv::Scalar(0, 0, 0), 1);
-    char label[32];
-    std::snprintf(label, sizeof label, "%.2f", ms);
-    cv::putText(img, label, {x - 18, base + 22}, cv::FONT_HERSHEY_SIMPLEX, 0.45,
-                cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  }
-  cv::putText(img, "end-to-end latency [ms]", {kW / 2 - 90, kH - 12}, cv::FONT_HERSHEY_SIMPLEX, 0.5,
-              cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  cv::putText(img, std::to_string(top), {10, kTop + 5}, cv::FONT_HERSHEY_SIMPLEX, 0.45,
-              cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  cv::putText(img, title, {kLeft, 30}, cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(0, 0, 0), 1,
-              cv::LINE_AA);
-  auto mark = [&](double ms, const char* name, const cv::Scalar& colour, int row) {
-    const int x = kLeft + static_cast<int>(std::min(ms, hi) * px_per_ms);
-    cv::line(img, {x, kTop}, {x, base}, colour, 2);
-    cv::putText(img, name, {x + 4, kTop + 14 + 18 * row}, cv::FONT_HERSHEY_SIMPLEX, 0.45, colour, 1,
-                cv::LINE_AA);
-  };
-  mark(raw.p50_ms, "raw DDS p50", cv::Scalar(40, 160, 40), 0);
-  mark(raw.p99_ms, "raw DDS p99", cv::Scalar(40, 40, 200), 1);
-  if (!cv::imwrite(path.string(), img)) {
-    throw std::runtime_error("cannot write " + path.string());
-  }
-}
-
 Options parse(std::span<const std::string> argv) {
   const tools::Args args(argv,
                          {"source", "count", "csv", "histogram", "out", "domain", "interval-ms",
@@ -613,7 +468,7 @@ int run_latency(std::span<const std::string> argv) {
   config::CommConfig comm;
   comm.domain_id = o.domain;
   comm.transport = "local";
-  TempFolder dir;
+  tools::TempFolder dir;
   const fs::path socket = dir.path() / "ctl.sock";
   std::string config = "comm: {domain_id: " + std::to_string(o.domain) +
                        ", transport: local}\nrelay_rate_hz: " + std::to_string(o.relay_rate_hz) +
@@ -627,7 +482,8 @@ int run_latency(std::span<const std::string> argv) {
   }
   std::ofstream(dir.path() / "traffic.yaml") << config;
 
-  ServerProcess server(o.server, dir.path() / "traffic.yaml", dir.path() / "server.log");
+  tools::ServerProcess server(o.server, dir.path() / "traffic.yaml", dir.path() / "server.log");
+  g_server_pid = server.pid();
   const auto up_deadline = std::chrono::steady_clock::now() + 15s;
   while (!traffic::control_request(socket, "status", 200ms).ok()) {
     if (!server.running() || std::chrono::steady_clock::now() > up_deadline) {
@@ -660,13 +516,13 @@ int run_latency(std::span<const std::string> argv) {
   }
   const auto e2e = comm::summarize_latency(m.samples_ms);
   if (o.csv) {
-    write_csv(*o.csv, m.samples_ms);
+    tools::write_csv(*o.csv, m.samples_ms);
   }
   if (o.histogram) {
-    write_histogram(*o.histogram,
-                    "amr latency --source " + o.source_name + " (" +
-                        std::to_string(m.samples_ms.size()) + " samples)",
-                    m.samples_ms, raw);
+    tools::write_histogram(*o.histogram,
+                           "amr latency --source " + o.source_name + " (" +
+                               std::to_string(m.samples_ms.size()) + " samples)",
+                           m.samples_ms, raw);
   }
   nlohmann::json j;
   j["source"] = o.source_name;

@@ -113,7 +113,7 @@ TEST_F(Experiments, FleetSwapLidarOnly) {
   // Reported beside fleet_swap (the demo's table); here only that it runs and says so.
   const json m = simulate("fleet_swap_lidar_only");
   ASSERT_TRUE(m.contains("min_separation_m"));
-  EXPECT_GE(m.at("collisions").get<int>(), 0);
+  EXPECT_TRUE(m.at("completed").get<bool>()) << m.dump(2);
   EXPECT_EQ(m.at("robots").size(), 2U);
 }
 

@@ -1,0 +1,271 @@
+#include <algorithm>
+#include <cmath>
+#include <utility>
+
+#include "amr/robot/robot_node.hpp"
+
+// The planning thread's mission: goto / dwell steps, global plans (with the start escape and
+// the clear-costmap recovery), the region-entry guard, the DWA and the recovery supervisor.
+namespace amr::robot {
+
+namespace {
+
+double distance(const core::Pose2& a, const core::Pose2& b) noexcept {
+  return std::hypot(a.x - b.x, a.y - b.y);
+}
+
+}  // namespace
+
+std::optional<core::Pose2> RobotNode::nearest_traversable(const core::Grid<std::uint8_t>& costs,
+                                                          const core::Pose2& from,
+                                                          double reach_m) const {
+  const core::GridGeometry& g = costs.geometry();
+  const auto centre = g.world_to_cell(from.position());
+  if (!centre) {
+    return std::nullopt;
+  }
+  const int r = static_cast<int>(std::ceil(reach_m / g.resolution_m));
+  std::optional<core::Pose2> best;
+  double best_d = reach_m;
+  for (int dy = -r; dy <= r; ++dy) {
+    for (int dx = -r; dx <= r; ++dx) {
+      const core::Cell c{centre->x + dx, centre->y + dy};
+      if (!g.in_bounds(c) || costs.at(c) >= options_.config.planning.lethal_cost) {
+        continue;
+      }
+      const core::Vec2 p = g.cell_center(c);
+      const double d = std::hypot(p.x - from.x, p.y - from.y);
+      if (d < best_d) {
+        best_d = d;
+        best = core::Pose2{p.x, p.y, from.yaw};
+      }
+    }
+  }
+  return best;
+}
+
+bool RobotNode::make_plan(const core::Pose2& from, const core::Pose2& goal) {
+  const costmap::SnapshotHandle snapshot = global_.costmap->acquire();
+  if (!snapshot || snapshot->version() == 0) {
+    replan_result_ = planning::PlanStatus::invalid_input;
+    return false;
+  }
+  planning::PlanRequest request;
+  request.start = from;
+  request.goal = goal;
+  request.costs = &snapshot->costs();
+  if (lanes_ && lanes_->geometry().same_as(snapshot->costs().geometry())) {
+    request.lanes = &*lanes_;
+  }
+  request.regions = region_views_;
+  planning::PlanStatus status = planner_.plan(request, plan_);
+  if (status == planning::PlanStatus::no_path) {
+    // The robot may stand in an inscribed cell (pushed there by a recovery, or a fleet robot
+    // came close): every edge out of it is blocked. Plan from the nearest traversable cell
+    // within reach instead; the DWA drives out to the route from where the robot is.
+    if (const auto escape = nearest_traversable(snapshot->costs(), from, 0.6)) {
+      request.start = *escape;
+      status = planner_.plan(request, plan_);
+    }
+  }
+  replan_result_ = status;
+  if (status != planning::PlanStatus::ok) {
+    // Clear-costmap recovery: lidar marks the robot cannot see again (another robot that
+    // passed behind a wall) would block the route forever; real obstacles come back with the
+    // next scan.
+    if (global_.layers.obstacle != nullptr) {
+      global_.layers.obstacle->request_clear();
+    }
+    last_problem_ = "no plan to (" + std::to_string(goal.x) + ", " + std::to_string(goal.y) +
+                    "): " + std::string(planning::to_string(status));
+    have_plan_ = false;
+    return false;
+  }
+  guard_.set_plan(plan_, region_views_);
+  plan_cursor_ = 0;
+  have_plan_ = true;
+  return true;
+}
+
+bool RobotNode::rear_blocked(const core::Grid<std::uint8_t>& costs, const core::Pose2& pose) {
+  // The centre line behind the robot over the back-up distance (plus a cell): backing up is
+  // blind for the DWA, so the recovery step is cut short before the footprint meets anything.
+  const double reach = options_.config.planning.recovery.backup_distance_m + costs.resolution_m();
+  rear_path_.clear();
+  for (double d = costs.resolution_m(); d <= reach + 1e-9; d += costs.resolution_m()) {
+    rear_path_.push_back(
+        {pose.x - d * std::cos(pose.yaw), pose.y - d * std::sin(pose.yaw), pose.yaw});
+  }
+  return planning::path_blocked(costs, rear_path_, 0, reach + 1.0,
+                                options_.config.planning.lethal_cost);
+}
+
+void RobotNode::next_step(core::Nanoseconds now) {
+  ++step_;
+  step_started_ = false;
+  have_plan_ = false;
+  dwa_.reset();
+  recovery_.reset();
+  command(now, {});
+}
+
+void RobotNode::run_mission(core::Nanoseconds now, const core::Pose2& pose,
+                            const core::Twist2& velocity) {
+  const control::ControlOutputs out = controller_.outputs();
+  if (step_ >= mission_.size()) {
+    state_ = NodeState::idle;
+    command(now, {});
+    return;
+  }
+  const bool can_drive = out.state == control::SafetyState::ready ||
+                         out.state == control::SafetyState::driving ||
+                         (out.state == control::SafetyState::stopping &&
+                          out.reason == control::StopReason::stale_command);
+  if (!can_drive) {
+    state_ = NodeState::stopped;
+    command(now, {});
+    return;
+  }
+  const MissionStep& step = mission_[step_];
+  if (step.kind == MissionStep::Kind::dwell) {
+    if (!step_started_) {
+      step_started_ = true;
+      dwell_until_ = now + core::from_seconds(step.dwell_s);
+    }
+    state_ = NodeState::dwelling;
+    command(now, {});
+    if (now >= dwell_until_) {
+      next_step(now);
+    }
+    return;
+  }
+  if (!step_started_) {
+    step_started_ = true;
+    was_held_back_ = false;
+    have_plan_ = false;
+    next_plan_try_ = now;
+    dwa_.reset();
+    recovery_.reset();
+  }
+  const double time_s = core::to_seconds(now);
+  if (!have_plan_ && now >= next_plan_try_) {
+    if (!make_plan(pose, step.goal)) {
+      next_plan_try_ = now + core::from_seconds(1.0);
+    }
+  }
+  if (!have_plan_) {
+    planning::NavTick tick;
+    tick.time_s = time_s;
+    tick.pose = pose;
+    tick.replan = std::exchange(replan_result_, std::nullopt);
+    const planning::NavDecision d = recovery_.update(tick);
+    if (d.state == planning::NavState::failed) {
+      ++failed_steps_;
+      state_ = NodeState::failed;
+      next_step(now);
+      return;
+    }
+    state_ = d.use_dwa ? NodeState::planning : NodeState::recovering;
+    command(now, d.use_dwa ? core::Twist2{} : d.cmd);
+    return;
+  }
+
+  // Where the robot is along the plan: the nearest pose a little ahead of the last one.
+  const std::size_t n = plan_.poses.size();
+  const std::size_t search_end = std::min(n, plan_cursor_ + 80);
+  double best = distance(plan_.poses[plan_cursor_], pose);
+  for (std::size_t i = plan_cursor_ + 1; i < search_end; ++i) {
+    const double d = distance(plan_.poses[i], pose);
+    if (d < best) {
+      best = d;
+      plan_cursor_ = i;
+    }
+  }
+
+  const planning::RegionEntryDecision decision = guard_.update(
+      pose, [this](std::size_t i) { return i < region_views_.size() && region_views_[i].held; });
+  for (const auto& id : std::exchange(pending_region_requests_, {})) {
+    send(client_->request(id, now));
+  }
+  if (decision.violation) {
+    last_problem_ = "inside region " + std::string(decision.region_id) + " without its ticket";
+  }
+  waiting_for_ = decision.state == planning::RegionEntryState::clear
+                     ? std::string()
+                     : std::string(decision.region_id);
+  const bool held_back = decision.state != planning::RegionEntryState::clear;
+  if (was_held_back_ && !held_back) {
+    // Granted: plan again from where the robot waited (a wait point can lie off the route),
+    // so it enters through the middle of the region rather than cutting across its corner.
+    was_held_back_ = false;
+    have_plan_ = false;
+    next_plan_try_ = now;
+    command(now, {});
+    return;
+  }
+  was_held_back_ = held_back;
+
+  local_path_.clear();
+  const std::size_t end = std::min(decision.path_end, n - 1);
+  for (std::size_t i = plan_cursor_; i <= end && end >= plan_cursor_; ++i) {
+    local_path_.push_back(plan_.poses[i]);
+  }
+  local_path_.push_back(decision.target);
+
+  const costmap::SnapshotHandle snapshot = local_.costmap->acquire();
+  if (!snapshot || snapshot->version() == 0) {
+    command(now, {});
+    return;
+  }
+  planning::DwaInput input;
+  input.pose = pose;
+  input.velocity = velocity;
+  input.costs = &snapshot->costs();
+  input.path = local_path_;
+  const planning::DwaResult result = dwa_.compute(input);
+  last_dwa_ = result.status;
+
+  planning::NavTick tick;
+  tick.time_s = time_s;
+  tick.pose = pose;
+  tick.path_blocked = planning::path_blocked(snapshot->costs(), local_path_, 0,
+                                             options_.config.planning.recovery.blocked_lookahead_m,
+                                             options_.config.planning.lethal_cost);
+  tick.dwa = result.status;
+  tick.replan = std::exchange(replan_result_, std::nullopt);
+  tick.rear_blocked = rear_blocked(snapshot->costs(), pose);
+  const planning::NavDecision d = recovery_.update(tick);
+  if (d.state == planning::NavState::failed) {
+    ++failed_steps_;
+    state_ = NodeState::failed;
+    last_problem_ = "gave up on the goal: " + planning::describe(result);
+    next_step(now);
+    return;
+  }
+  if (d.request_replan) {
+    have_plan_ = false;
+    next_plan_try_ = now;
+  }
+  if (!d.use_dwa) {
+    state_ = NodeState::recovering;
+    command(now, d.cmd);
+    return;
+  }
+  const bool waiting = decision.state != planning::RegionEntryState::clear;
+  if (result.status == planning::DwaStatus::goal_reached) {
+    command(now, result.cmd);
+    if (!waiting) {
+      next_step(now);
+      return;
+    }
+    state_ = NodeState::waiting_for_region;
+    return;
+  }
+  state_ = waiting && decision.state == planning::RegionEntryState::waiting &&
+                   distance(pose, decision.target) < 0.5
+               ? NodeState::waiting_for_region
+               : NodeState::driving;
+  command(now, result.cmd);
+}
+
+}  // namespace amr::robot
