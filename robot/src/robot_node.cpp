@@ -250,6 +250,13 @@ void RobotNode::update_grants(core::Nanoseconds now) {
       }
     }
   }
+  // Only a change goes to the layer: every new grant state recomposes (and re-inflates) the
+  // whole window.
+  if (published_grants_ && published_grants_->held_by_me == grants.held_by_me &&
+      published_grants_->held_by_others == grants.held_by_others) {
+    return;
+  }
+  published_grants_ = grants;
   (void)local_.layers.region->set_grants(std::move(grants));
 }
 

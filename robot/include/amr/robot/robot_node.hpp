@@ -162,6 +162,7 @@ class RobotNode {
   std::vector<planning::RegionView> region_views_;
   std::optional<core::Grid<std::uint16_t>> lanes_;
   std::vector<traffic::RegionStatus> region_state_;
+  std::optional<costmap::GrantState> published_grants_;  ///< the last grants the layer got
   std::vector<std::string> pending_region_requests_;
   std::optional<planning::PlanStatus> replan_result_;
   core::Nanoseconds next_plan_try_{0};
