@@ -10,6 +10,7 @@
 #include <string>
 
 #include "amr/test_support/netns.hpp"
+#include "amr/test_support/run_command.hpp"
 #include "amr/test_support/temp_dir.hpp"
 
 namespace {
@@ -17,18 +18,7 @@ namespace {
 using nlohmann::json;
 
 std::string run(const std::string& command, int& status) {
-  std::string out;
-  FILE* pipe = popen(command.c_str(), "r");
-  if (pipe == nullptr) {
-    status = -1;
-    return out;
-  }
-  std::array<char, 4096> buffer{};
-  while (fgets(buffer.data(), buffer.size(), pipe) != nullptr) {
-    out += buffer.data();
-  }
-  status = pclose(pipe);
-  return out;
+  return amr::test_support::run_command(command, status);
 }
 
 class Experiments : public ::testing::Test {

@@ -5,21 +5,12 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "amr/test_support/run_command.hpp"
+
 namespace {
 
 std::string run(const std::string& command, int& status) {
-  std::string out;
-  FILE* pipe = popen(command.c_str(), "r");
-  if (pipe == nullptr) {
-    status = -1;
-    return out;
-  }
-  std::array<char, 4096> buffer{};
-  while (fgets(buffer.data(), buffer.size(), pipe) != nullptr) {
-    out += buffer.data();
-  }
-  status = pclose(pipe);
-  return out;
+  return amr::test_support::run_command(command, status);
 }
 
 bool have_cyclictest() {

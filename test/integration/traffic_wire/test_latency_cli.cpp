@@ -10,24 +10,14 @@
 #include <string>
 #include <vector>
 
+#include "amr/test_support/run_command.hpp"
 #include "amr/test_support/temp_dir.hpp"
 #include "netns_main.hpp"
 
 namespace {
 
 std::string run(const std::string& command, int& status) {
-  std::string out;
-  FILE* pipe = popen(command.c_str(), "r");
-  if (pipe == nullptr) {
-    status = -1;
-    return out;
-  }
-  std::array<char, 4096> buffer{};
-  while (fgets(buffer.data(), buffer.size(), pipe) != nullptr) {
-    out += buffer.data();
-  }
-  status = pclose(pipe);
-  return out;
+  return amr::test_support::run_command(command, status);
 }
 
 // A stalled DDS path (the tool's watchdog, exit 3) is retried once and reported: it has been
