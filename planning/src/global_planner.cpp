@@ -1,6 +1,7 @@
 #include "amr/planning/global_planner.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <limits>
 
@@ -11,7 +12,7 @@ namespace amr::planning {
 
 namespace {
 
-constexpr int kBlocked = std::numeric_limits<int>::max();
+constexpr int kBlocked = GlobalPlanner::kBlockedCost;
 constexpr std::uint32_t kNoPos = std::numeric_limits<std::uint32_t>::max();
 constexpr std::size_t kLaneTableSize = static_cast<std::size_t>(core::kMaxLanePixel) + 2;
 constexpr std::array<int, 8> kDx{1, 1, 0, -1, -1, -1, 0, 1};
@@ -73,6 +74,7 @@ GlobalPlannerParams GlobalPlannerParams::from_config(const config::PlannerConfig
 }
 
 GlobalPlanner::GlobalPlanner(GlobalPlannerParams params) : params_(params) {
+  rebuild_raw_cost_table();
   for (auto& table : lane_table_) {
     table.resize(kLaneTableSize, core::kFreeCost);
   }
@@ -81,13 +83,15 @@ GlobalPlanner::GlobalPlanner(GlobalPlannerParams params) : params_(params) {
 void GlobalPlanner::set_params(const GlobalPlannerParams& params) {
   params_ = params;
   lane_table_valid_ = false;
+  rebuild_raw_cost_table();
 }
 
 void GlobalPlanner::reserve(std::size_t cell_count) {
   if (nodes_.size() >= cell_count) {
     return;
   }
-  nodes_.assign(cell_count, Node{0.0F, 0, 0, kNoPos});
+  nodes_.assign(cell_count, Node{0.0F, 0, 0});
+  pos_.assign(cell_count, kNoPos);
   avoided_.assign(cell_count, 0);
   heap_.reserve(cell_count);
   effective_.reserve(cell_count);
@@ -110,16 +114,15 @@ void GlobalPlanner::rebuild_lane_table(double origin_yaw_rad) {
   lane_table_valid_ = true;
 }
 
-int GlobalPlanner::cell_cost(const core::Grid<std::uint8_t>& costs,
-                             std::uint32_t cell) const noexcept {
-  if (any_avoided_ && avoided_[cell] != 0) {
-    return kBlocked;
+void GlobalPlanner::rebuild_raw_cost_table() noexcept {
+  for (std::size_t raw = 0; raw < raw_cost_table_.size(); ++raw) {
+    const int value = static_cast<int>(raw);
+    if (value == core::kUnknownCost) {
+      raw_cost_table_[raw] = params_.allow_unknown ? params_.unknown_cost : kBlocked;
+    } else {
+      raw_cost_table_[raw] = value >= params_.lethal_cost ? kBlocked : value;
+    }
   }
-  const int raw = costs[cell];
-  if (raw == core::kUnknownCost) {
-    return params_.allow_unknown ? params_.unknown_cost : kBlocked;
-  }
-  return raw >= params_.lethal_cost ? kBlocked : raw;
 }
 
 int GlobalPlanner::lane_cost(const PlanRequest& request, int direction, std::uint32_t from,
@@ -252,15 +255,14 @@ bool GlobalPlanner::search(const PlanRequest& request, std::uint32_t start, std:
   nodes_[start].g = 0.0F;
   nodes_[start].parent = start;
   nodes_[start].stamp = seen;
-  nodes_[start].pos = kNoPos;
+  pos_[start] = kNoPos;
   const int sx = static_cast<int>(start % static_cast<std::uint32_t>(width));
   const int sy = static_cast<int>(start / static_cast<std::uint32_t>(width));
-  heap_push_or_decrease(start, heuristic(sx, sy), 0.0F);
+  heap_push_or_decrease(start, heuristic(sx, sy));
   std::size_t expanded = 0;
   bool found = false;
   while (!heap_.empty()) {
-    const HeapEntry top = heap_pop();
-    const std::uint32_t c = top.cell;
+    const std::uint32_t c = heap_pop();
     nodes_[c].stamp = closed;
     ++expanded;
     if (c == goal) {
@@ -296,16 +298,16 @@ bool GlobalPlanner::search(const PlanRequest& request, std::uint32_t start, std:
         continue;
       }
       const int effective = std::max(ncost, lane);
-      const float g = top.g + step_base[du] + step_factor[du] * static_cast<float>(effective);
+      const float g = nodes_[c].g + step_base[du] + step_factor[du] * static_cast<float>(effective);
       if (nodes_[n].stamp != seen || g < nodes_[n].g) {
         nodes_[n].g = g;
         nodes_[n].parent = c;
         const bool is_new = nodes_[n].stamp != seen;
         nodes_[n].stamp = seen;
         if (is_new) {
-          nodes_[n].pos = kNoPos;
+          pos_[n] = kNoPos;
         }
-        heap_push_or_decrease(n, g + heuristic(nx, ny), g);
+        heap_push_or_decrease(n, g + heuristic(nx, ny));
       }
     }
   }
@@ -339,67 +341,65 @@ bool GlobalPlanner::search(const PlanRequest& request, std::uint32_t start, std:
   return true;
 }
 
-void GlobalPlanner::heap_push_or_decrease(std::uint32_t cell, float f, float g) {
-  std::size_t i = nodes_[cell].pos;
+std::uint64_t GlobalPlanner::heap_key(float f, std::uint32_t cell) noexcept {
+  // f is non-negative, so its IEEE bit pattern orders like the value; equal f falls back to
+  // the cell index, which keeps the order total and the search deterministic.
+  return (static_cast<std::uint64_t>(std::bit_cast<std::uint32_t>(f)) << 32U) | cell;
+}
+
+void GlobalPlanner::heap_push_or_decrease(std::uint32_t cell, float f) {
+  std::size_t i = pos_[cell];
+  const HeapEntry e = heap_key(f, cell);
   if (i == kNoPos) {
     i = heap_.size();
-    heap_.push_back({f, g, cell});
-    nodes_[cell].pos = static_cast<std::uint32_t>(i);
-  } else {
-    heap_[i].f = f;
-    heap_[i].g = g;
+    heap_.push_back(e);
   }
-  sift_up(i);
-}
-
-GlobalPlanner::HeapEntry GlobalPlanner::heap_pop() {
-  const HeapEntry top = heap_.front();
-  nodes_[top.cell].pos = kNoPos;
-  const HeapEntry last = heap_.back();
-  heap_.pop_back();
-  if (!heap_.empty()) {
-    heap_[0] = last;
-    nodes_[last.cell].pos = 0;
-    sift_down(0);
-  }
-  return top;
-}
-
-void GlobalPlanner::sift_up(std::size_t i) {
-  const HeapEntry e = heap_[i];
+  // A decrease only ever lowers the key, so both cases sift up.
   while (i > 0) {
     const std::size_t parent = (i - 1) / 2;
-    if (!before(e, heap_[parent])) {
+    if (heap_[parent] <= e) {
       break;
     }
     heap_[i] = heap_[parent];
-    nodes_[heap_[i].cell].pos = static_cast<std::uint32_t>(i);
+    pos_[cell_of(heap_[i])] = static_cast<std::uint32_t>(i);
     i = parent;
   }
   heap_[i] = e;
-  nodes_[e.cell].pos = static_cast<std::uint32_t>(i);
+  pos_[cell] = static_cast<std::uint32_t>(i);
 }
 
-void GlobalPlanner::sift_down(std::size_t i) {
-  const HeapEntry e = heap_[i];
+std::uint32_t GlobalPlanner::heap_pop() {
+  const std::uint32_t top = cell_of(heap_.front());
+  pos_[top] = kNoPos;
+  const HeapEntry last = heap_.back();
+  heap_.pop_back();
   const std::size_t n = heap_.size();
-  for (;;) {
-    std::size_t child = 2 * i + 1;
-    if (child >= n) {
-      break;
-    }
-    if (child + 1 < n && before(heap_[child + 1], heap_[child])) {
+  if (n == 0) {
+    return top;
+  }
+  // Floyd's pop: walk the hole down along the smaller child to a leaf (one comparison per
+  // level instead of two), then sift the former last entry up from there; it rarely moves.
+  std::size_t i = 0;
+  for (std::size_t child = 1; child < n; child = 2 * i + 1) {
+    if (child + 1 < n && heap_[child + 1] < heap_[child]) {
       ++child;
     }
-    if (!before(heap_[child], e)) {
-      break;
-    }
     heap_[i] = heap_[child];
-    nodes_[heap_[i].cell].pos = static_cast<std::uint32_t>(i);
+    pos_[cell_of(heap_[i])] = static_cast<std::uint32_t>(i);
     i = child;
   }
-  heap_[i] = e;
-  nodes_[e.cell].pos = static_cast<std::uint32_t>(i);
+  while (i > 0) {
+    const std::size_t parent = (i - 1) / 2;
+    if (heap_[parent] <= last) {
+      break;
+    }
+    heap_[i] = heap_[parent];
+    pos_[cell_of(heap_[i])] = static_cast<std::uint32_t>(i);
+    i = parent;
+  }
+  heap_[i] = last;
+  pos_[cell_of(last)] = static_cast<std::uint32_t>(i);
+  return top;
 }
 
 }  // namespace amr::planning

@@ -2,6 +2,7 @@
 
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "amr/config/planner_config.hpp"
@@ -48,6 +49,9 @@ struct GlobalPlannerParams {
 /// per query so nothing is cleared cell by cell. Not thread-safe: one planner per thread.
 class GlobalPlanner {
  public:
+  /// Internal cost of a cell that cannot be entered (lethal, unknown when not allowed, avoided).
+  static constexpr int kBlockedCost = std::numeric_limits<int>::max();
+
   explicit GlobalPlanner(GlobalPlannerParams params = {});
 
   const GlobalPlannerParams& params() const noexcept { return params_; }
@@ -61,11 +65,10 @@ class GlobalPlanner {
   PlanStatus plan(const PlanRequest& request, GlobalPlan& out);
 
  private:
-  struct HeapEntry {
-    float f = 0.0F;
-    float g = 0.0F;
-    std::uint32_t cell = 0;
-  };
+  /// An open-set entry: f in the high word, the cell in the low word (heap_key), so an
+  /// order test is one integer compare and an entry is 8 bytes.
+  using HeapEntry = std::uint64_t;
+  static std::uint32_t cell_of(HeapEntry e) noexcept { return static_cast<std::uint32_t>(e); }
 
   void rebuild_lane_table(double origin_yaw_rad);
   void mark_avoided_regions(const PlanRequest& request);
@@ -75,32 +78,40 @@ class GlobalPlanner {
   void find_region_stops(const PlanRequest& request, GlobalPlan& out) const;
 
   // Cost helpers (see GlobalPlannerParams). kBlocked marks a cell that cannot be entered.
-  int cell_cost(const core::Grid<std::uint8_t>& costs, std::uint32_t cell) const noexcept;
+  // Inline with a per-parameter-set table: the search asks up to three times per neighbour.
+  int cell_cost(const core::Grid<std::uint8_t>& costs, std::uint32_t cell) const noexcept {
+    if (any_avoided_ && avoided_[cell] != 0) {
+      return kBlockedCost;
+    }
+    return raw_cost_table_[costs[cell]];
+  }
+  void rebuild_raw_cost_table() noexcept;
   int lane_cost(const PlanRequest& request, int direction, std::uint32_t from,
                 std::uint32_t to) const noexcept;
   bool line_ok(const PlanRequest& request, std::uint32_t from_cell, std::uint32_t to_cell,
                int max_cost) const noexcept;
 
-  // Indexed binary heap over heap_ with positions in pos_.
-  void heap_push_or_decrease(std::uint32_t cell, float f, float g);
-  HeapEntry heap_pop();
-  void sift_up(std::size_t i);
-  void sift_down(std::size_t i);
-  static bool before(const HeapEntry& a, const HeapEntry& b) noexcept {
-    return a.f < b.f || (a.f == b.f && a.g > b.g);
-  }
+  // Indexed binary heap over heap_ with positions in pos_ (decrease-key: the open set stays
+  // small, under 10 000 entries on 2000 x 2000, where lazy re-pushing grew it to 100 000).
+  static std::uint64_t heap_key(float f, std::uint32_t cell) noexcept;
+  void heap_push_or_decrease(std::uint32_t cell, float f);
+  std::uint32_t heap_pop();
 
   /// Per-cell search state in one record, so relaxing a neighbour touches one cache line.
   struct Node {
     float g = 0.0F;            ///< cost from the start
     std::uint32_t stamp = 0;   ///< 2*generation: seen this query; +1: closed
     std::uint32_t parent = 0;  ///< cell index
-    std::uint32_t pos = 0;     ///< heap position while open
   };
 
   GlobalPlannerParams params_;
+  /// Raw master cost (0..255) -> the cost an edge into it pays, or kBlockedCost.
+  std::array<int, 256> raw_cost_table_{};
   std::vector<Node> nodes_;
   std::vector<HeapEntry> heap_;
+  /// Heap position per cell while open: apart from nodes_ so that the sifts' position updates
+  /// land in a 4-byte-per-cell array (4x denser in cache than the node records).
+  std::vector<std::uint32_t> pos_;
   std::vector<std::uint8_t> avoided_;  ///< 1 inside an avoided region's inflation region
   bool any_avoided_ = false;
   std::vector<std::uint8_t> effective_;  ///< per grid_path cell: the cost it was entered with
