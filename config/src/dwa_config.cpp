@@ -1,5 +1,7 @@
 #include "amr/config/dwa_config.hpp"
 
+#include <sstream>
+
 #include "amr/config/yaml_reader.hpp"
 
 namespace amr::config {
@@ -73,6 +75,110 @@ core::Result<DwaConfig> try_load_dwa_file(const std::filesystem::path& path) {
   } catch (const ConfigError& e) {
     return core::make_error(core::ErrorCode::parse_error, e.what());
   }
+}
+
+namespace {
+
+YAML::Node to_yaml(const DwaConfig& c) {
+  YAML::Node n;
+  n["max_vel_x"] = c.max_vel_x;
+  n["min_vel_x"] = c.min_vel_x;
+  n["max_vel_theta"] = c.max_vel_theta;
+  n["min_speed_theta"] = c.min_speed_theta;
+  n["acc_lim_x"] = c.acc_lim_x;
+  n["decel_lim_x"] = c.decel_lim_x;
+  n["acc_lim_theta"] = c.acc_lim_theta;
+  n["decel_lim_theta"] = c.decel_lim_theta;
+  n["vx_samples"] = c.vx_samples;
+  n["vth_samples"] = c.vth_samples;
+  n["sim_time"] = c.sim_time;
+  n["sim_granularity"] = c.sim_granularity;
+  n["angular_sim_granularity"] = c.angular_sim_granularity;
+  n["controller_frequency"] = c.controller_frequency;
+  n["xy_goal_tolerance"] = c.xy_goal_tolerance;
+  n["yaw_goal_tolerance"] = c.yaw_goal_tolerance;
+  n["trans_stopped_velocity"] = c.trans_stopped_velocity;
+  n["forward_point_distance"] = c.forward_point_distance;
+  n["oscillation_reset_dist"] = c.oscillation_reset_dist;
+  n["oscillation_reset_angle"] = c.oscillation_reset_angle;
+  n["forward_prune_distance"] = c.forward_prune_distance;
+  YAML::Node k;
+  k["obstacle_scale"] = c.critics.obstacle_scale;
+  k["path_distance_bias"] = c.critics.path_distance_bias;
+  k["path_align_scale"] = c.critics.path_align_scale;
+  k["goal_distance_bias"] = c.critics.goal_distance_bias;
+  k["goal_align_scale"] = c.critics.goal_align_scale;
+  k["oscillation_scale"] = c.critics.oscillation_scale;
+  k["prefer_forward_scale"] = c.critics.prefer_forward_scale;
+  k["rotate_to_goal_scale"] = c.critics.rotate_to_goal_scale;
+  n["critics"] = k;
+  return n;
+}
+
+std::string keys_of(const YAML::Node& node, const std::string& prefix) {
+  std::string out;
+  for (const auto& kv : node) {
+    const auto key = kv.first.as<std::string>();
+    if (kv.second.IsMap()) {
+      out += keys_of(kv.second, prefix + key + ".");
+    } else {
+      out += (out.empty() ? "" : ", ") + prefix + key;
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+std::string to_yaml_text(const DwaConfig& config) {
+  YAML::Emitter out;
+  out.SetDoublePrecision(17);
+  out << to_yaml(config);
+  return std::string(out.c_str()) + "\n";
+}
+
+core::Result<DwaConfig> with_overrides(const DwaConfig& base,
+                                       const std::vector<DwaOverride>& overrides,
+                                       const std::string& origin) {
+  YAML::Node root = to_yaml(base);
+  for (const DwaOverride& o : overrides) {
+    std::string key = o.key;
+    // reset(), not operator=: assigning a yaml-cpp node overwrites what it refers to.
+    YAML::Node section;
+    section.reset(root);
+    const YAML::Node& croot = root;
+    if (key.rfind("critics.", 0) == 0) {
+      key = key.substr(8);
+      section.reset(root["critics"]);
+    } else if (!croot[key].IsDefined() && croot["critics"][key].IsDefined()) {
+      section.reset(root["critics"]);
+    }
+    const YAML::Node& csection = section;
+    if (!csection[key].IsDefined() || csection[key].IsMap()) {
+      return core::make_error(core::ErrorCode::invalid_argument,
+                              origin + ": unknown DWA parameter \"" + o.key +
+                                  "\" (expected one of " + keys_of(root, "") + ")");
+    }
+    try {
+      section[key] = YAML::Load(o.value);
+    } catch (const YAML::Exception& e) {
+      return core::make_error(
+          core::ErrorCode::parse_error,
+          origin + ": " + o.key + ": expected a value, got \"" + o.value + "\" (" + e.msg + ")");
+    }
+  }
+  IssueSink sink(origin);
+  DwaConfig config;
+  MapReader reader(root, "", sink);
+  read_section(reader, config);
+  if (!sink.empty()) {
+    try {
+      sink.throw_if_any();
+    } catch (const ConfigError& e) {
+      return core::make_error(core::ErrorCode::invalid_argument, e.what());
+    }
+  }
+  return config;
 }
 
 }  // namespace amr::config

@@ -24,6 +24,30 @@ MetricsRecorder::MetricsRecorder(Inputs inputs) : in_(std::move(inputs)) {
   }
 }
 
+double MetricsRecorder::world_gap_m(const core::Grid<std::uint8_t>& world, core::Vec2 centre,
+                                    double radius_m, double horizon_m) noexcept {
+  const auto& g = world.geometry();
+  const double reach_cells = (radius_m + horizon_m) / g.resolution_m + 1.5;
+  const core::Vec2 c = g.world_to_grid(centre);
+  const int x0 = std::max(static_cast<int>(std::floor(c.x - reach_cells)), 0);
+  const int x1 = std::min(static_cast<int>(std::ceil(c.x + reach_cells)), g.width - 1);
+  const int y0 = std::max(static_cast<int>(std::floor(c.y - reach_cells)), 0);
+  const int y1 = std::min(static_cast<int>(std::ceil(c.y + reach_cells)), g.height - 1);
+  double nearest_sq = std::numeric_limits<double>::infinity();
+  for (int y = y0; y <= y1; ++y) {
+    for (int x = x0; x <= x1; ++x) {
+      if (world.at({x, y}) != core::kLethalCost) {
+        continue;
+      }
+      const double dx = std::max({static_cast<double>(x) - c.x, 0.0, c.x - (x + 1.0)});
+      const double dy = std::max({static_cast<double>(y) - c.y, 0.0, c.y - (y + 1.0)});
+      nearest_sq = std::min(nearest_sq, dx * dx + dy * dy);
+    }
+  }
+  const double gap = std::sqrt(nearest_sq) * g.resolution_m - radius_m;
+  return std::clamp(gap, 0.0, horizon_m);
+}
+
 bool MetricsRecorder::touches_world(const core::Grid<std::uint8_t>& world, core::Vec2 centre,
                                     double radius_m) noexcept {
   const auto& g = world.geometry();
@@ -87,6 +111,9 @@ void MetricsRecorder::record(double sim_time_s, double dt_s,
       squared_error_sum_[r.id] += std::pow(core::distance(r.estimate->position(), p), 2);
       ++estimate_count_[r.id];
     }
+    const double gap = world_gap_m(*in_.world, p, r.radius_m, kClearanceHorizonM);
+    m.min_clearance_m = clearance_seen_[r.id] ? std::min(m.min_clearance_m, gap) : gap;
+    clearance_seen_[r.id] = true;
     // World contact events.
     const bool touching = touches_world(*in_.world, p, r.radius_m);
     bool& was = touching_world_[r.id];
@@ -164,7 +191,8 @@ std::string to_json(const Metrics& m) {
                        {"prohibited_s", r.prohibited_s},
                        {"lane_violation_s", r.lane_violation_s},
                        {"wait_s", r.wait_s},
-                       {"loc_rmse_m", r.loc_rmse_m}};
+                       {"loc_rmse_m", r.loc_rmse_m},
+                       {"min_clearance_m", r.min_clearance_m}};
   }
   j["regions"] = nlohmann::ordered_json::object();
   for (const auto& [id, r] : m.regions) {

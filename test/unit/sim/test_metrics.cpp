@@ -148,5 +148,33 @@ TEST(Metrics, LocalizationRmseAndJsonFields) {
   }
 }
 
+TEST(Metrics, MinClearanceIsTheSmallestGapToAnOccupiedCellCappedAtTheHorizon) {
+  auto world = core::Grid<std::uint8_t>({200, 100, 0.1, {0, 0, 0}}, core::kFreeCost);
+  world.at({100, 50}) = core::kLethalCost;  // the square [10.0, 10.1] x [5.0, 5.1]
+  MetricsRecorder rec({"s", &world, nullptr, nullptr, {}});
+  double t = 0.0;
+  const auto at = [&](double x, double y) {
+    RobotSample s;
+    s.id = "a";
+    s.pose = {x, y, 0.0};
+    s.radius_m = 0.3;
+    return s;
+  };
+  rec.record(t += 0.1, 0.1, {at(3.0, 5.05)});  // far: capped at the horizon
+  EXPECT_NEAR(MetricsRecorder::world_gap_m(world, {3.0, 5.05}, 0.3, kClearanceHorizonM),
+              kClearanceHorizonM, 1e-9);
+  rec.record(t += 0.1, 0.1, {at(9.5, 5.05)});  // 0.5 m to the face, 0.2 m gap
+  EXPECT_NEAR(MetricsRecorder::world_gap_m(world, {9.5, 5.05}, 0.3, kClearanceHorizonM), 0.2, 1e-9);
+  rec.record(t += 0.1, 0.1, {at(10.4, 5.45)});  // diagonal: corner (10.1, 5.1) at 0.4610 m
+  EXPECT_NEAR(MetricsRecorder::world_gap_m(world, {10.4, 5.45}, 0.3, kClearanceHorizonM),
+              std::hypot(0.3, 0.35) - 0.3, 1e-9);
+  rec.record(t += 0.1, 0.1, {at(9.0, 5.05)});  // farther again: the minimum stays
+  const auto m = rec.finish(1.0, false);
+  EXPECT_NEAR(m.robots.at("a").min_clearance_m, std::hypot(0.3, 0.35) - 0.3, 1e-9);
+  EXPECT_NE(to_json(m).find("\"min_clearance_m\""), std::string::npos);
+  // Touching: zero, never negative.
+  EXPECT_EQ(MetricsRecorder::world_gap_m(world, {9.8, 5.05}, 0.3, kClearanceHorizonM), 0.0);
+}
+
 }  // namespace
 }  // namespace amr::sim

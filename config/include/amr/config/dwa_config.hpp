@@ -1,6 +1,9 @@
 #pragma once
 
 #include <filesystem>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "amr/core/result.hpp"
 
@@ -61,5 +64,23 @@ DwaConfig load_dwa_file(const std::filesystem::path& path);
 
 /// The same for reload paths: a bad file is an Error and the caller keeps its running values.
 core::Result<DwaConfig> try_load_dwa_file(const std::filesystem::path& path);
+
+/// The DWA keys as YAML text in config/dwa.yaml's layout (critics in their own section), so
+/// a tuned set can be written out and read back by load_dwa_file unchanged.
+std::string to_yaml_text(const DwaConfig& config);
+
+/// One parameter to change: a DWA key (a critic by its bare name, e.g. path_distance_bias, or
+/// as critics.path_distance_bias) and its value as YAML scalar text.
+struct DwaOverride {
+  std::string key;
+  std::string value;
+};
+
+/// `base` with `overrides` applied and validated exactly like a file (types, ranges,
+/// min <= max). An unknown key or a bad value is an Error naming `origin`, the key and what
+/// was expected; nothing is applied then.
+core::Result<DwaConfig> with_overrides(const DwaConfig& base,
+                                       const std::vector<DwaOverride>& overrides,
+                                       const std::string& origin);
 
 }  // namespace amr::config

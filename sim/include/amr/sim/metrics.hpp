@@ -31,7 +31,14 @@ struct RobotMetrics {
   double lane_violation_s = 0.0;
   double wait_s = 0.0;  ///< standing still (|v| < 0.05) with the plan unfinished
   double loc_rmse_m = 0.0;
+  /// Smallest gap [m] between the robot's circle and an occupied world cell over the run
+  /// (a field beyond DESIGN.md's list: amr tune ranks by it). Gaps of
+  /// kClearanceHorizonM or more count as kClearanceHorizonM; 0 while touching.
+  double min_clearance_m = 0.0;
 };
+
+/// The farthest [m] the clearance metric looks from a robot's circle.
+inline constexpr double kClearanceHorizonM = 1.0;
 
 struct RegionMetrics {
   int max_occupancy = 0;
@@ -75,6 +82,10 @@ class MetricsRecorder {
   /// Contact between a disc and an occupied world cell.
   static bool touches_world(const core::Grid<std::uint8_t>& world, core::Vec2 centre,
                             double radius_m) noexcept;
+  /// Gap [m] between the disc and the nearest occupied world cell (its square), at most
+  /// `horizon_m`; 0 when they touch.
+  static double world_gap_m(const core::Grid<std::uint8_t>& world, core::Vec2 centre,
+                            double radius_m, double horizon_m) noexcept;
 
  private:
   Inputs in_;
@@ -83,6 +94,7 @@ class MetricsRecorder {
   std::map<std::string, double> squared_error_sum_;
   std::map<std::string, std::uint64_t> estimate_count_;
   std::map<std::string, bool> touching_world_;
+  std::map<std::string, bool> clearance_seen_;
   std::map<std::pair<std::string, std::string>, bool> touching_pair_;
   std::map<std::string, std::map<std::string, bool>> inside_region_;
   bool have_separation_ = false;
