@@ -120,7 +120,8 @@ std::string keys_of(const YAML::Node& node, const std::string& prefix) {
   for (const auto& kv : node) {
     const auto key = kv.first.as<std::string>();
     if (kv.second.IsMap()) {
-      out += keys_of(kv.second, prefix + key + ".");
+      const std::string nested = keys_of(kv.second, prefix + key + ".");
+      out += (out.empty() || nested.empty() ? "" : ", ") + nested;
     } else {
       out += (out.empty() ? "" : ", ") + prefix + key;
     }
@@ -172,11 +173,13 @@ core::Result<DwaConfig> with_overrides(const DwaConfig& base,
   MapReader reader(root, "", sink);
   read_section(reader, config);
   if (!sink.empty()) {
-    try {
-      sink.throw_if_any();
-    } catch (const ConfigError& e) {
-      return core::make_error(core::ErrorCode::invalid_argument, e.what());
+    // The values came from the caller, not a file: no line numbers.
+    std::string message;
+    for (ConfigIssue issue : sink.issues()) {
+      issue.line = 0;
+      message += (message.empty() ? "" : "; ") + issue.to_string();
     }
+    return core::make_error(core::ErrorCode::invalid_argument, message);
   }
   return config;
 }

@@ -28,7 +28,9 @@ TEST(DwaOverrides, UnknownKeyIsRefusedAndListsTheKnownOnes) {
   ASSERT_FALSE(set);
   EXPECT_NE(set.error().message.find("--grid"), std::string::npos) << set.error().message;
   EXPECT_NE(set.error().message.find("\"max_speed\""), std::string::npos);
-  EXPECT_NE(set.error().message.find("critics.path_distance_bias"), std::string::npos);
+  EXPECT_NE(set.error().message.find("forward_prune_distance, critics.obstacle_scale"),
+            std::string::npos)
+      << set.error().message;
   // A section name is not a parameter.
   EXPECT_FALSE(with_overrides(DwaConfig{}, {{"critics", "1"}}, "--grid"));
 }
