@@ -1,10 +1,7 @@
 // HIL: driver and emulated wheel modules as separate processes over SocketCAN vcan0.
 // Runs inside scripts/hil-vm (see CMakeLists.txt); fails, never skips, without vcan0.
-#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -18,9 +15,8 @@
 
 #include "amr/firmware_if/canopen.hpp"
 #include "amr/hal/socket_can_bus.hpp"
+#include "amr/test_support/child_process.hpp"
 #include "amr/test_support/temp_dir.hpp"
-
-extern char** environ;
 
 namespace amr {
 namespace {
@@ -37,63 +33,7 @@ fs::path amr_binary() {
   return fs::read_symlink("/proc/self/exe").parent_path().parent_path() / "bin" / "amr";
 }
 
-/// A child process with stdout + stderr in a file; killed on destruction.
-class Process {
- public:
-  Process(std::vector<std::string> argv, const fs::path& out) : out_(out) {
-    posix_spawn_file_actions_t fa;
-    posix_spawn_file_actions_init(&fa);
-    posix_spawn_file_actions_addopen(&fa, 1, out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    posix_spawn_file_actions_adddup2(&fa, 1, 2);
-    std::vector<char*> args;
-    for (auto& a : argv)
-      args.push_back(a.data());
-    args.push_back(nullptr);
-    if (posix_spawnp(&pid_, args[0], &fa, nullptr, args.data(), environ) != 0)
-      pid_ = -1;
-    posix_spawn_file_actions_destroy(&fa);
-  }
-  ~Process() {
-    if (pid_ > 0 && !exited_) {
-      ::kill(pid_, SIGKILL);
-      (void)wait_for(5s);
-    }
-  }
-  bool started() const { return pid_ > 0; }
-  void signal(int sig) const {
-    if (pid_ > 0 && !exited_)
-      ::kill(pid_, sig);
-  }
-  /// Exit status, or -1 if still running after `timeout`, or 128+signal.
-  int wait_for(std::chrono::milliseconds timeout) {
-    const auto until = std::chrono::steady_clock::now() + timeout;
-    while (!exited_) {
-      int st = 0;
-      const pid_t r = ::waitpid(pid_, &st, WNOHANG);
-      if (r == pid_) {
-        exited_ = true;
-        status_ = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
-        break;
-      }
-      if (std::chrono::steady_clock::now() > until)
-        return -1;
-      ::usleep(5000);
-    }
-    return status_;
-  }
-  std::string output() const {
-    std::ifstream in(out_);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
-  }
-
- private:
-  pid_t pid_ = -1;
-  fs::path out_;
-  bool exited_ = false;
-  int status_ = -1;
-};
+using Process = test_support::ChildProcess;
 
 bool wait_until(auto pred, std::chrono::milliseconds timeout) {
   const auto until = std::chrono::steady_clock::now() + timeout;

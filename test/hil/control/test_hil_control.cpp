@@ -12,6 +12,7 @@
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <fstream>
 #include <functional>
 #include <memory>
 #include <optional>
@@ -19,15 +20,15 @@
 #include <vector>
 
 #include "amr/hal/socket_can_bus.hpp"
+#include "amr/test_support/child_process.hpp"
 #include "amr/test_support/temp_dir.hpp"
-#include "hil_process.hpp"
 
 namespace amr {
 namespace {
 
 namespace fs = std::filesystem;
 using namespace std::chrono_literals;
-using hil::Process;
+using Process = test_support::ChildProcess;
 
 // 20 Hz: what a TCG VM sustains for four processes exchanging SocketCAN frames (see
 // test/hil/can); the supervisor logic is rate-independent and unit-tested at 100 Hz.
@@ -202,11 +203,21 @@ class HilControl : public ::testing::Test {
     }
     return true;
   }
+  /// Commands `v` and returns once the odometry reports it. The 1 m/s^2 ramp takes 0.3 s of
+  /// loop time, but a TCG guest on a loaded host runs cycles late, so the speed is polled
+  /// (up to 8 s) rather than assumed after a fixed sleep.
   void drive_up_to_speed(double v) {
     const std::size_t before = lines_.size();
     command("twist " + std::to_string(v).substr(0, 4) + " 0");
     ASSERT_TRUE(await({"-> driving"}, before)) << drive_->output();
-    ::usleep(1200000);  // accelerate (1 m/s^2 limit) and settle
+    const auto until = std::chrono::steady_clock::now() + 8s;
+    do {
+      ::usleep(300000);
+      const auto st = await({"status state=driving"}, command("status"));
+      if (st && std::abs(field(line(*st).text, "v") - v) < 0.02) {
+        return;
+      }
+    } while (std::chrono::steady_clock::now() < until);
   }
 
   test_support::TempDir dir_;
