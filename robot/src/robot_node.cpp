@@ -277,7 +277,15 @@ void RobotNode::command(core::Nanoseconds now, const core::Twist2& twist) {
   controller_.command({twist, now});
 }
 
+void RobotNode::set_dwa_source(const planning::DwaParamsWatcher* source) noexcept {
+  dwa_source_ = source;
+  dwa_seen_ = 0;
+}
+
 void RobotNode::plan_cycle(core::Nanoseconds now) {
+  if (dwa_source_ != nullptr && dwa_source_->fetch_if_newer(dwa_seen_, dwa_live_)) {
+    dwa_.set_params(dwa_live_);
+  }
   apply_inbox(now);
   const core::Pose2 pose = this->pose();
   const control::ControlOutputs out = controller_.outputs();

@@ -1,3 +1,4 @@
 amr_add_test(test_robot_inbox SOURCES test_robot_inbox.cpp LIBS amr_robot LABELS unit THREADED)
 amr_add_test(test_robot_node_threaded SOURCES test_robot_node_threaded.cpp LIBS amr_robot
+             amr_test_support
              LABELS unit THREADED TIMEOUT 120)

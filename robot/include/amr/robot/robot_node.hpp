@@ -16,6 +16,7 @@
 #include "amr/firmware_if/wheel_module_driver.hpp"
 #include "amr/localization/amcl.hpp"
 #include "amr/localization/laser_scan.hpp"
+#include "amr/planning/dwa_params_watcher.hpp"
 #include "amr/planning/dwa_planner.hpp"
 #include "amr/planning/global_planner.hpp"
 #include "amr/planning/recovery.hpp"
@@ -98,6 +99,11 @@ class RobotNode {
   void set_mission(Mission mission);
   /// Clean stop: zero command, releases every region held or asked for.
   void shutdown(core::Nanoseconds now);
+  /// Live DWA parameters (amrd's dwa.yaml, reloaded when it changes or on SIGHUP): each
+  /// plan_cycle() starts by taking a newer set if there is one, lock-free and without
+  /// allocating. Null (the default) keeps robot.yaml's dwa section. Set before the threads
+  /// start; `source` outlives the node.
+  void set_dwa_source(const planning::DwaParamsWatcher* source) noexcept;
 
   // ---- any thread ---------------------------------------------------------------------------
   RobotStatus status() const;
@@ -148,6 +154,9 @@ class RobotNode {
   costmap::LaserScan scan_buffer_;  // localization thread: reused, so on_scan does not allocate
 
   // Planning thread state.
+  const planning::DwaParamsWatcher* dwa_source_ = nullptr;
+  std::uint64_t dwa_seen_ = 0;
+  config::DwaConfig dwa_live_{};
   Mission mission_;
   std::size_t step_ = 0;
   bool step_started_ = false;
