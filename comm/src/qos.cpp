@@ -29,6 +29,18 @@ TopicQosSpec topic_qos(Topic topic) {
       // Every ticket and reply counts; a burst (reconnect of a fleet) must not drop any.
       s.depth = 64;
       break;
+    case Topic::goal:
+      // A goal is a command: reliable; a few in flight if an operator sends them quickly.
+      s.depth = 8;
+      break;
+    case Topic::status:
+      // The newest status reaches a late `amr ctl robots` at once.
+      s.transient_local = true;
+      break;
+    case Topic::scan:
+      // Sensor data at 10 Hz: the next sweep replaces a lost one.
+      s.reliable = false;
+      break;
   }
   return s;
 }

@@ -1,6 +1,16 @@
 #include "amr/comm/topics.hpp"
 
 namespace amr::comm {
+namespace {
+
+std::string robot_topic(std::string_view robot_id, std::string_view leaf) {
+  std::string name;
+  name.reserve(robot_id.size() + leaf.size() + 1);
+  name.append("/").append(robot_id).append(leaf);
+  return name;
+}
+
+}  // namespace
 
 std::string ros_name(Topic topic, std::string_view robot_id) {
   switch (topic) {
@@ -12,12 +22,14 @@ std::string ros_name(Topic topic, std::string_view robot_id) {
       return "/lane_mask";
     case Topic::regions:
       return "/regions";
-    case Topic::pose: {
-      std::string name;
-      name.reserve(robot_id.size() + 6);
-      name.append("/").append(robot_id).append("/pose");
-      return name;
-    }
+    case Topic::pose:
+      return robot_topic(robot_id, "/pose");
+    case Topic::goal:
+      return robot_topic(robot_id, "/goal");
+    case Topic::status:
+      return robot_topic(robot_id, "/status");
+    case Topic::scan:
+      return robot_topic(robot_id, "/scan");
     case Topic::multi_robot:
       return "/multi_robot";
     case Topic::ticket:
@@ -48,6 +60,15 @@ bool valid_robot_id(std::string_view id) noexcept {
     }
   }
   return true;
+}
+
+}  // namespace amr::comm
+
+namespace amr::comm {
+
+bool per_robot(Topic topic) noexcept {
+  return topic == Topic::pose || topic == Topic::goal || topic == Topic::status ||
+         topic == Topic::scan;
 }
 
 }  // namespace amr::comm

@@ -307,6 +307,21 @@ void WheelModuleDriver::quick_stop(bool on) noexcept {
     command_.fill(0);
 }
 
+void WheelModuleDriver::set_disabled(bool on) noexcept {
+  disabled_ = on;
+  if (on)
+    command_.fill(0);
+}
+
+bool WheelModuleDriver::all_disabled() const noexcept {
+  for (std::size_t i = 0; i < config_.node_count; ++i) {
+    const State s = modules_[i].state;
+    if (!modules_[i].lost && (s == State::operation_enabled || s == State::quick_stop_active))
+      return false;
+  }
+  return true;
+}
+
 void WheelModuleDriver::latch_stop() noexcept {
   stop_latched_ = true;
   command_.fill(0);  // no stale command survives a stop: the caller must command again
@@ -334,6 +349,9 @@ bool WheelModuleDriver::all_enabled() const noexcept {
 std::uint16_t WheelModuleDriver::next_controlword(std::size_t i) const noexcept {
   const ModuleStatus& m = modules_[i];
   const bool hold = stop_latched_ || quick_stop_;
+  if (disabled_ && m.state != State::fault && m.state != State::fault_reaction_active) {
+    return m.state == State::quick_stop_active ? cia402::kCwDisableVoltage : cia402::kCwShutdown;
+  }
   switch (m.state) {
     case State::fault:
     case State::fault_reaction_active:
@@ -411,7 +429,7 @@ CycleStatus WheelModuleDriver::begin_cycle(Nanoseconds now) noexcept {
     if (m.lost)
       continue;  // never command a module we cannot hear
     const std::uint16_t cw = next_controlword(i);
-    const bool drive = !hold && m.state == State::operation_enabled;
+    const bool drive = !hold && !disabled_ && m.state == State::operation_enabled;
     const std::int32_t target = drive ? command_[i] : 0;
     const std::uint32_t values[] = {cw, static_cast<std::uint32_t>(target)};
     canopen::PdoMapping map;

@@ -267,7 +267,7 @@ void RobotNode::publish_pose(core::Nanoseconds now, const core::Pose2& pose,
   sample.pose = pose;
   sample.twist = velocity;
   sample.radius_m = padded_radius(options_.config);
-  sample.stamp_ns = now.count();
+  sample.stamp_ns = now.count() + options_.stamp_offset_ns;
   if (auto s = port_.publish_pose(sample); !s) {
     last_problem_ = "pose not published: " + s.error().message;
   }

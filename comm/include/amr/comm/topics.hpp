@@ -16,14 +16,20 @@ enum class Topic {
   ticket,
   ticket_reply,
   region_state,
+  goal,    ///< one per robot: /<robot>/goal (operator -> amrd)
+  status,  ///< one per robot: /<robot>/status (amrd -> operators)
+  scan,    ///< one per robot: /<robot>/scan (lidar driver or simulator -> amrd)
 };
 
-/// ROS 2 name of a topic ("/map", "/amr_a/pose"); `robot_id` is used for Topic::pose only.
+/// ROS 2 name of a topic ("/map", "/amr_a/pose"); `robot_id` is used for the per-robot topics
+/// (pose, goal, status, scan) only.
 std::string ros_name(Topic topic, std::string_view robot_id = {});
 /// DDS topic name under the ROS 2 mapping: "rt" + ROS name ("rt/map", "rt/amr_a/pose").
 std::string dds_name(Topic topic, std::string_view robot_id = {});
 /// A robot id usable in a topic name: non-empty, [A-Za-z0-9_], not starting with a digit
 /// (the ROS 2 name rules), so /<robot>/pose is a valid name.
 bool valid_robot_id(std::string_view robot_id) noexcept;
+/// True for the topics named after one robot (/<robot>/...).
+bool per_robot(Topic topic) noexcept;
 
 }  // namespace amr::comm

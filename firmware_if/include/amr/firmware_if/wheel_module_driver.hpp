@@ -114,6 +114,12 @@ class WheelModuleDriver {
   void set_velocity(std::size_t index, std::int32_t velocity) noexcept;
   /// Holds every wheel stopped (quick stop) while `on`.
   void quick_stop(bool on) noexcept;
+  /// Powers the drives off while `on` (clean shutdown): target velocity 0 and controlword
+  /// "shutdown" (CiA 402 transition 8: operation enabled -> ready to switch on, power stage
+  /// off), "disable voltage" from quick stop active. Off again: they are re-enabled as at boot.
+  void set_disabled(bool on) noexcept;
+  /// True when no module is operation enabled or quick stop active (the drives are off).
+  bool all_disabled() const noexcept;
   /// Rising edge on controlword bit 7 for faulted modules; releases the stop once no module
   /// reports a fault. Lost modules need boot() again: returns false while one is lost.
   bool fault_reset() noexcept;
@@ -184,6 +190,7 @@ class WheelModuleDriver {
   bool booted_ = false;
   bool stop_latched_ = false;
   bool quick_stop_ = false;
+  bool disabled_ = false;
   bool reset_requested_ = false;
   core::Nanoseconds next_master_heartbeat_{0};
   DriverStats stats_{};

@@ -38,6 +38,10 @@ struct RobotNodeOptions {
   double initial_sigma_yaw_rad = 0.1;
   std::uint64_t session = 1;  ///< increases across restarts (RegionClient)
   std::uint64_t amcl_seed = 0x5EEDA3C1ULL;
+  /// [ns] added to the step clock's `now` for the pose's stamp_ns: amrd runs its steps on
+  /// CLOCK_MONOTONIC and passes (CLOCK_REALTIME - CLOCK_MONOTONIC) so /<robot>/pose carries
+  /// wall time as DESIGN.md says; the simulator leaves 0 (simulated time).
+  std::int64_t stamp_offset_ns = 0;
 };
 
 /// What status shows: the robot's own view of itself.

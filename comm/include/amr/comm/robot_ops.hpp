@@ -1,0 +1,102 @@
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "amr/comm/ports.hpp"
+#include "amr/config/comm_config.hpp"
+#include "amr/core/pose.hpp"
+#include "amr/core/result.hpp"
+
+namespace amr::comm {
+
+/// A navigation goal for one robot (`/<robot>/goal`); it replaces the robot's mission.
+struct GoalSample {
+  std::string robot_id;
+  std::uint64_t seq = 0;      ///< the sender's id of this goal, > 0; echoed in the status
+  std::int64_t stamp_ns = 0;  ///< [ns] source time, CLOCK_REALTIME
+  core::Pose2 goal{};         ///< [m, m, rad] map frame
+};
+
+/// What a robot says about itself (`/<robot>/status`), see RobotStatus in amr_msgs.idl.
+struct RobotStatusSample {
+  std::string robot_id;
+  std::int64_t stamp_ns = 0;  ///< [ns] CLOCK_REALTIME
+  std::string state;          ///< robot::NodeState name
+  core::Pose2 pose{};         ///< [m, m, rad] localized, map frame
+  core::Twist2 velocity{};    ///< [m/s, rad/s]
+  bool localized = false;
+  std::uint32_t step = 0;  ///< index of the mission step being executed
+  std::uint32_t steps = 0;
+  bool mission_done = false;
+  std::uint32_t failed_steps = 0;
+  std::string waiting_for;  ///< region id while waiting_for_region
+  std::string safety;       ///< control::SafetyState name
+  std::string stop_reason;  ///< control::StopReason name
+  std::string faults;       ///< wheel-module faults, "" when none
+  std::string last_problem;
+  std::uint64_t goal_seq = 0;  ///< the last goal received, 0 = none
+  std::string goal_result;     ///< "accepted" | "rejected" | ""
+  std::string goal_reason;     ///< why rejected
+};
+
+/// One lidar sweep (`/<robot>/scan`), sensor_msgs/LaserScan layout.
+struct ScanSample {
+  std::int64_t stamp_ns = 0;  ///< [ns] when the sweep was taken
+  float angle_min_rad = 0.0F;
+  float angle_increment_rad = 0.0F;
+  float range_min_m = 0.0F;
+  float range_max_m = 0.0F;  ///< > range_min_m
+  core::Pose2 sensor_pose{};  ///< [m, m, rad] mounting pose on the robot base
+  std::vector<float> ranges_m;  ///< NaN = no measurement, +inf = no return
+};
+
+/// [beams] the most a scan may have on the wire; more is rejected as oversized.
+inline constexpr std::size_t kMaxScanBeams = 100'000;
+
+struct DaemonHandlers {
+  std::function<void(const GoalSample&)> on_goal;
+  /// A goal that failed validation on arrival (NaN, wrong robot, seq 0): `seq` as received.
+  std::function<void(std::uint64_t seq, const std::string& reason)> on_bad_goal;
+  std::function<void(const ScanSample&)> on_scan;
+  std::function<void(const Rejection&)> on_rejected;  ///< any other dropped message (scans)
+};
+
+/// The robot daemon's operator side: goals and scans in, status out. Handlers run on Fast DDS
+/// listener threads and must not block.
+class DaemonPort {
+ public:
+  virtual ~DaemonPort() = default;
+  /// `with_scans`: also subscribe to `/<robot>/scan`.
+  virtual core::Status start(DaemonHandlers handlers, bool with_scans) = 0;
+  virtual core::Status publish_status(const RobotStatusSample& status) = 0;
+};
+
+/// An operator's side (`amr ctl goto`, `amr ctl robots`, tests): goals out, status in.
+class OperatorPort {
+ public:
+  virtual ~OperatorPort() = default;
+  /// Starts listening to `/<robot_id>/status`; `on_status` runs on a listener thread.
+  virtual core::Status watch_status(const std::string& robot_id,
+                                    std::function<void(const RobotStatusSample&)> on_status) = 0;
+  /// Readers of `/<robot_id>/goal` matched so far (0 while the robot is not discovered).
+  virtual int goal_readers(const std::string& robot_id) = 0;
+  virtual core::Status send_goal(const GoalSample& goal) = 0;
+  /// For a lidar driver, a simulator or a test: publishes on `/<robot_id>/scan`.
+  virtual core::Status publish_scan(const std::string& robot_id, const ScanSample& scan) = 0;
+};
+
+core::Result<std::unique_ptr<DaemonPort>> make_dds_daemon_port(const config::CommConfig& config,
+                                                               const std::string& robot_id);
+core::Result<std::unique_ptr<OperatorPort>> make_dds_operator_port(
+    const config::CommConfig& config, const std::string& name = "amr_operator");
+
+// Converters, validating in both directions (messages name the field and what was expected).
+core::Status check_goal(const GoalSample& goal);
+core::Status check_status(const RobotStatusSample& status);
+core::Status check_scan(const ScanSample& scan);
+
+}  // namespace amr::comm

@@ -1,0 +1,422 @@
+#include "amr/comm/robot_ops.hpp"
+
+#include <cmath>
+#include <map>
+#include <mutex>
+
+#include "amr/comm/participant.hpp"
+#include "amr/comm/typed_pubsub.hpp"
+#include "amr/msg/amr_msgsPubSubTypes.h"
+
+namespace amr::comm {
+namespace {
+
+core::Error invalid(const std::string& what) {
+  return core::make_error(core::ErrorCode::invalid_argument, what);
+}
+
+std::string number(double v) {
+  return std::isnan(v) ? "nan" : std::to_string(v);
+}
+
+core::Status finite_field(double v, const char* field) {
+  if (!std::isfinite(v)) {
+    return invalid(std::string(field) + ": expected a finite number, got " + number(v));
+  }
+  return {};
+}
+
+core::Status check_id(const std::string& id, const char* field) {
+  if (!valid_robot_id(id)) {
+    return invalid(std::string(field) + ": \"" + id +
+                   "\" is not a valid robot id ([A-Za-z_][A-Za-z0-9_]*)");
+  }
+  return {};
+}
+
+std::uint64_t unsigned_stamp(std::int64_t v) {
+  return static_cast<std::uint64_t>(v < 0 ? 0 : v);
+}
+
+msg::Goal to_msg(const GoalSample& g) {
+  msg::Goal m;
+  m.robot_id(g.robot_id);
+  m.seq(g.seq);
+  m.stamp_ns(unsigned_stamp(g.stamp_ns));
+  m.x_m(g.goal.x);
+  m.y_m(g.goal.y);
+  m.yaw_rad(g.goal.yaw);
+  return m;
+}
+
+GoalSample from_msg(const msg::Goal& m) {
+  GoalSample g;
+  g.robot_id = m.robot_id();
+  g.seq = m.seq();
+  g.stamp_ns = static_cast<std::int64_t>(m.stamp_ns());
+  g.goal = {m.x_m(), m.y_m(), m.yaw_rad()};
+  return g;
+}
+
+msg::RobotStatus to_msg(const RobotStatusSample& s) {
+  msg::RobotStatus m;
+  m.robot_id(s.robot_id);
+  m.stamp_ns(unsigned_stamp(s.stamp_ns));
+  m.state(s.state);
+  m.x_m(s.pose.x);
+  m.y_m(s.pose.y);
+  m.yaw_rad(s.pose.yaw);
+  m.v_mps(s.velocity.v);
+  m.w_radps(s.velocity.w);
+  m.localized(s.localized);
+  m.step(s.step);
+  m.steps(s.steps);
+  m.mission_done(s.mission_done);
+  m.failed_steps(s.failed_steps);
+  m.waiting_for(s.waiting_for);
+  m.safety(s.safety);
+  m.stop_reason(s.stop_reason);
+  m.faults(s.faults);
+  m.last_problem(s.last_problem);
+  m.goal_seq(s.goal_seq);
+  m.goal_result(s.goal_result);
+  m.goal_reason(s.goal_reason);
+  return m;
+}
+
+RobotStatusSample from_msg(const msg::RobotStatus& m) {
+  RobotStatusSample s;
+  s.robot_id = m.robot_id();
+  s.stamp_ns = static_cast<std::int64_t>(m.stamp_ns());
+  s.state = m.state();
+  s.pose = {m.x_m(), m.y_m(), m.yaw_rad()};
+  s.velocity = {m.v_mps(), m.w_radps()};
+  s.localized = m.localized();
+  s.step = m.step();
+  s.steps = m.steps();
+  s.mission_done = m.mission_done();
+  s.failed_steps = m.failed_steps();
+  s.waiting_for = m.waiting_for();
+  s.safety = m.safety();
+  s.stop_reason = m.stop_reason();
+  s.faults = m.faults();
+  s.last_problem = m.last_problem();
+  s.goal_seq = m.goal_seq();
+  s.goal_result = m.goal_result();
+  s.goal_reason = m.goal_reason();
+  return s;
+}
+
+msg::LaserScan to_msg(const ScanSample& s) {
+  msg::LaserScan m;
+  m.stamp_ns(unsigned_stamp(s.stamp_ns));
+  m.angle_min_rad(s.angle_min_rad);
+  m.angle_increment_rad(s.angle_increment_rad);
+  m.range_min_m(s.range_min_m);
+  m.range_max_m(s.range_max_m);
+  m.sensor_x_m(s.sensor_pose.x);
+  m.sensor_y_m(s.sensor_pose.y);
+  m.sensor_yaw_rad(s.sensor_pose.yaw);
+  m.ranges_m(s.ranges_m);
+  return m;
+}
+
+ScanSample from_msg(msg::LaserScan&& m) {
+  ScanSample s;
+  s.stamp_ns = static_cast<std::int64_t>(m.stamp_ns());
+  s.angle_min_rad = m.angle_min_rad();
+  s.angle_increment_rad = m.angle_increment_rad();
+  s.range_min_m = m.range_min_m();
+  s.range_max_m = m.range_max_m();
+  s.sensor_pose = {m.sensor_x_m(), m.sensor_y_m(), m.sensor_yaw_rad()};
+  s.ranges_m = std::move(m.ranges_m());
+  return s;
+}
+
+template <class M, class P>
+using WriterPtr = std::unique_ptr<Writer<M, P>>;
+template <class M, class P>
+using ReaderPtr = std::unique_ptr<Reader<M, P>>;
+
+class DdsDaemonPort final : public DaemonPort {
+ public:
+  explicit DdsDaemonPort(std::string robot_id) : robot_id_(std::move(robot_id)) {}
+
+  core::Status init(const config::CommConfig& config) {
+    auto p = Participant::create(config, robot_id_ + "_daemon", robot_id_);
+    if (!p) {
+      return p.error();
+    }
+    participant_ = *p;
+    auto w = Writer<msg::RobotStatus, msg::RobotStatusPubSubType>::create(
+        participant_, Topic::status, robot_id_);
+    if (!w) {
+      return w.error();
+    }
+    status_ = std::move(*w);
+    return {};
+  }
+
+  core::Status start(DaemonHandlers handlers, bool with_scans) override {
+    h_ = std::move(handlers);
+    auto on_goal = [this](msg::Goal&& m, const SampleMeta&) {
+      GoalSample g = from_msg(m);
+      core::Status ok = check_goal(g);
+      if (ok && g.robot_id != robot_id_) {
+        ok = invalid("goal.robot_id: \"" + g.robot_id + "\" on the goal topic of " + robot_id_);
+      }
+      if (!ok) {
+        if (h_.on_bad_goal) {
+          h_.on_bad_goal(g.seq, ok.error().message);
+        }
+        return;
+      }
+      if (h_.on_goal) {
+        h_.on_goal(g);
+      }
+    };
+    auto goals = Reader<msg::Goal, msg::GoalPubSubType>::create(participant_, Topic::goal,
+                                                               robot_id_, on_goal);
+    if (!goals) {
+      return goals.error();
+    }
+    goal_ = std::move(*goals);
+    if (with_scans) {
+      auto on_scan = [this](msg::LaserScan&& m, const SampleMeta&) {
+        if (m.ranges_m().size() > kMaxScanBeams) {
+          if (h_.on_rejected) {
+            h_.on_rejected(Rejection{Topic::scan, "scan.ranges_m: " +
+                                                      std::to_string(m.ranges_m().size()) +
+                                                      " beams, at most " +
+                                                      std::to_string(kMaxScanBeams)});
+          }
+          return;
+        }
+        ScanSample s = from_msg(std::move(m));
+        if (auto ok = check_scan(s); !ok) {
+          if (h_.on_rejected) {
+            h_.on_rejected(Rejection{Topic::scan, ok.error().message});
+          }
+          return;
+        }
+        if (h_.on_scan) {
+          h_.on_scan(s);
+        }
+      };
+      auto scans = Reader<msg::LaserScan, msg::LaserScanPubSubType>::create(
+          participant_, Topic::scan, robot_id_, on_scan);
+      if (!scans) {
+        return scans.error();
+      }
+      scan_ = std::move(*scans);
+    }
+    return {};
+  }
+
+  core::Status publish_status(const RobotStatusSample& s) override {
+    if (auto ok = check_status(s); !ok) {
+      return ok;
+    }
+    if (s.robot_id != robot_id_) {
+      return invalid("status of \"" + s.robot_id + "\" sent by " + robot_id_);
+    }
+    if (!status_->write(to_msg(s))) {
+      return core::make_error(core::ErrorCode::io_error,
+                              "write on " + dds_name(Topic::status, robot_id_) + " failed");
+    }
+    return {};
+  }
+
+  ~DdsDaemonPort() override {
+    // Readers first: their listeners use h_.
+    goal_.reset();
+    scan_.reset();
+  }
+
+ private:
+  std::string robot_id_;
+  std::shared_ptr<Participant> participant_;
+  DaemonHandlers h_;
+  WriterPtr<msg::RobotStatus, msg::RobotStatusPubSubType> status_;
+  ReaderPtr<msg::Goal, msg::GoalPubSubType> goal_;
+  ReaderPtr<msg::LaserScan, msg::LaserScanPubSubType> scan_;
+};
+
+class DdsOperatorPort final : public OperatorPort {
+ public:
+  core::Status init(const config::CommConfig& config, const std::string& name) {
+    auto p = Participant::create(config, name);
+    if (!p) {
+      return p.error();
+    }
+    participant_ = *p;
+    return {};
+  }
+
+  core::Status watch_status(const std::string& robot_id,
+                            std::function<void(const RobotStatusSample&)> on_status) override {
+    if (auto ok = check_id(robot_id, "robot id"); !ok) {
+      return ok;
+    }
+    auto cb = [on_status = std::move(on_status)](msg::RobotStatus&& m, const SampleMeta&) {
+      const RobotStatusSample s = from_msg(m);
+      if (check_status(s) && on_status) {
+        on_status(s);
+      }
+    };
+    auto r = Reader<msg::RobotStatus, msg::RobotStatusPubSubType>::create(
+        participant_, Topic::status, robot_id, std::move(cb));
+    if (!r) {
+      return r.error();
+    }
+    const std::lock_guard lock(mutex_);
+    status_readers_.push_back(std::move(*r));
+    return {};
+  }
+
+  int goal_readers(const std::string& robot_id) override {
+    auto w = goal_writer(robot_id);
+    return w ? (*w)->matched() : 0;
+  }
+
+  core::Status send_goal(const GoalSample& goal) override {
+    if (auto ok = check_goal(goal); !ok) {
+      return ok;
+    }
+    auto w = goal_writer(goal.robot_id);
+    if (!w) {
+      return w.error();
+    }
+    if (!(*w)->write(to_msg(goal))) {
+      return core::make_error(core::ErrorCode::io_error,
+                              "write on " + dds_name(Topic::goal, goal.robot_id) + " failed");
+    }
+    return {};
+  }
+
+  core::Status publish_scan(const std::string& robot_id, const ScanSample& scan) override {
+    if (auto ok = check_id(robot_id, "robot id"); !ok) {
+      return ok;
+    }
+    if (auto ok = check_scan(scan); !ok) {
+      return ok;
+    }
+    const std::lock_guard lock(mutex_);
+    auto& w = scan_writers_[robot_id];
+    if (!w) {
+      auto made = Writer<msg::LaserScan, msg::LaserScanPubSubType>::create(participant_,
+                                                                            Topic::scan, robot_id);
+      if (!made) {
+        scan_writers_.erase(robot_id);
+        return made.error();
+      }
+      w = std::move(*made);
+    }
+    if (!w->write(to_msg(scan))) {
+      return core::make_error(core::ErrorCode::io_error,
+                              "write on " + dds_name(Topic::scan, robot_id) + " failed");
+    }
+    return {};
+  }
+
+  ~DdsOperatorPort() override {
+    const std::lock_guard lock(mutex_);
+    status_readers_.clear();
+  }
+
+ private:
+  using GoalWriter = Writer<msg::Goal, msg::GoalPubSubType>;
+
+  core::Result<GoalWriter*> goal_writer(const std::string& robot_id) {
+    if (auto ok = check_id(robot_id, "goal.robot_id"); !ok) {
+      return ok.error();
+    }
+    const std::lock_guard lock(mutex_);
+    auto& w = goal_writers_[robot_id];
+    if (!w) {
+      auto made = GoalWriter::create(participant_, Topic::goal, robot_id);
+      if (!made) {
+        goal_writers_.erase(robot_id);
+        return made.error();
+      }
+      w = std::move(*made);
+    }
+    return w.get();
+  }
+
+  std::shared_ptr<Participant> participant_;
+  std::mutex mutex_;
+  std::map<std::string, std::unique_ptr<GoalWriter>> goal_writers_;
+  std::map<std::string, WriterPtr<msg::LaserScan, msg::LaserScanPubSubType>> scan_writers_;
+  std::vector<ReaderPtr<msg::RobotStatus, msg::RobotStatusPubSubType>> status_readers_;
+};
+
+}  // namespace
+
+core::Status check_goal(const GoalSample& g) {
+  if (auto ok = check_id(g.robot_id, "goal.robot_id"); !ok) {
+    return ok;
+  }
+  if (g.seq == 0) {
+    return invalid("goal.seq: expected > 0, got 0");
+  }
+  for (const auto& [v, field] : {std::pair{g.goal.x, "goal.x_m"}, std::pair{g.goal.y, "goal.y_m"},
+                                 std::pair{g.goal.yaw, "goal.yaw_rad"}}) {
+    if (auto ok = finite_field(v, field); !ok) {
+      return ok;
+    }
+  }
+  return {};
+}
+
+core::Status check_status(const RobotStatusSample& s) {
+  if (auto ok = check_id(s.robot_id, "status.robot_id"); !ok) {
+    return ok;
+  }
+  if (!core::is_finite(s.pose) || !core::is_finite(s.velocity)) {
+    return invalid("status: non-finite pose or velocity from " + s.robot_id);
+  }
+  return {};
+}
+
+core::Status check_scan(const ScanSample& s) {
+  if (!std::isfinite(s.angle_min_rad) || !std::isfinite(s.angle_increment_rad)) {
+    return invalid("scan.angle_min_rad / angle_increment_rad: expected finite numbers");
+  }
+  if (!(s.range_min_m >= 0.0F) || !(s.range_max_m > s.range_min_m) ||
+      !std::isfinite(s.range_max_m)) {
+    return invalid("scan.range_max_m: expected finite and > range_min_m >= 0, got [" +
+                   number(s.range_min_m) + ", " + number(s.range_max_m) + "]");
+  }
+  if (!core::is_finite(s.sensor_pose)) {
+    return invalid("scan.sensor_x_m / sensor_y_m / sensor_yaw_rad: expected finite numbers");
+  }
+  if (s.ranges_m.empty() || s.ranges_m.size() > kMaxScanBeams) {
+    return invalid("scan.ranges_m: expected 1.." + std::to_string(kMaxScanBeams) + " beams, got " +
+                   std::to_string(s.ranges_m.size()));
+  }
+  return {};
+}
+
+core::Result<std::unique_ptr<DaemonPort>> make_dds_daemon_port(const config::CommConfig& config,
+                                                               const std::string& robot_id) {
+  if (auto ok = check_id(robot_id, "robot id"); !ok) {
+    return ok.error();
+  }
+  auto port = std::make_unique<DdsDaemonPort>(robot_id);
+  if (auto s = port->init(config); !s) {
+    return s.error();
+  }
+  return std::unique_ptr<DaemonPort>(std::move(port));
+}
+
+core::Result<std::unique_ptr<OperatorPort>> make_dds_operator_port(
+    const config::CommConfig& config, const std::string& name) {
+  auto port = std::make_unique<DdsOperatorPort>();
+  if (auto s = port->init(config, name); !s) {
+    return s.error();
+  }
+  return std::unique_ptr<OperatorPort>(std::move(port));
+}
+
+}  // namespace amr::comm

@@ -1,0 +1,105 @@
+#include "amr/robot/robot_threads.hpp"
+
+namespace amr::robot {
+
+RobotThreads::RobotThreads(RobotNode& node, Options options)
+    : node_(node), options_(std::move(options)) {}
+
+RobotThreads::~RobotThreads() {
+  stop_planning();
+  stop_control();
+}
+
+void RobotThreads::start() {
+  control::PeriodicLoop::Options c;
+  c.name = std::string(kRobotThreads[0].name);
+  c.rate_hz = options_.control_rate_hz;
+  c.realtime = options_.control_realtime;
+  c.publish_every = std::max(1, static_cast<int>(options_.control_rate_hz / 10.0));
+  control_ = std::make_unique<control::PeriodicLoop>(
+      c, [this](core::Nanoseconds now) { node_.control_cycle(now); });
+  control_->start();
+
+  stop_localization_ = false;
+  localization_ = std::thread([this] { localization_loop(); });
+
+  control::PeriodicLoop::Options m;
+  m.name = std::string(kRobotThreads[2].name);
+  m.rate_hz = options_.costmap_rate_hz;
+  costmap_ = std::make_unique<control::PeriodicLoop>(
+      m, [this](core::Nanoseconds now) { node_.compose(now); });
+  costmap_->start();
+
+  control::PeriodicLoop::Options p;
+  p.name = std::string(kRobotThreads[3].name);
+  p.rate_hz = options_.planning_rate_hz;
+  planning_ = std::make_unique<control::PeriodicLoop>(p, [this](core::Nanoseconds now) {
+    if (options_.before_plan) {
+      options_.before_plan(now);
+    }
+    node_.plan_cycle(now);
+    if (options_.after_plan) {
+      options_.after_plan(now);
+    }
+  });
+  planning_->start();
+}
+
+void RobotThreads::stop_planning() {
+  if (planning_) {
+    planning_->stop();
+  }
+  if (costmap_) {
+    costmap_->stop();
+  }
+  {
+    const std::lock_guard lock(scan_mutex_);
+    stop_localization_ = true;
+  }
+  scan_ready_.notify_all();
+  if (localization_.joinable()) {
+    localization_.join();
+  }
+}
+
+void RobotThreads::stop_control() {
+  if (control_) {
+    control_->stop();
+  }
+}
+
+void RobotThreads::post_scan(const localization::LaserScan& scan) {
+  {
+    const std::lock_guard lock(scan_mutex_);
+    pending_scan_ = scan;
+  }
+  scan_ready_.notify_one();
+}
+
+void RobotThreads::localization_loop() {
+  localization::LaserScan scan;
+  for (;;) {
+    {
+      std::unique_lock lock(scan_mutex_);
+      scan_ready_.wait(lock, [this] { return stop_localization_ || pending_scan_.has_value(); });
+      if (stop_localization_) {
+        return;
+      }
+      scan = std::move(*pending_scan_);
+      pending_scan_.reset();
+    }
+    node_.on_scan(scan, clock_.now());
+    scans_processed_.fetch_add(1, std::memory_order_acq_rel);
+  }
+}
+
+const std::string& RobotThreads::realtime_refused() const noexcept {
+  static const std::string kNotStarted;
+  return control_ ? control_->realtime_refused() : kNotStarted;
+}
+
+control::LoopTimingStats RobotThreads::control_stats() const noexcept {
+  return control_ ? control_->stats() : control::LoopTimingStats{};
+}
+
+}  // namespace amr::robot
