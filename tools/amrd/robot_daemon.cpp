@@ -1,0 +1,252 @@
+#include "robot_daemon.hpp"
+
+#include <ctime>
+#include <iostream>
+#include <optional>
+#include <thread>
+
+#include "amr/comm/dds_ports.hpp"
+#include "amr/comm/robot_ops.hpp"
+#include "amr/firmware_if/emulator/virtual_wheel_rig.hpp"
+#include "amr/hal/socket_can_bus.hpp"
+#include "amr/robot/operator_link.hpp"
+#include "amr/robot/robot_threads.hpp"
+#include "daemon_log.hpp"
+#include "shutdown.hpp"
+
+namespace amr::tools {
+namespace {
+
+using namespace std::chrono_literals;
+
+std::int64_t clock_ns(clockid_t id) {
+  timespec ts{};
+  ::clock_gettime(id, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+
+int fail(const std::string& what) {
+  std::cerr << "amrd: " << what << "\n";
+  return 1;
+}
+
+/// What is worth a new status sample at once (the rest goes out at 2 Hz).
+bool status_changed(const comm::RobotStatusSample& a, const comm::RobotStatusSample& b) {
+  return a.state != b.state || a.step != b.step || a.steps != b.steps ||
+         a.mission_done != b.mission_done || a.waiting_for != b.waiting_for ||
+         a.safety != b.safety || a.faults != b.faults || a.goal_seq != b.goal_seq ||
+         a.goal_result != b.goal_result || a.last_problem != b.last_problem;
+}
+
+/// The planning thread's operator work: goals in before plan_cycle(), status out after it.
+class OperatorDesk {
+ public:
+  OperatorDesk(robot::RobotNode& node, robot::RobotInbox& inbox, robot::GoalIntake& goals,
+               comm::DaemonPort& port, std::int64_t wall_offset_ns)
+      : node_(node), inbox_(inbox), goals_(goals), port_(port), wall_offset_ns_(wall_offset_ns) {}
+
+  void before_plan(core::Nanoseconds /*now*/) {
+    if (!goals_.pending()) {
+      return;
+    }
+    const auto map = inbox_.latest_map();  // a copy, taken only when a goal waits
+    for (const auto& d : goals_.apply(node_, map->grid)) {
+      if (d.accepted) {
+        daemon_log("goal %llu accepted: (%.3f, %.3f, %.3f)", static_cast<unsigned long long>(d.seq),
+                   d.goal.x, d.goal.y, d.goal.yaw);
+      } else {
+        daemon_log("goal %llu rejected: %s", static_cast<unsigned long long>(d.seq),
+                   d.reason.c_str());
+      }
+      last_goal_ = d;
+    }
+  }
+
+  void after_plan(core::Nanoseconds now) {
+    const robot::RobotStatus s = node_.status();
+    comm::RobotStatusSample sample = robot::make_status(
+        node_.id(), s, node_.control_outputs(), last_goal_, now.count() + wall_offset_ns_);
+    const bool changed = !published_ || status_changed(*published_, sample);
+    if (changed && published_) {
+      log_transitions(*published_, sample);
+    }
+    if (changed || now - last_publish_ >= 500ms) {
+      if (auto ok = port_.publish_status(sample); !ok && !status_failed_) {
+        daemon_log("status not published: %s", ok.error().message.c_str());
+        status_failed_ = true;
+      }
+      last_publish_ = now;
+      published_ = std::move(sample);
+    }
+  }
+
+ private:
+  static void log_transitions(const comm::RobotStatusSample& was,
+                              const comm::RobotStatusSample& is) {
+    if (was.state != is.state) {
+      daemon_log("state %s%s%s (%.2f, %.2f)", is.state.c_str(),
+                 is.waiting_for.empty() ? "" : " for ", is.waiting_for.c_str(), is.pose.x,
+                 is.pose.y);
+    }
+    if (is.mission_done && !was.mission_done && is.steps > 0) {
+      daemon_log(is.failed_steps > was.failed_steps ? "goal failed at (%.2f, %.2f): %s"
+                                                    : "goal reached at (%.2f, %.2f)%s",
+                 is.pose.x, is.pose.y,
+                 is.failed_steps > was.failed_steps ? is.last_problem.c_str() : "");
+    }
+    if (is.faults != was.faults) {
+      daemon_log("faults: %s", is.faults.empty() ? "none" : is.faults.c_str());
+    }
+    if (is.last_problem != was.last_problem && !is.last_problem.empty()) {
+      daemon_log("problem: %s", is.last_problem.c_str());
+    }
+  }
+
+  robot::RobotNode& node_;
+  robot::RobotInbox& inbox_;
+  robot::GoalIntake& goals_;
+  comm::DaemonPort& port_;
+  std::int64_t wall_offset_ns_;
+  std::optional<robot::GoalDecision> last_goal_;
+  std::optional<comm::RobotStatusSample> published_;
+  core::Nanoseconds last_publish_{0};
+  bool status_failed_ = false;
+};
+
+}  // namespace
+
+int run_robot_daemon(const DaemonOptions& o, const std::atomic<bool>& stop) {
+  const config::RobotConfig& cfg = o.config;
+  core::SteadyClock clock;
+  // Declared before the ports: their listener threads write here until the ports are gone.
+  robot::RobotInbox inbox;
+  robot::GoalIntake goals;
+  const std::int64_t wall_offset_ns = clock_ns(CLOCK_REALTIME) - clock_ns(CLOCK_MONOTONIC);
+
+  // Wheel modules: SocketCAN, or both emulated on an in-process bus.
+  std::unique_ptr<firmware_if::emulator::VirtualWheelRig> rig;
+  std::unique_ptr<hal::SocketCanBus> socket_bus;
+  hal::CanBus* bus = nullptr;
+  if (o.can == "virtual") {
+    rig = std::make_unique<firmware_if::emulator::VirtualWheelRig>(cfg.can, cfg.wheels, clock);
+    rig->start();
+    bus = &rig->master_port();
+  } else {
+    auto opened = hal::SocketCanBus::open(o.can);
+    if (!opened) {
+      return fail("--can " + o.can + ": " + opened.error().message);
+    }
+    socket_bus = std::move(*opened);
+    bus = socket_bus.get();
+  }
+
+  // DDS: the traffic-server side (RobotPort) and the operator side (DaemonPort).
+  auto robot_port = comm::make_dds_robot_port(cfg.comm, o.robot_id);
+  if (!robot_port) {
+    return fail("DDS: " + robot_port.error().message);
+  }
+  if (auto s = (*robot_port)->start(inbox.handlers()); !s) {
+    return fail("DDS: " + s.error().message);
+  }
+  auto daemon_port = comm::make_dds_daemon_port(cfg.comm, o.robot_id);
+  if (!daemon_port) {
+    return fail("DDS: " + daemon_port.error().message);
+  }
+  daemon_log("%s: domain %d, transport %s, CAN %s, lidar %s; waiting for /map", o.robot_id.c_str(),
+             cfg.comm.domain_id, cfg.comm.transport.c_str(), o.can.c_str(),
+             o.lidar == LidarSource::topic ? ("/" + o.robot_id + "/scan").c_str() : "none");
+  const auto map_deadline = std::chrono::steady_clock::now() + core::from_seconds(o.map_timeout_s);
+  std::optional<comm::Grid8Sample> map;
+  while (!(map = inbox.latest_map())) {
+    if (stop.load()) {
+      daemon_log("stopped before /map arrived");
+      return 0;
+    }
+    if (std::chrono::steady_clock::now() > map_deadline) {
+      return fail("no /map from the traffic server within " + std::to_string(o.map_timeout_s) +
+                  " s (domain " + std::to_string(cfg.comm.domain_id) + ", transport " +
+                  cfg.comm.transport + ")");
+    }
+    std::this_thread::sleep_for(20ms);
+  }
+
+  firmware_if::DriverConfig dc = firmware_if::DriverConfig::from_config(cfg.can);
+  dc.tpdo_deadline = core::from_seconds(0.4 / cfg.control.rate_hz);
+  firmware_if::WheelModuleDriver driver(*bus, clock, dc);
+  if (auto st = driver.boot(); !st) {
+    return fail("wheel modules on " + o.can + " did not boot: " + st.error().message);
+  }
+
+  robot::RobotNodeOptions ro;
+  ro.robot_id = o.robot_id;
+  ro.priority = o.priority;
+  ro.config = cfg;
+  ro.layers = cfg.costmap.layers;
+  ro.initial_pose = o.initial_pose;
+  // A restart must count as a new session for the arbiter: the wall clock increases.
+  ro.session = static_cast<std::uint64_t>(clock_ns(CLOCK_REALTIME) / 1'000'000);
+  ro.stamp_offset_ns = wall_offset_ns;
+  robot::RobotNode node(std::move(ro), driver, **robot_port, inbox, *map);
+
+  OperatorDesk desk(node, inbox, goals, **daemon_port, wall_offset_ns);
+  robot::RobotThreads::Options to;
+  to.control_rate_hz = cfg.control.rate_hz;
+  to.control_realtime = {cfg.control.rt_priority, cfg.control.cpu_affinity,
+                         cfg.control.lock_memory};
+  to.before_plan = [&desk](core::Nanoseconds now) { desk.before_plan(now); };
+  to.after_plan = [&desk](core::Nanoseconds now) { desk.after_plan(now); };
+  robot::RobotThreads threads(node, std::move(to));
+
+  comm::DaemonHandlers h;
+  h.on_goal = [&goals](const comm::GoalSample& g) { goals.post(g); };
+  h.on_bad_goal = [&goals](std::uint64_t seq, const std::string& reason) {
+    goals.post_rejected(seq, reason);
+  };
+  h.on_scan = [&threads](const comm::ScanSample& s) {
+    localization::LaserScan scan;
+    robot::to_laser_scan(s, scan);
+    threads.post_scan(scan);
+  };
+  h.on_rejected = [](const comm::Rejection& r) {
+    daemon_log("dropped a message on %s: %s", comm::ros_name(r.topic, "<robot>").c_str(),
+               r.reason.c_str());
+  };
+  threads.start();
+  if (!threads.realtime_refused().empty()) {
+    daemon_log("control thread: %s", threads.realtime_refused().c_str());
+  }
+  if (auto s = (*daemon_port)->start(std::move(h), o.lidar == LidarSource::topic); !s) {
+    daemon_port->reset();
+    threads.stop_planning();
+    (void)stop_wheels(node, threads, driver, clock, 1000ms);
+    return fail("DDS: " + s.error().message);
+  }
+  daemon_log("ready: wheel modules booted, %zu x %zu map, at (%.2f, %.2f, %.2f)",
+             static_cast<std::size_t>(map->grid.width()),
+             static_cast<std::size_t>(map->grid.height()), o.initial_pose.x, o.initial_pose.y,
+             o.initial_pose.yaw);
+
+  while (!stop.load()) {
+    std::this_thread::sleep_for(20ms);
+  }
+
+  daemon_log("shutdown: stopping");
+  daemon_port->reset();  // no goal or scan arrives any more (its listeners use `threads`)
+  threads.stop_planning();
+  const auto unconfirmed = release_regions(node, inbox, clock, 2000ms);
+  const bool off = stop_wheels(node, threads, driver, clock, 2000ms);
+  if (rig) {
+    daemon_log("shutdown: emulated modules: %s", firmware_if::emulator::describe(*rig).c_str());
+    rig->stop();
+  }
+  const auto stats = threads.control_stats();
+  daemon_log("shutdown: done (control loop %llu cycles, %llu overruns)",
+             static_cast<unsigned long long>(stats.cycles),
+             static_cast<unsigned long long>(stats.overruns));
+  // An unconfirmed release (no server) is logged, not a failure: the server frees a lost
+  // robot's regions itself. Drives that did not switch off are.
+  (void)unconfirmed;
+  return off ? 0 : 1;
+}
+
+}  // namespace amr::tools
