@@ -127,6 +127,14 @@ void RobotNode::on_scan(const localization::LaserScan& scan, core::Nanoseconds n
   }
 }
 
+void RobotNode::on_no_scan(core::Nanoseconds now) {
+  const core::Pose2 p = pose();
+  const double radius = padded_radius(options_.config);
+  for (auto* built : {&global_, &local_}) {
+    (void)built->costmap->set_robot_pose(p, radius, now);
+  }
+}
+
 void RobotNode::compose(core::Nanoseconds now) {
   (void)global_.costmap->update(now);
   (void)local_.costmap->update(now);

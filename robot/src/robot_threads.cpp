@@ -78,12 +78,21 @@ void RobotThreads::post_scan(const localization::LaserScan& scan) {
 
 void RobotThreads::localization_loop() {
   localization::LaserScan scan;
+  // Without a scan for this long the costmaps still follow the robot on odometry.
+  const auto no_scan_period = std::chrono::milliseconds(100);
   for (;;) {
     {
       std::unique_lock lock(scan_mutex_);
-      scan_ready_.wait(lock, [this] { return stop_localization_ || pending_scan_.has_value(); });
+      const bool got = scan_ready_.wait_for(lock, no_scan_period, [this] {
+        return stop_localization_ || pending_scan_.has_value();
+      });
       if (stop_localization_) {
         return;
+      }
+      if (!got) {
+        lock.unlock();
+        node_.on_no_scan(clock_.now());
+        continue;
       }
       scan = std::move(*pending_scan_);
       pending_scan_.reset();

@@ -90,6 +90,9 @@ class RobotNode {
   /// One lidar scan taken now: AMCL update with the odometry delta, obstacle layers, own pose
   /// into both costmaps.
   void on_scan(const localization::LaserScan& scan, core::Nanoseconds now);
+  /// No scan came (no lidar, or it dropped out): the pose from the newest estimate and the
+  /// odometry since into both costmaps, so their windows follow the robot.
+  void on_no_scan(core::Nanoseconds now);
 
   // ---- costmap thread ---------------------------------------------------------------------
   void compose(core::Nanoseconds now);
