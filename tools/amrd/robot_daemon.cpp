@@ -231,8 +231,8 @@ int run_robot_daemon(const DaemonOptions& o, const std::atomic<bool>& stop) {
   }
 
   daemon_log("shutdown: stopping");
-  daemon_port->reset();  // no goal or scan arrives any more (its listeners use `threads`)
   threads.stop_planning();
+  daemon_port->reset();  // after the planning thread (it publishes status), before `threads`
   const auto unconfirmed = release_regions(node, inbox, clock, 2000ms);
   const bool off = stop_wheels(node, threads, driver, clock, 2000ms);
   if (rig) {

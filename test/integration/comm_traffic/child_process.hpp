@@ -14,10 +14,11 @@
 
 namespace amr::test {
 
-/// A child process whose stdout is collected line by line. Killed (SIGKILL) when destroyed.
+/// A child process whose stdout (and with `merge_stderr` its stderr) is collected line by
+/// line. Killed (SIGKILL) when destroyed.
 class ChildProcess {
  public:
-  explicit ChildProcess(std::vector<std::string> argv) {
+  explicit ChildProcess(std::vector<std::string> argv, bool merge_stderr = false) {
     int fds[2];
     if (::pipe2(fds, O_CLOEXEC) != 0) {
       return;
@@ -25,6 +26,9 @@ class ChildProcess {
     pid_ = ::fork();
     if (pid_ == 0) {
       ::dup2(fds[1], STDOUT_FILENO);
+      if (merge_stderr) {
+        ::dup2(fds[1], STDERR_FILENO);
+      }
       std::vector<char*> args;
       for (auto& a : argv) {
         args.push_back(a.data());
@@ -58,6 +62,27 @@ class ChildProcess {
       pid_ = -1;
     }
   }
+  /// Sends `sig` and waits up to `timeout` for the child to exit; then SIGKILL. Returns the
+  /// waitpid status (WIFEXITED / WEXITSTATUS), -1 when it had to be killed or was gone.
+  int signal_and_wait(int sig, std::chrono::milliseconds timeout) {
+    if (pid_ <= 0) {
+      return -1;
+    }
+    ::kill(pid_, sig);
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    int status = 0;
+    while (std::chrono::steady_clock::now() < deadline) {
+      if (::waitpid(pid_, &status, WNOHANG) == pid_) {
+        pid_ = -1;
+        return status;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    kill(SIGKILL);
+    return -1;
+  }
+  /// Waits up to `timeout` for the child to exit on its own; the waitpid status, or -1.
+  int wait_exit(std::chrono::milliseconds timeout) { return signal_and_wait(0, timeout); }
   /// True once a line equal to `line` (or starting with it, when prefix) was printed.
   bool wait_line(const std::string& line, std::chrono::milliseconds timeout, bool prefix = false) {
     std::unique_lock lock(mutex_);

@@ -1,0 +1,320 @@
+// amrd over real Fast DDS: a real amr-traffic-server, amrd on emulated wheel modules
+// (--can virtual) and `amr ctl` as separate processes. As root the test re-runs itself in a
+// private network namespace (loopback only); otherwise the local profile keeps it on
+// shared memory and 127.0.0.1. Domains 140-159.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cmath>
+#include <fstream>
+#include <thread>
+
+#include "amr/comm/participant.hpp"
+#include "amr/comm/typed_pubsub.hpp"
+#include "amr/msg/amr_msgsPubSubTypes.h"
+#include "amr/test_support/netns.hpp"
+#include "amr/test_support/run_command.hpp"
+#include "amr/test_support/temp_dir.hpp"
+#include "amr/traffic/control_channel.hpp"
+#include "child_process.hpp"
+
+namespace amr {
+namespace {
+
+using namespace std::chrono_literals;
+using test::ChildProcess;
+
+int unique_domain_id() {
+  static int counter = 0;
+  return 140 + (static_cast<int>(::getpid()) * 7 + counter++) % 20;
+}
+
+/// A 10 m x 3 m room (walls on the border cells), region "gate" across it at x in [4, 6].
+class AmrdFixture : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    domain_ = unique_domain_id();
+    const int w = 200;
+    const int h = 60;
+    std::string pgm = "P5\n" + std::to_string(w) + " " + std::to_string(h) + "\n255\n";
+    for (int y = 0; y < h; ++y) {
+      for (int x = 0; x < w; ++x) {
+        const bool wall = x == 0 || y == 0 || x == w - 1 || y == h - 1;
+        pgm.push_back(static_cast<char>(wall ? 0 : 254));
+      }
+    }
+    dir_.write("room.pgm", pgm);
+    dir_.write("room.yaml",
+               "image: room.pgm\nresolution: 0.05\norigin: [0.0, 0.0, 0.0]\nnegate: 0\n"
+               "occupied_thresh: 0.65\nfree_thresh: 0.196\nmode: trinary\n");
+    dir_.write("regions.yaml",
+               "- {id: gate, polygon: [[4, 0.3], [6, 0.3], [6, 2.7], [4, 2.7]], margin: 0.4}\n");
+    socket_ = (dir_.path() / "ctl.sock").string();
+    dir_.write("traffic.yaml", "comm: {domain_id: " + std::to_string(domain_) +
+                                   "}\nmap: room.yaml\nregions: regions.yaml\n"
+                                   "control_socket: ctl.sock\nrelay_rate_hz: 10\n");
+    // Sanitizer builds reserve terabytes of address space: no mlockall; no SCHED_FIFO here.
+    // The test machine is shared and the emulated modules run unprivileged next to the
+    // sanitized loop: 50 Hz with a lenient TPDO miss limit keeps a busy moment from faulting.
+    dir_.write("robot.yaml",
+               "control: {lock_memory: false, rate_hz: 50, tpdo_miss_limit: 25}\n"
+               "costmap: {layers: [static, obstacle, inflation, region]}\n"
+               "amcl: {min_particles: 100, max_particles: 300}\n");
+  }
+
+  std::unique_ptr<ChildProcess> start_server() {
+    auto server = std::make_unique<ChildProcess>(std::vector<std::string>{
+        AMR_TRAFFIC_SERVER, "--config", (dir_.path() / "traffic.yaml").string()});
+    const auto deadline = std::chrono::steady_clock::now() + 15s;
+    while (std::chrono::steady_clock::now() < deadline) {
+      if (traffic::control_request(socket_, "status", 200ms).ok()) {
+        return server;
+      }
+      std::this_thread::sleep_for(50ms);
+    }
+    ADD_FAILURE() << "server did not come up";
+    return server;
+  }
+
+  std::vector<std::string> amrd_argv(const std::string& lidar = "none") const {
+    return {AMR_AMRD,  "--config", (dir_.path() / "robot.yaml").string(),
+            "--robot", "amr_a",    "--can",
+            "virtual", "--lidar",  lidar,
+            "--pose",  "1,1.5,0",  "--domain",
+            std::to_string(domain_), "--rt-priority", "0"};
+  }
+
+  std::unique_ptr<ChildProcess> start_amrd() {
+    auto amrd = std::make_unique<ChildProcess>(amrd_argv(), true);
+    EXPECT_TRUE(amrd->wait_line("amrd: ready", 40s, true)) << joined(*amrd);
+    return amrd;
+  }
+
+  /// `amr ctl ARGS` with this test's domain; its output, `status` its exit status.
+  std::string ctl(const std::string& args, int& status) const {
+    return test_support::run_command(std::string(AMR_TOOL) + " ctl --domain " +
+                                         std::to_string(domain_) + " " + args + " 2>&1",
+                                     status);
+  }
+  std::string server_status() const {
+    auto r = traffic::control_request(socket_, "status", 2000ms);
+    return r ? *r : "error " + r.error().message;
+  }
+  bool server_status_eventually(const std::string& needle, std::chrono::milliseconds timeout) {
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    while (std::chrono::steady_clock::now() < deadline) {
+      if (server_status().find(needle) != std::string::npos) {
+        return true;
+      }
+      std::this_thread::sleep_for(100ms);
+    }
+    return false;
+  }
+  bool robots_eventually(const std::string& needle, std::chrono::milliseconds timeout) {
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    while (std::chrono::steady_clock::now() < deadline) {
+      int st = 0;
+      if (ctl("robots amr_a --timeout-s 2", st).find(needle) != std::string::npos) {
+        return true;
+      }
+      std::this_thread::sleep_for(200ms);
+    }
+    return false;
+  }
+  static std::string joined(const ChildProcess& p) {
+    std::string out;
+    for (const auto& l : p.lines()) {
+      out += l + "\n";
+    }
+    return out;
+  }
+  static bool has_line_containing(const ChildProcess& p, const std::string& needle) {
+    for (const auto& l : p.lines()) {
+      if (l.find(needle) != std::string::npos) {
+        return true;
+      }
+    }
+    return false;
+  }
+
+  int domain_ = 0;
+  test_support::TempDir dir_;
+  std::string socket_;
+};
+
+TEST_F(AmrdFixture, GoalFromCtlIsDrivenToThroughTheRegionAndStatusShowsIt) {
+  auto server = start_server();
+  auto amrd = start_amrd();
+  int st = -1;
+  const std::string reply = ctl("goto amr_a 8.5 1.5 0", st);
+  ASSERT_EQ(WEXITSTATUS(st), 0) << reply << joined(*amrd);
+  EXPECT_EQ(reply.rfind("ok goal ", 0), 0U) << reply;
+  EXPECT_NE(reply.find("accepted by amr_a: (8.500, 1.500, 0.000)"), std::string::npos) << reply;
+  EXPECT_TRUE(amrd->wait_line("amrd: goal ", 5s, true)) << joined(*amrd);
+  EXPECT_TRUE(robots_eventually("state=driving", 10s)) << joined(*amrd);
+  // On its way the robot holds the gate (tickets over DDS), and its pose reaches the server.
+  EXPECT_TRUE(server_status_eventually("gate  holder=amr_a", 30s)) << server_status();
+  ASSERT_TRUE(amrd->wait_line("amrd: goal reached at", 90s, true)) << joined(*amrd);
+  EXPECT_TRUE(robots_eventually("step=1/1 (done)", 5s));
+  int rs = -1;
+  const std::string robots = ctl("robots amr_a", rs);
+  EXPECT_EQ(WEXITSTATUS(rs), 0) << robots;
+  EXPECT_NE(robots.find("amr_a  state=idle  x=8."), std::string::npos) << robots;
+  EXPECT_NE(robots.find("faults=-"), std::string::npos) << robots;
+  EXPECT_TRUE(server_status_eventually("gate  holder=-", 10s)) << server_status();
+  EXPECT_TRUE(server_status_eventually("amr_a  x=8.", 5s)) << server_status();
+  EXPECT_EQ(amrd->signal_and_wait(SIGINT, 20s), 0) << joined(*amrd);
+}
+
+TEST_F(AmrdFixture, SigintWhileHoldingTheRegionReleasesItAndStopsTheWheels) {
+  auto server = start_server();
+  auto amrd = start_amrd();
+  int st = -1;
+  const std::string reply = ctl("goto amr_a 5 1.5 0", st);
+  ASSERT_EQ(WEXITSTATUS(st), 0) << reply << joined(*amrd);
+  ASSERT_TRUE(amrd->wait_line("amrd: goal reached at", 60s, true)) << joined(*amrd);
+  ASSERT_TRUE(server_status_eventually("gate  holder=amr_a", 5s)) << server_status();
+  const int status = amrd->signal_and_wait(SIGINT, 20s);
+  ASSERT_TRUE(WIFEXITED(status)) << status << "\n" << joined(*amrd);
+  EXPECT_EQ(WEXITSTATUS(status), 0) << joined(*amrd);
+  EXPECT_TRUE(has_line_containing(*amrd, "shutdown: releasing gate (granted)")) << joined(*amrd);
+  EXPECT_TRUE(has_line_containing(*amrd, "shutdown: released gate (confirmed by the traffic"))
+      << joined(*amrd);
+  EXPECT_TRUE(has_line_containing(*amrd, "shutdown: wheels stopped, drives disabled"))
+      << joined(*amrd);
+  EXPECT_TRUE(has_line_containing(*amrd, "exit 0 after SIGINT")) << joined(*amrd);
+  EXPECT_TRUE(server_status_eventually("gate  holder=-", 5s)) << server_status();
+}
+
+TEST_F(AmrdFixture, SigtermWhileDrivingThroughTheRegionStopsTheWheelsAndReleases) {
+  auto server = start_server();
+  auto amrd = start_amrd();
+  int st = -1;
+  ctl("goto amr_a 8.5 1.5 0", st);
+  ASSERT_EQ(WEXITSTATUS(st), 0) << joined(*amrd);
+  ASSERT_TRUE(server_status_eventually("gate  holder=amr_a", 30s)) << server_status();
+  ASSERT_TRUE(robots_eventually("state=driving", 5s)) << joined(*amrd);
+  const int status = amrd->signal_and_wait(SIGTERM, 20s);
+  ASSERT_TRUE(WIFEXITED(status)) << status << "\n" << joined(*amrd);
+  EXPECT_EQ(WEXITSTATUS(status), 0) << joined(*amrd);
+  EXPECT_TRUE(has_line_containing(*amrd, "shutdown: released gate (confirmed")) << joined(*amrd);
+  // The emulated modules themselves (the "hardware") stand still with zero target, powered off.
+  EXPECT_TRUE(has_line_containing(
+      *amrd,
+      "shutdown: emulated modules: left 402=ready to switch on target=0 v=0.0, right 402=ready "
+      "to switch on target=0 v=0.0"))
+      << joined(*amrd);
+  EXPECT_FALSE(has_line_containing(*amrd, "still moving")) << joined(*amrd);
+  EXPECT_TRUE(has_line_containing(*amrd, "exit 0 after SIGTERM")) << joined(*amrd);
+  EXPECT_TRUE(server_status_eventually("gate  holder=-", 5s)) << server_status();
+}
+
+/// A goal straight on the wire, bypassing amr ctl's own checks (NaN and all).
+void publish_raw_goal(int domain, const std::string& topic_robot, const std::string& robot_id,
+                      std::uint64_t seq, double x) {
+  config::CommConfig c;
+  c.domain_id = domain;
+  auto p = comm::Participant::create(c, "raw_goal_sender");
+  ASSERT_TRUE(p) << p.error().message;
+  auto w = comm::Writer<msg::Goal, msg::GoalPubSubType>::create(*p, comm::Topic::goal, topic_robot);
+  ASSERT_TRUE(w) << w.error().message;
+  const auto deadline = std::chrono::steady_clock::now() + 10s;
+  while ((*w)->matched() == 0 && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(20ms);
+  }
+  ASSERT_GT((*w)->matched(), 0);
+  msg::Goal g;
+  g.robot_id(robot_id);
+  g.seq(seq);
+  g.x_m(x);
+  g.y_m(1.5);
+  g.yaw_rad(0.0);
+  ASSERT_TRUE((*w)->write(g));
+  std::this_thread::sleep_for(500ms);  // reliable: let it be acknowledged before teardown
+}
+
+TEST_F(AmrdFixture, BadGoalsAreRejectedWithTheirReasonAndTheRobotKeepsRunning) {
+  auto server = start_server();
+  auto amrd = start_amrd();
+  int st = -1;
+  std::string out = ctl("goto amr_a 50 1.5 0", st);
+  EXPECT_EQ(WEXITSTATUS(st), 1) << out;
+  EXPECT_NE(out.find("rejected by amr_a: goal (50, 1.5): outside the map (200 x 60 cells"),
+            std::string::npos)
+      << out;
+  EXPECT_TRUE(has_line_containing(*amrd, "rejected: goal (50, 1.5): outside the map"))
+      << joined(*amrd);
+
+  out = ctl("goto amr_a 0.02 1.5 0", st);  // the wall column
+  EXPECT_EQ(WEXITSTATUS(st), 1) << out;
+  EXPECT_NE(out.find("on an occupied map cell (cost 254"), std::string::npos) << out;
+
+  out = ctl("goto amr_a nan 1.5 0", st);  // amr ctl refuses to send it at all
+  EXPECT_EQ(WEXITSTATUS(st), 2) << out;
+  EXPECT_NE(out.find("goto: X: expected a finite number, got \"nan\""), std::string::npos) << out;
+
+  publish_raw_goal(domain_, "amr_a", "amr_a", 77, std::nan(""));
+  EXPECT_TRUE(amrd->wait_line("amrd: goal 77 rejected: goal.x_m: expected a finite number, got nan",
+                              10s))
+      << joined(*amrd);
+  EXPECT_TRUE(robots_eventually("goal=77 rejected (goal.x_m: expected a finite number", 5s));
+  publish_raw_goal(domain_, "amr_a", "amr_b", 78, 2.0);  // another robot's goal on our topic
+  EXPECT_TRUE(amrd->wait_line(
+      "amrd: goal 78 rejected: goal.robot_id: \"amr_b\" on the goal topic of amr_a", 10s))
+      << joined(*amrd);
+
+  // Still running and still taking goals.
+  out = ctl("goto amr_a 2.5 1.5 0", st);
+  EXPECT_EQ(WEXITSTATUS(st), 0) << out << joined(*amrd);
+  EXPECT_TRUE(amrd->wait_line("amrd: goal reached at", 60s, true)) << joined(*amrd);
+  EXPECT_EQ(amrd->signal_and_wait(SIGINT, 20s), 0) << joined(*amrd);
+}
+
+TEST_F(AmrdFixture, StartUpFailuresNameTheirCause) {
+  // No traffic server: no /map.
+  {
+    auto argv = amrd_argv();
+    argv.insert(argv.end(), {"--map-timeout-s", "2"});
+    ChildProcess amrd(argv, true);
+    EXPECT_EQ(amrd.wait_exit(30s), 1 << 8) << joined(amrd);
+    EXPECT_TRUE(has_line_containing(amrd, "no /map from the traffic server within 2"))
+        << joined(amrd);
+  }
+  // A robot.yaml key that does not exist.
+  {
+    dir_.write("bad.yaml", "control: {rate_hzz: 100}\n");
+    auto argv = amrd_argv();
+    argv[2] = (dir_.path() / "bad.yaml").string();
+    ChildProcess amrd(argv, true);
+    EXPECT_EQ(amrd.wait_exit(20s), 1 << 8) << joined(amrd);
+    EXPECT_TRUE(has_line_containing(amrd, "bad.yaml")) << joined(amrd);
+    EXPECT_TRUE(has_line_containing(amrd, "rate_hzz")) << joined(amrd);
+  }
+  // A CAN interface that does not exist (this kernel may not even have AF_CAN).
+  {
+    auto argv = amrd_argv();
+    argv[6] = "nosuchcan0";
+    ChildProcess amrd(argv, true);
+    EXPECT_EQ(amrd.wait_exit(20s), 1 << 8) << joined(amrd);
+    EXPECT_TRUE(has_line_containing(amrd, "amrd: --can nosuchcan0: ")) << joined(amrd);
+  }
+  // Usage.
+  {
+    auto argv = amrd_argv("laser");
+    ChildProcess amrd(argv, true);
+    EXPECT_EQ(amrd.wait_exit(20s), 2 << 8) << joined(amrd);
+    EXPECT_TRUE(has_line_containing(amrd, "--lidar: expected topic or none, got \"laser\""))
+        << joined(amrd);
+  }
+}
+
+}  // namespace
+}  // namespace amr
+
+int main(int argc, char** argv) {
+  if (const int rc = amr::test_support::rerun_in_private_netns(argc, argv); rc >= 0) {
+    return rc;
+  }
+  ::testing::InitGoogleTest(&argc, argv);
+  return RUN_ALL_TESTS();
+}
