@@ -1,4 +1,5 @@
 amr_add_test(test_comm_converters SOURCES test_converters.cpp test_topics_qos.cpp
+             test_robot_ops.cpp
              LIBS amr_comm LABELS unit)
 amr_add_test(test_comm_port_contract SOURCES test_port_contract.cpp ${AMR_FASTDDS_SANITIZER_OPTIONS}
              LIBS amr_comm LABELS unit THREADED TIMEOUT 120)

@@ -1,3 +1,7 @@
 amr_add_test(test_robot_inbox SOURCES test_robot_inbox.cpp LIBS amr_robot LABELS unit THREADED)
 amr_add_test(test_robot_node_threaded SOURCES test_robot_node_threaded.cpp LIBS amr_robot
              LABELS unit THREADED TIMEOUT 120)
+amr_add_test(test_robot_operator_link SOURCES test_operator_link.cpp LIBS amr_robot
+             LABELS unit)
+amr_add_test(test_robot_threads SOURCES test_robot_threads.cpp LIBS amr_robot LABELS unit
+             THREADED TIMEOUT 180)
