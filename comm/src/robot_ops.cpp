@@ -148,8 +148,8 @@ class DdsDaemonPort final : public DaemonPort {
       return p.error();
     }
     participant_ = *p;
-    auto w = Writer<msg::RobotStatus, msg::RobotStatusPubSubType>::create(
-        participant_, Topic::status, robot_id_);
+    auto w = Writer<msg::RobotStatus, msg::RobotStatusPubSubType>::create(participant_,
+                                                                          Topic::status, robot_id_);
     if (!w) {
       return w.error();
     }
@@ -176,7 +176,7 @@ class DdsDaemonPort final : public DaemonPort {
       }
     };
     auto goals = Reader<msg::Goal, msg::GoalPubSubType>::create(participant_, Topic::goal,
-                                                               robot_id_, on_goal);
+                                                                robot_id_, on_goal);
     if (!goals) {
       return goals.error();
     }
@@ -185,10 +185,9 @@ class DdsDaemonPort final : public DaemonPort {
       auto on_scan = [this](msg::LaserScan&& m, const SampleMeta&) {
         if (m.ranges_m().size() > kMaxScanBeams) {
           if (h_.on_rejected) {
-            h_.on_rejected(Rejection{Topic::scan, "scan.ranges_m: " +
-                                                      std::to_string(m.ranges_m().size()) +
-                                                      " beams, at most " +
-                                                      std::to_string(kMaxScanBeams)});
+            h_.on_rejected(
+                Rejection{Topic::scan, "scan.ranges_m: " + std::to_string(m.ranges_m().size()) +
+                                           " beams, at most " + std::to_string(kMaxScanBeams)});
           }
           return;
         }
@@ -305,7 +304,7 @@ class DdsOperatorPort final : public OperatorPort {
     auto& w = scan_writers_[robot_id];
     if (!w) {
       auto made = Writer<msg::LaserScan, msg::LaserScanPubSubType>::create(participant_,
-                                                                            Topic::scan, robot_id);
+                                                                           Topic::scan, robot_id);
       if (!made) {
         scan_writers_.erase(robot_id);
         return made.error();
@@ -410,8 +409,8 @@ core::Result<std::unique_ptr<DaemonPort>> make_dds_daemon_port(const config::Com
   return std::unique_ptr<DaemonPort>(std::move(port));
 }
 
-core::Result<std::unique_ptr<OperatorPort>> make_dds_operator_port(
-    const config::CommConfig& config, const std::string& name) {
+core::Result<std::unique_ptr<OperatorPort>> make_dds_operator_port(const config::CommConfig& config,
+                                                                   const std::string& name) {
   auto port = std::make_unique<DdsOperatorPort>();
   if (auto s = port->init(config, name); !s) {
     return s.error();

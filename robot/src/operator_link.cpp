@@ -9,8 +9,7 @@ namespace amr::robot {
 
 core::Status check_goal_on_map(const core::Pose2& goal, const core::Grid<std::uint8_t>& map) {
   if (!core::is_finite(goal)) {
-    return core::make_error(core::ErrorCode::invalid_argument,
-                            "goal: expected finite x, y, yaw");
+    return core::make_error(core::ErrorCode::invalid_argument, "goal: expected finite x, y, yaw");
   }
   const auto cell = map.geometry().world_to_cell(goal.position());
   if (!cell) {
@@ -25,8 +24,7 @@ core::Status check_goal_on_map(const core::Pose2& goal, const core::Grid<std::ui
   if (cost >= core::kInscribedCost && cost != core::kUnknownCost) {
     std::ostringstream o;
     o << "goal (" << goal.x << ", " << goal.y << "): on an occupied map cell (cost "
-      << static_cast<int>(cost) << ", expected < " << static_cast<int>(core::kInscribedCost)
-      << ")";
+      << static_cast<int>(cost) << ", expected < " << static_cast<int>(core::kInscribedCost) << ")";
     return core::make_error(core::ErrorCode::invalid_argument, o.str());
   }
   return {};

@@ -83,9 +83,8 @@ void RobotThreads::localization_loop() {
   for (;;) {
     {
       std::unique_lock lock(scan_mutex_);
-      const bool got = scan_ready_.wait_for(lock, no_scan_period, [this] {
-        return stop_localization_ || pending_scan_.has_value();
-      });
+      const bool got = scan_ready_.wait_for(
+          lock, no_scan_period, [this] { return stop_localization_ || pending_scan_.has_value(); });
       if (stop_localization_) {
         return;
       }

@@ -35,8 +35,8 @@ double finite_word(const std::string& word, const char* name) {
   char* end = nullptr;
   const double v = std::strtod(word.c_str(), &end);
   if (word.empty() || end != word.c_str() + word.size() || !std::isfinite(v)) {
-    throw amr::tools::UsageError(std::string("goto: ") + name + ": expected a finite number, got \"" +
-                                 word + "\"");
+    throw amr::tools::UsageError(std::string("goto: ") + name +
+                                 ": expected a finite number, got \"" + word + "\"");
   }
   return v;
 }

@@ -13,8 +13,8 @@ core::Pose2 parse_pose(const std::string& text) {
   std::size_t start = 0;
   while (start <= text.size()) {
     const std::size_t comma = text.find(',', start);
-    const std::string word = text.substr(start, comma == std::string::npos ? std::string::npos
-                                                                           : comma - start);
+    const std::string word =
+        text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
     char* end = nullptr;
     const double x = std::strtod(word.c_str(), &end);
     if (word.empty() || end != word.c_str() + word.size() || !std::isfinite(x)) {

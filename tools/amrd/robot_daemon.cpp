@@ -64,8 +64,8 @@ class OperatorDesk {
 
   void after_plan(core::Nanoseconds now) {
     const robot::RobotStatus s = node_.status();
-    comm::RobotStatusSample sample = robot::make_status(
-        node_.id(), s, node_.control_outputs(), last_goal_, now.count() + wall_offset_ns_);
+    comm::RobotStatusSample sample = robot::make_status(node_.id(), s, node_.control_outputs(),
+                                                        last_goal_, now.count() + wall_offset_ns_);
     const bool changed = !published_ || status_changed(*published_, sample);
     if (changed && published_) {
       log_transitions(*published_, sample);

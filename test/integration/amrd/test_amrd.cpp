@@ -77,11 +77,21 @@ class AmrdFixture : public ::testing::Test {
   }
 
   std::vector<std::string> amrd_argv(const std::string& lidar = "none") const {
-    return {AMR_AMRD,  "--config", (dir_.path() / "robot.yaml").string(),
-            "--robot", "amr_a",    "--can",
-            "virtual", "--lidar",  lidar,
-            "--pose",  "1,1.5,0",  "--domain",
-            std::to_string(domain_), "--rt-priority", "0"};
+    return {AMR_AMRD,
+            "--config",
+            (dir_.path() / "robot.yaml").string(),
+            "--robot",
+            "amr_a",
+            "--can",
+            "virtual",
+            "--lidar",
+            lidar,
+            "--pose",
+            "1,1.5,0",
+            "--domain",
+            std::to_string(domain_),
+            "--rt-priority",
+            "0"};
   }
 
   std::unique_ptr<ChildProcess> start_amrd() {
@@ -92,9 +102,9 @@ class AmrdFixture : public ::testing::Test {
 
   /// `amr ctl ARGS` with this test's domain; its output, `status` its exit status.
   std::string ctl(const std::string& args, int& status) const {
-    return test_support::run_command(std::string(AMR_TOOL) + " ctl --domain " +
-                                         std::to_string(domain_) + " " + args + " 2>&1",
-                                     status);
+    return test_support::run_command(
+        std::string(AMR_TOOL) + " ctl --domain " + std::to_string(domain_) + " " + args + " 2>&1",
+        status);
   }
   std::string server_status() const {
     auto r = traffic::control_request(socket_, "status", 2000ms);
@@ -254,8 +264,8 @@ TEST_F(AmrdFixture, BadGoalsAreRejectedWithTheirReasonAndTheRobotKeepsRunning) {
   EXPECT_NE(out.find("goto: X: expected a finite number, got \"nan\""), std::string::npos) << out;
 
   publish_raw_goal(domain_, "amr_a", "amr_a", 77, std::nan(""));
-  EXPECT_TRUE(amrd->wait_line("amrd: goal 77 rejected: goal.x_m: expected a finite number, got nan",
-                              10s))
+  EXPECT_TRUE(
+      amrd->wait_line("amrd: goal 77 rejected: goal.x_m: expected a finite number, got nan", 10s))
       << joined(*amrd);
   EXPECT_TRUE(robots_eventually("goal=77 rejected (goal.x_m: expected a finite number", 5s));
   publish_raw_goal(domain_, "amr_a", "amr_b", 78, 2.0);  // another robot's goal on our topic

@@ -119,8 +119,7 @@ TEST(RobotThreads, AGoalPostedFromAnotherThreadIsDrivenToAndTheStopPowersTheDriv
     std::this_thread::sleep_for(20ms);
     travelled = node.control_outputs().odometry.pose.x;
   }
-  EXPECT_GE(travelled, 0.5) << to_string(node.status().state) << ": "
-                            << node.status().last_problem;
+  EXPECT_GE(travelled, 0.5) << to_string(node.status().state) << ": " << node.status().last_problem;
   EXPECT_EQ(decisions.load(), 3);
   EXPECT_EQ(accepted.load(), 1);
   EXPECT_GT(threads.scans_processed(), 0U);

@@ -87,9 +87,8 @@ int ctl_goto(const config::CommConfig& comm, const std::string& robot, const cor
     return 1;
   }
   StatusBoard board;
-  if (auto s = (*port)->watch_status(robot, [&board](const comm::RobotStatusSample& st) {
-        board.put(st);
-      });
+  if (auto s = (*port)->watch_status(
+          robot, [&board](const comm::RobotStatusSample& st) { board.put(st); });
       !s) {
     std::cout << "error " << s.error().message << "\n";
     return 1;
@@ -114,8 +113,8 @@ int ctl_goto(const config::CommConfig& comm, const std::string& robot, const cor
     std::cout << "error " << s.error().message << "\n";
     return 1;
   }
-  const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
-      std::max(deadline - std::chrono::steady_clock::now(), std::chrono::steady_clock::duration(1s)));
+  const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(std::max(
+      deadline - std::chrono::steady_clock::now(), std::chrono::steady_clock::duration(1s)));
   const bool answered = board.wait(left, [&](const auto& latest) {
     const auto it = latest.find(robot);
     return it != latest.end() && it->second.goal_seq == g.seq;
@@ -170,8 +169,8 @@ int ctl_robots(const config::CommConfig& comm, const std::vector<std::string>& r
       out += format_status(*st) + "\n";
     } else {
       all = false;
-      out += r + "  no status within " + std::to_string(timeout.count()) + " ms (amrd not running on " +
-             where(comm) + "?)\n";
+      out += r + "  no status within " + std::to_string(timeout.count()) +
+             " ms (amrd not running on " + where(comm) + "?)\n";
     }
   }
   if (!all) {

@@ -49,8 +49,8 @@ struct ScanSample {
   float angle_min_rad = 0.0F;
   float angle_increment_rad = 0.0F;
   float range_min_m = 0.0F;
-  float range_max_m = 0.0F;  ///< > range_min_m
-  core::Pose2 sensor_pose{};  ///< [m, m, rad] mounting pose on the robot base
+  float range_max_m = 0.0F;     ///< > range_min_m
+  core::Pose2 sensor_pose{};    ///< [m, m, rad] mounting pose on the robot base
   std::vector<float> ranges_m;  ///< NaN = no measurement, +inf = no return
 };
 

@@ -26,10 +26,10 @@ struct ThreadSpec {
 /// The robot's threads (DESIGN.md "Threads and data flow on a robot"), in start order. The
 /// control rate and its real-time priority come from robot.yaml `control:`.
 inline constexpr ThreadSpec kRobotThreads[] = {
-    {"control", 0.0, true},       // control.rate_hz (100 Hz default)
-    {"localization", 0.0, false}, // per lidar scan; 10 Hz odometry-only when none comes
-    {"costmap", 20.0, false},     // compose, rate-capped by costmap.max_compose_rate_hz
-    {"planning", 10.0, false},    // inbox, mission, region client, A*, DWA, pose out
+    {"control", 0.0, true},        // control.rate_hz (100 Hz default)
+    {"localization", 0.0, false},  // per lidar scan; 10 Hz odometry-only when none comes
+    {"costmap", 20.0, false},      // compose, rate-capped by costmap.max_compose_rate_hz
+    {"planning", 10.0, false},     // inbox, mission, region client, A*, DWA, pose out
 };
 
 /// Runs a RobotNode's steps on their own threads, as amrd does: control in a PeriodicLoop
