@@ -1,5 +1,6 @@
 #include "robot_daemon.hpp"
 
+#include <atomic>
 #include <ctime>
 #include <iostream>
 #include <optional>
@@ -207,9 +208,15 @@ int run_robot_daemon(const DaemonOptions& o, const std::atomic<bool>& stop) {
     robot::to_laser_scan(s, scan);
     threads.post_scan(scan);
   };
-  h.on_rejected = [](const comm::Rejection& r) {
-    daemon_log("dropped a message on %s: %s", comm::ros_name(r.topic, "<robot>").c_str(),
-               r.reason.c_str());
+  // A broken sensor would send a bad scan 10 times a second: the first few and every 100th.
+  std::atomic<std::uint64_t> dropped{0};
+  h.on_rejected = [&dropped](const comm::Rejection& r) {
+    const std::uint64_t n = dropped.fetch_add(1) + 1;
+    if (n <= 3 || n % 100 == 0) {
+      daemon_log("dropped a message on %s: %s (%llu so far)",
+                 comm::ros_name(r.topic, "<robot>").c_str(), r.reason.c_str(),
+                 static_cast<unsigned long long>(n));
+    }
   };
   threads.start();
   if (!threads.realtime_refused().empty()) {

@@ -17,6 +17,7 @@
 #include "amr/test_support/temp_dir.hpp"
 #include "amr/traffic/control_channel.hpp"
 #include "child_process.hpp"
+#include "server_process.hpp"
 
 namespace amr {
 namespace {
@@ -63,17 +64,8 @@ class AmrdFixture : public ::testing::Test {
   }
 
   std::unique_ptr<ChildProcess> start_server() {
-    auto server = std::make_unique<ChildProcess>(std::vector<std::string>{
-        AMR_TRAFFIC_SERVER, "--config", (dir_.path() / "traffic.yaml").string()});
-    const auto deadline = std::chrono::steady_clock::now() + 15s;
-    while (std::chrono::steady_clock::now() < deadline) {
-      if (traffic::control_request(socket_, "status", 200ms).ok()) {
-        return server;
-      }
-      std::this_thread::sleep_for(50ms);
-    }
-    ADD_FAILURE() << "server did not come up";
-    return server;
+    return test::start_traffic_server(AMR_TRAFFIC_SERVER, dir_.path() / "traffic.yaml", socket_,
+                                      15s);
   }
 
   std::vector<std::string> amrd_argv(const std::string& lidar = "none") const {
@@ -94,8 +86,8 @@ class AmrdFixture : public ::testing::Test {
             "0"};
   }
 
-  std::unique_ptr<ChildProcess> start_amrd() {
-    auto amrd = std::make_unique<ChildProcess>(amrd_argv(), true);
+  std::unique_ptr<ChildProcess> start_amrd(const std::string& lidar = "none") {
+    auto amrd = std::make_unique<ChildProcess>(amrd_argv(lidar), true);
     EXPECT_TRUE(amrd->wait_line("amrd: ready", 40s, true)) << joined(*amrd);
     return amrd;
   }
@@ -106,19 +98,9 @@ class AmrdFixture : public ::testing::Test {
         std::string(AMR_TOOL) + " ctl --domain " + std::to_string(domain_) + " " + args + " 2>&1",
         status);
   }
-  std::string server_status() const {
-    auto r = traffic::control_request(socket_, "status", 2000ms);
-    return r ? *r : "error " + r.error().message;
-  }
+  std::string server_status() const { return test::control_status(socket_); }
   bool server_status_eventually(const std::string& needle, std::chrono::milliseconds timeout) {
-    const auto deadline = std::chrono::steady_clock::now() + timeout;
-    while (std::chrono::steady_clock::now() < deadline) {
-      if (server_status().find(needle) != std::string::npos) {
-        return true;
-      }
-      std::this_thread::sleep_for(100ms);
-    }
-    return false;
+    return test::control_status_eventually(socket_, needle, timeout);
   }
   bool robots_eventually(const std::string& needle, std::chrono::milliseconds timeout) {
     const auto deadline = std::chrono::steady_clock::now() + timeout;
@@ -277,6 +259,43 @@ TEST_F(AmrdFixture, BadGoalsAreRejectedWithTheirReasonAndTheRobotKeepsRunning) {
   out = ctl("goto amr_a 2.5 1.5 0", st);
   EXPECT_EQ(WEXITSTATUS(st), 0) << out << joined(*amrd);
   EXPECT_TRUE(amrd->wait_line("amrd: goal reached at", 60s, true)) << joined(*amrd);
+  EXPECT_EQ(amrd->signal_and_wait(SIGINT, 20s), 0) << joined(*amrd);
+}
+
+TEST_F(AmrdFixture, ScansOnTheLidarTopicThatFailTheChecksAreDroppedWithTheReason) {
+  auto server = start_server();
+  auto amrd = start_amrd("topic");
+  config::CommConfig c;
+  c.domain_id = domain_;
+  auto p = comm::Participant::create(c, "raw_scan_sender");
+  ASSERT_TRUE(p) << p.error().message;
+  auto w = comm::Writer<msg::LaserScan, msg::LaserScanPubSubType>::create(*p, comm::Topic::scan,
+                                                                          "amr_a");
+  ASSERT_TRUE(w) << w.error().message;
+  const auto deadline = std::chrono::steady_clock::now() + 10s;
+  while ((*w)->matched() == 0 && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(20ms);
+  }
+  ASSERT_GT((*w)->matched(), 0) << "amrd --lidar topic reads /amr_a/scan";
+  msg::LaserScan scan;
+  scan.angle_increment_rad(0.01F);
+  scan.range_min_m(0.1F);
+  scan.range_max_m(0.05F);  // below range_min
+  scan.ranges_m(std::vector<float>(90, 1.0F));
+  // Best effort: send a few, one is enough.
+  for (int i = 0; i < 5 && !has_line_containing(*amrd, "dropped a message"); ++i) {
+    ASSERT_TRUE((*w)->write(scan));
+    std::this_thread::sleep_for(200ms);
+  }
+  EXPECT_TRUE(amrd->wait_line(
+      "amrd: dropped a message on /<robot>/scan: scan.range_max_m: expected finite and > "
+      "range_min_m >= 0, got [0.100000, 0.050000] (1 so far)",
+      5s, true))
+      << joined(*amrd);
+  int st = -1;
+  const std::string robots = ctl("robots amr_a", st);
+  EXPECT_EQ(WEXITSTATUS(st), 0) << robots;
+  EXPECT_NE(robots.find("faults=-"), std::string::npos) << robots;
   EXPECT_EQ(amrd->signal_and_wait(SIGINT, 20s), 0) << joined(*amrd);
 }
 

@@ -12,6 +12,7 @@
 #include "amr/test_support/temp_dir.hpp"
 #include "amr/traffic/control_channel.hpp"
 #include "child_process.hpp"
+#include "server_process.hpp"
 #include "server_node.hpp"
 
 namespace amr {
@@ -46,31 +47,12 @@ class ServerFixture : public ::testing::Test {
                                    "control_socket: ctl.sock\nrelay_rate_hz: 20\n");
   }
   std::unique_ptr<ChildProcess> start_server() {
-    auto server = std::make_unique<ChildProcess>(std::vector<std::string>{
-        AMR_TRAFFIC_SERVER, "--config", (dir_.path() / "traffic.yaml").string()});
-    const auto deadline = std::chrono::steady_clock::now() + 10s;
-    while (std::chrono::steady_clock::now() < deadline) {
-      if (traffic::control_request(socket_, "status", 200ms).ok()) {
-        return server;
-      }
-      std::this_thread::sleep_for(50ms);
-    }
-    ADD_FAILURE() << "server did not come up";
-    return server;
+    return test::start_traffic_server(AMR_TRAFFIC_SERVER, dir_.path() / "traffic.yaml", socket_,
+                                      10s);
   }
-  std::string status() {
-    auto r = traffic::control_request(socket_, "status", 2000ms);
-    return r ? *r : "error " + r.error().message;
-  }
+  std::string status() { return test::control_status(socket_); }
   bool status_eventually(const std::string& needle, std::chrono::milliseconds timeout) {
-    const auto deadline = std::chrono::steady_clock::now() + timeout;
-    while (std::chrono::steady_clock::now() < deadline) {
-      if (status().find(needle) != std::string::npos) {
-        return true;
-      }
-      std::this_thread::sleep_for(100ms);
-    }
-    return false;
+    return test::control_status_eventually(socket_, needle, timeout);
   }
 
   int domain_ = 0;

@@ -17,28 +17,14 @@
 #include "amr/hal/virtual_can_bus.hpp"
 #include "amr/localization/ray_caster.hpp"
 #include "amr/robot/robot_node.hpp"
+#include "room_map.hpp"
 
 namespace amr::robot {
 namespace {
 
 using namespace std::chrono_literals;
 
-comm::Grid8Sample room() {
-  core::GridGeometry g;
-  g.width = 120;
-  g.height = 80;
-  g.resolution_m = 0.05;
-  comm::Grid8Sample m;
-  m.grid = core::Grid<std::uint8_t>(g, core::kFreeCost);
-  for (int x = 0; x < g.width; ++x) {
-    m.grid.at({x, 0}) = m.grid.at({x, g.height - 1}) = core::kLethalCost;
-  }
-  for (int y = 0; y < g.height; ++y) {
-    m.grid.at({0, y}) = m.grid.at({g.width - 1, y}) = core::kLethalCost;
-  }
-  m.version = 1;
-  return m;
-}
+using testing::room;
 
 TEST(RobotNodeThreaded, StepsOnTheirOwnThreadsDriveTowardsTheGoal) {
   core::SteadyClock clock;

@@ -54,6 +54,27 @@ std::uint64_t new_goal_seq() {
          static_cast<std::uint64_t>(ts.tv_nsec / 1000);
 }
 
+/// The operator port with a status subscription per robot feeding `board`; nullptr after
+/// printing why it failed.
+std::unique_ptr<comm::OperatorPort> open_port(const config::CommConfig& comm,
+                                              const std::vector<std::string>& robots,
+                                              StatusBoard& board) {
+  auto port = comm::make_dds_operator_port(comm, "amr_ctl");
+  if (!port) {
+    std::cout << "error DDS: " << port.error().message << "\n";
+    return nullptr;
+  }
+  for (const auto& r : robots) {
+    if (auto s = (*port)->watch_status(
+            r, [&board](const comm::RobotStatusSample& st) { board.put(st); });
+        !s) {
+      std::cout << "error " << s.error().message << "\n";
+      return nullptr;
+    }
+  }
+  return std::move(*port);
+}
+
 }  // namespace
 
 std::string format_status(const comm::RobotStatusSample& s) {
@@ -81,20 +102,13 @@ std::string format_status(const comm::RobotStatusSample& s) {
 
 int ctl_goto(const config::CommConfig& comm, const std::string& robot, const core::Pose2& goal,
              std::chrono::milliseconds timeout) {
-  auto port = comm::make_dds_operator_port(comm, "amr_ctl");
-  if (!port) {
-    std::cout << "error DDS: " << port.error().message << "\n";
-    return 1;
-  }
   StatusBoard board;
-  if (auto s = (*port)->watch_status(
-          robot, [&board](const comm::RobotStatusSample& st) { board.put(st); });
-      !s) {
-    std::cout << "error " << s.error().message << "\n";
+  auto port = open_port(comm, {robot}, board);
+  if (!port) {
     return 1;
   }
   const auto deadline = std::chrono::steady_clock::now() + timeout;
-  while ((*port)->goal_readers(robot) == 0) {
+  while (port->goal_readers(robot) == 0) {
     if (std::chrono::steady_clock::now() > deadline) {
       std::cout << "error no amrd for " << robot << " (no reader of /" << robot << "/goal on "
                 << where(comm) << " within " << timeout.count() << " ms)\n";
@@ -109,7 +123,7 @@ int ctl_goto(const config::CommConfig& comm, const std::string& robot, const cor
   timespec ts{};
   ::clock_gettime(CLOCK_REALTIME, &ts);
   g.stamp_ns = static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-  if (auto s = (*port)->send_goal(g); !s) {
+  if (auto s = port->send_goal(g); !s) {
     std::cout << "error " << s.error().message << "\n";
     return 1;
   }
@@ -139,19 +153,10 @@ int ctl_goto(const config::CommConfig& comm, const std::string& robot, const cor
 
 int ctl_robots(const config::CommConfig& comm, const std::vector<std::string>& robots,
                std::chrono::milliseconds timeout) {
-  auto port = comm::make_dds_operator_port(comm, "amr_ctl");
-  if (!port) {
-    std::cout << "error DDS: " << port.error().message << "\n";
-    return 1;
-  }
   StatusBoard board;
-  for (const auto& r : robots) {
-    if (auto s = (*port)->watch_status(
-            r, [&board](const comm::RobotStatusSample& st) { board.put(st); });
-        !s) {
-      std::cout << "error " << s.error().message << "\n";
-      return 1;
-    }
+  const auto port = open_port(comm, robots, board);
+  if (!port) {
+    return 1;
   }
   // /<robot>/status is transient-local: a running robot's newest status arrives on discovery.
   (void)board.wait(timeout, [&](const auto& latest) {
