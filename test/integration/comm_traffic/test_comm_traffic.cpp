@@ -12,8 +12,8 @@
 #include "amr/test_support/temp_dir.hpp"
 #include "amr/traffic/control_channel.hpp"
 #include "child_process.hpp"
-#include "server_process.hpp"
 #include "server_node.hpp"
+#include "server_process.hpp"
 
 namespace amr {
 namespace {
