@@ -20,28 +20,14 @@
 #include "amr/planning/dwa_params_watcher.hpp"
 #include "amr/robot/robot_node.hpp"
 #include "amr/test_support/temp_dir.hpp"
+#include "room_map.hpp"
 
 namespace amr::robot {
 namespace {
 
 using namespace std::chrono_literals;
 
-comm::Grid8Sample room() {
-  core::GridGeometry g;
-  g.width = 120;
-  g.height = 80;
-  g.resolution_m = 0.05;
-  comm::Grid8Sample m;
-  m.grid = core::Grid<std::uint8_t>(g, core::kFreeCost);
-  for (int x = 0; x < g.width; ++x) {
-    m.grid.at({x, 0}) = m.grid.at({x, g.height - 1}) = core::kLethalCost;
-  }
-  for (int y = 0; y < g.height; ++y) {
-    m.grid.at({0, y}) = m.grid.at({g.width - 1, y}) = core::kLethalCost;
-  }
-  m.version = 1;
-  return m;
-}
+using testing::room;
 
 /// One robot as amrd runs it: emulated wheel modules on their threads, control in a
 /// PeriodicLoop, localization, costmap, planning, comm and an operator each on their own.

@@ -39,6 +39,10 @@ struct RobotNodeOptions {
   double initial_sigma_yaw_rad = 0.1;
   std::uint64_t session = 1;  ///< increases across restarts (RegionClient)
   std::uint64_t amcl_seed = 0x5EEDA3C1ULL;
+  /// [ns] added to the step clock's `now` for the pose's stamp_ns: amrd runs its steps on
+  /// CLOCK_MONOTONIC and passes (CLOCK_REALTIME - CLOCK_MONOTONIC) so /<robot>/pose carries
+  /// wall time as DESIGN.md says; the simulator leaves 0 (simulated time).
+  std::int64_t stamp_offset_ns = 0;
 };
 
 /// What status shows: the robot's own view of itself.
@@ -87,6 +91,9 @@ class RobotNode {
   /// One lidar scan taken now: AMCL update with the odometry delta, obstacle layers, own pose
   /// into both costmaps.
   void on_scan(const localization::LaserScan& scan, core::Nanoseconds now);
+  /// No scan came (no lidar, or it dropped out): the pose from the newest estimate and the
+  /// odometry since into both costmaps, so their windows follow the robot.
+  void on_no_scan(core::Nanoseconds now);
 
   // ---- costmap thread ---------------------------------------------------------------------
   void compose(core::Nanoseconds now);
