@@ -37,7 +37,7 @@ core::Pose2 parse_pose(const std::string& text) {
 DaemonOptions parse_daemon_options(std::span<const std::string> argv) {
   const Args args(argv,
                   {"config", "robot", "can", "lidar", "domain", "profile", "pose", "priority",
-                   "rt-priority", "map-timeout-s"},
+                   "rt-priority", "map-timeout-s", "dwa"},
                   {"no-mlock"});
   if (!args.positional().empty()) {
     throw UsageError("unexpected argument \"" + args.positional()[0] + "\"");
@@ -84,6 +84,9 @@ DaemonOptions parse_daemon_options(std::span<const std::string> argv) {
   o.map_timeout_s = args.number_or("map-timeout-s", o.map_timeout_s);
   if (!(o.map_timeout_s > 0.0)) {
     throw UsageError("--map-timeout-s: expected a number > 0");
+  }
+  if (const auto dwa = args.get("dwa")) {
+    o.dwa_file = *dwa;
   }
   return o;
 }

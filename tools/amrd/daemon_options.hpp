@@ -1,6 +1,7 @@
 #pragma once
 
 #include <filesystem>
+#include <optional>
 #include <span>
 #include <string>
 
@@ -25,12 +26,15 @@ struct DaemonOptions {
   core::Pose2 initial_pose{};  ///< [m, m, rad] map frame
   int priority = 0;            ///< larger wins a contested region
   double map_timeout_s = 30.0;
+  /// A DWA parameter file kept live (re-read when it changes or on SIGHUP); without it the
+  /// dwa: section of robot.yaml applies and stays.
+  std::optional<std::filesystem::path> dwa_file;
 };
 
 inline constexpr const char* kDaemonUsage =
     "usage: amrd --config robot.yaml --robot ID [--can IF|virtual] [--lidar topic|none]\n"
     "            [--domain N] [--profile local|network] [--pose X,Y,YAW] [--priority P]\n"
-    "            [--rt-priority P] [--no-mlock] [--map-timeout-s S]\n"
+    "            [--rt-priority P] [--no-mlock] [--map-timeout-s S] [--dwa dwa.yaml]\n"
     "  Runs one robot: control loop on the wheel modules, AMCL, layered costmaps, region\n"
     "  tickets, A* and DWA, over Fast DDS with the traffic server (/map, masks, /regions,\n"
     "  /multi_robot, /ticket_reply in; /ID/pose, /ticket out) and operators (/ID/goal in,\n"
@@ -41,6 +45,8 @@ inline constexpr const char* kDaemonUsage =
     "  --domain N, --profile local|network   override comm.domain_id / comm.transport\n"
     "  --pose X,Y,YAW initial pose in the map frame [m, m, rad] (default 0,0,0)\n"
     "  --rt-priority P, --no-mlock          override control.rt_priority / lock_memory\n"
+    "  --dwa FILE     DWA parameters from FILE (config/dwa.yaml keys), re-read when it changes\n"
+    "                 or on SIGHUP; an invalid edit is logged and the running set stays\n"
     "  SIGINT / SIGTERM: wheels stopped (zero velocity, drives disabled), held region tickets\n"
     "  released, exit 0. Exit 1 when start-up fails (config, CAN, DDS, no /map), 2 on usage.\n";
 

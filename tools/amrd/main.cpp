@@ -15,10 +15,15 @@ namespace {
 
 std::atomic<bool> g_stop{false};
 std::atomic<int> g_signal{0};
+std::atomic<bool> g_reload{false};
 
 extern "C" void on_signal(int sig) {
   g_signal.store(sig);
   g_stop.store(true);
+}
+
+extern "C" void on_hangup(int) {
+  g_reload.store(true);
 }
 
 }  // namespace
@@ -47,8 +52,12 @@ int main(int argc, char** argv) {
   sigemptyset(&sa.sa_mask);
   ::sigaction(SIGINT, &sa, nullptr);
   ::sigaction(SIGTERM, &sa, nullptr);
+  struct sigaction hup {};
+  hup.sa_handler = on_hangup;
+  sigemptyset(&hup.sa_mask);
+  ::sigaction(SIGHUP, &hup, nullptr);
   std::signal(SIGPIPE, SIG_IGN);
-  const int rc = amr::tools::run_robot_daemon(options, g_stop);
+  const int rc = amr::tools::run_robot_daemon(options, g_stop, g_reload);
   if (const int sig = g_signal.load(); sig != 0) {
     amr::tools::daemon_log("exit %d after %s", rc, sig == SIGINT ? "SIGINT" : "SIGTERM");
   }

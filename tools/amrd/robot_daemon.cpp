@@ -8,8 +8,10 @@
 
 #include "amr/comm/dds_ports.hpp"
 #include "amr/comm/robot_ops.hpp"
+#include "amr/config/config_error.hpp"
 #include "amr/firmware_if/emulator/virtual_wheel_rig.hpp"
 #include "amr/hal/socket_can_bus.hpp"
+#include "amr/planning/dwa_params_watcher.hpp"
 #include "amr/robot/operator_link.hpp"
 #include "amr/robot/robot_threads.hpp"
 #include "daemon_log.hpp"
@@ -116,7 +118,8 @@ class OperatorDesk {
 
 }  // namespace
 
-int run_robot_daemon(const DaemonOptions& o, const std::atomic<bool>& stop) {
+int run_robot_daemon(const DaemonOptions& o, const std::atomic<bool>& stop,
+                     std::atomic<bool>& reload) {
   const config::RobotConfig& cfg = o.config;
   core::SteadyClock clock;
   // Declared before the ports: their listener threads write here until the ports are gone.
@@ -188,6 +191,27 @@ int run_robot_daemon(const DaemonOptions& o, const std::atomic<bool>& stop) {
   ro.session = static_cast<std::uint64_t>(clock_ns(CLOCK_REALTIME) / 1'000'000);
   ro.stamp_offset_ns = wall_offset_ns;
   robot::RobotNode node(std::move(ro), driver, **robot_port, inbox, *map);
+  // --dwa: the planner takes each valid edit at its next cycle (lock-free); a bad edit is
+  // logged and the running set stays.
+  std::unique_ptr<planning::DwaParamsWatcher> dwa;
+  if (o.dwa_file) {
+    try {
+      dwa = std::make_unique<planning::DwaParamsWatcher>(*o.dwa_file);
+    } catch (const config::ConfigError& e) {
+      return fail(std::string("--dwa: ") + e.what());
+    }
+    dwa->set_listener([file = o.dwa_file->string()](const planning::DwaReloadReport& r) {
+      if (r.ok) {
+        daemon_log("dwa: %s reloaded (set %llu)", file.c_str(),
+                   static_cast<unsigned long long>(r.version));
+      } else {
+        daemon_log("dwa: %s rejected, set %llu stays: %s", file.c_str(),
+                   static_cast<unsigned long long>(r.version), r.message.c_str());
+      }
+    });
+    node.set_dwa_source(dwa.get());
+    dwa->start(500ms);
+  }
 
   OperatorDesk desk(node, inbox, goals, **daemon_port, wall_offset_ns);
   robot::RobotThreads::Options to;
@@ -234,7 +258,17 @@ int run_robot_daemon(const DaemonOptions& o, const std::atomic<bool>& stop) {
              o.initial_pose.yaw);
 
   while (!stop.load()) {
+    if (reload.exchange(false)) {
+      if (dwa) {
+        dwa->request_reload();
+      } else {
+        daemon_log("SIGHUP: nothing to reload (no --dwa file)");
+      }
+    }
     std::this_thread::sleep_for(20ms);
+  }
+  if (dwa) {
+    dwa->stop();
   }
 
   daemon_log("shutdown: stopping");

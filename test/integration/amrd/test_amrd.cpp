@@ -299,6 +299,35 @@ TEST_F(AmrdFixture, ScansOnTheLidarTopicThatFailTheChecksAreDroppedWithTheReason
   EXPECT_EQ(amrd->signal_and_wait(SIGINT, 20s), 0) << joined(*amrd);
 }
 
+TEST_F(AmrdFixture, TheDwaFileIsReloadedOnChangeAndOnSighupAndABadEditKeepsTheSet) {
+  const auto dwa = dir_.write("dwa.yaml", "max_vel_x: 0.5\n");
+  auto server = start_server();
+  auto argv = amrd_argv();
+  argv.insert(argv.end(), {"--dwa", dwa.string()});
+  ChildProcess amrd(argv, true);
+  ASSERT_TRUE(amrd.wait_line("amrd: ready", 40s, true)) << joined(amrd);
+  // A bad edit: reported with the key, the running set (1) stays.
+  std::this_thread::sleep_for(1100ms);  // a new mtime even on coarse-stamp filesystems
+  dir_.write("dwa.yaml", "max_vel_x: -1\n");
+  ASSERT_TRUE(amrd.wait_line("amrd: dwa: " + dwa.string() + " rejected, set 1 stays: ", 10s, true))
+      << joined(amrd);
+  EXPECT_TRUE(has_line_containing(amrd, "max_vel_x: expected a number >= 0")) << joined(amrd);
+  // A good edit is taken by itself; SIGHUP re-reads the file unchanged.
+  std::this_thread::sleep_for(1100ms);
+  dir_.write("dwa.yaml", "max_vel_x: 0.2\n");
+  EXPECT_TRUE(amrd.wait_line("amrd: dwa: " + dwa.string() + " reloaded (set 2)", 10s))
+      << joined(amrd);
+  amrd.signal(SIGHUP);
+  EXPECT_TRUE(amrd.wait_line("amrd: dwa: " + dwa.string() + " reloaded (set 3)", 10s))
+      << joined(amrd);
+  // The robot still drives (at the new limit; the limit itself: test_robot_node_threaded).
+  int st = -1;
+  const std::string out = ctl("goto amr_a 2.0 1.5 0", st);
+  EXPECT_EQ(WEXITSTATUS(st), 0) << out << joined(amrd);
+  EXPECT_TRUE(amrd.wait_line("amrd: goal reached at", 60s, true)) << joined(amrd);
+  EXPECT_EQ(amrd.signal_and_wait(SIGINT, 20s), 0) << joined(amrd);
+}
+
 TEST_F(AmrdFixture, StartUpFailuresNameTheirCause) {
   // No traffic server: no /map.
   {
@@ -326,6 +355,17 @@ TEST_F(AmrdFixture, StartUpFailuresNameTheirCause) {
     ChildProcess amrd(argv, true);
     EXPECT_EQ(amrd.wait_exit(20s), 1 << 8) << joined(amrd);
     EXPECT_TRUE(has_line_containing(amrd, "amrd: --can nosuchcan0: ")) << joined(amrd);
+  }
+  // An invalid --dwa file at start-up.
+  {
+    dir_.write("bad_dwa.yaml", "vx_samples: 0\n");
+    auto argv = amrd_argv();
+    argv.insert(argv.end(), {"--dwa", (dir_.path() / "bad_dwa.yaml").string()});
+    auto server = start_server();
+    ChildProcess amrd(argv, true);
+    EXPECT_EQ(amrd.wait_exit(40s), 1 << 8) << joined(amrd);
+    EXPECT_TRUE(has_line_containing(amrd, "--dwa: ")) << joined(amrd);
+    EXPECT_TRUE(has_line_containing(amrd, "vx_samples")) << joined(amrd);
   }
   // Usage.
   {

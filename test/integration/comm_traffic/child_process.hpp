@@ -53,6 +53,12 @@ class ChildProcess {
   ChildProcess(const ChildProcess&) = delete;
   ChildProcess& operator=(const ChildProcess&) = delete;
 
+  /// Sends `sig` and leaves the child running (SIGHUP, SIGUSR1, ...).
+  void signal(int sig) const {
+    if (pid_ > 0) {
+      ::kill(pid_, sig);
+    }
+  }
   /// Sends `sig` and reaps the child (only this child, by its pid).
   void kill(int sig) {
     if (pid_ > 0) {
