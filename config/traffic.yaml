@@ -14,7 +14,9 @@ regions: ""                     # region list: - {id, polygon: [[x, y], ...], ma
 robot_radius_m: 0.3             # default region margin = radius + 0.2
 robots: []                      # pose topics /<robot>/pose watched from the start
 journal: ""                     # arbiter journal (grants survive a restart); empty = none
-relay_rate_hz: 10.0             # /multi_robot rate
+relay_rate_hz: 10.0             # /multi_robot heartbeat: whole fleet at least this often
+relay_on_pose: true             # relay each new pose at once (event-driven)
+relay_max_rate_hz: 0.0          # cap on the event-driven relay (big fleets); 0 = none
 control_socket: ""              # for `amr ctl`; empty = $XDG_RUNTIME_DIR or /tmp default
 arbiter:
   ageing_per_s: 0.1             # priority gained per second of waiting (no starvation)

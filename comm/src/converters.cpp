@@ -341,6 +341,7 @@ core::Result<msg::TicketReply> to_msg(const traffic::TicketReply& r) {
   m.reason(std::string(traffic::to_string(r.reason)));
   m.queue_place(r.queue_place);
   m.detail(r.detail);
+  m.stamp_ns(stamp_cast<std::uint64_t>(r.stamp_ns));
   return m;
 }
 
@@ -374,6 +375,7 @@ core::Result<traffic::TicketReply> from_msg(const msg::TicketReply& m) {
   r.reason = *reason;
   r.queue_place = m.queue_place();
   r.detail = m.detail();
+  r.stamp_ns = static_cast<std::int64_t>(m.stamp_ns());
   return r;
 }
 

@@ -30,15 +30,18 @@ void CostmapRunner::stop() {
 
 void CostmapRunner::run() {
   InputSignal& signal = costmap_.signal();
-  core::Nanoseconds last = clock_.now() - min_period_;
+  // GCRA: `due` is when the bucket would be empty; composing at t needs t >= due - tolerance.
+  const core::Nanoseconds tolerance = min_period_ * (kBurst - 1);
+  core::Nanoseconds due = clock_.now();
   while (running_.load(std::memory_order_acquire)) {
     const std::uint32_t seen = signal.count();
-    costmap_.update(clock_.now());
+    const core::Nanoseconds start = clock_.now();
+    costmap_.update(start);
     compositions_.fetch_add(1, std::memory_order_relaxed);
-    last = clock_.now();
+    due = std::max(due, start) + min_period_;
     // Sleep until new input or the tick, then respect the rate cap.
     signal.wait(seen, tick_period_);
-    const core::Nanoseconds earliest = last + min_period_;
+    const core::Nanoseconds earliest = due - tolerance;
     if (clock_.now() < earliest && running_.load(std::memory_order_acquire)) {
       clock_.sleep_until(earliest);
     }

@@ -97,9 +97,12 @@ int main(int argc, char** argv) {
     std::cerr << "amr-traffic-server: domain " << config.comm.domain_id << ", control "
               << config.control_socket.string()
               << (comm.secure ? ", DDS Security on (keystore " + comm.keystore + ")" : "") << "\n";
+    // The loop sleeps until a DDS event (the node's eventfd), an `amr ctl` request, or the
+    // next timer (relay heartbeat, arbiter windows, at most 5 ms away).
     while (g_stop == 0) {
-      control->poll(std::chrono::milliseconds(5),
-                    [&](const std::string& request) { return node.control(request); });
+      control->poll(
+          node.idle_timeout(std::chrono::milliseconds(5)),
+          [&](const std::string& request) { return node.control(request); }, node.wake_fd());
       if (g_reload != 0) {
         g_reload = 0;
         std::cerr << node.reload();

@@ -1,8 +1,14 @@
 #include "server_node.hpp"
 
+#include <sys/eventfd.h>
+#include <unistd.h>
+
+#include <algorithm>
 #include <chrono>
+#include <cstdint>
 #include <iostream>
 #include <sstream>
+#include <stdexcept>
 
 #include "amr/traffic/ticket_identity.hpp"
 
@@ -14,7 +20,16 @@ TrafficServerNode::TrafficServerNode(traffic::TrafficConfig config, traffic::Map
       port_(&port),
       clock_(&clock),
       distribution_({config_.map, config_.prohibition_mask, config_.lane_mask, config_.regions},
-                    std::move(sources)) {}
+                    std::move(sources)),
+      wake_fd_(::eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC)) {
+  if (wake_fd_ < 0) {
+    throw std::runtime_error("amr-traffic-server: eventfd failed");
+  }
+}
+
+TrafficServerNode::~TrafficServerNode() {
+  ::close(wake_fd_);
+}
 
 std::int64_t TrafficServerNode::wall_ns() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(
@@ -50,6 +65,7 @@ core::Status TrafficServerNode::start() {
   h.on_pose = [this](const comm::RobotPoseSample& p) {
     post([this, p] {
       relay_.on_pose({p.robot_id, p.pose, p.twist, p.radius_m, p.stamp_ns, true, true});
+      relay_new_pose();
       send(arbiter_->update_robot_position(p.robot_id, p.pose.position()));
       if (!arbiter_->is_alive(p.robot_id)) {
         send(arbiter_->set_robot_alive(p.robot_id, true));
@@ -87,11 +103,20 @@ core::Status TrafficServerNode::start() {
 }
 
 void TrafficServerNode::post(std::function<void()> event) {
-  std::lock_guard lock(events_mutex_);
-  events_.push_back(std::move(event));
+  {
+    std::lock_guard lock(events_mutex_);
+    events_.push_back(std::move(event));
+  }
+  // Wakes the event thread; a non-blocking eventfd write never waits (the counter saturates
+  // only after 2^64 - 2 unread signals).
+  const std::uint64_t one = 1;
+  (void)!::write(wake_fd_, &one, sizeof one);
 }
 
 std::size_t TrafficServerNode::process_events() {
+  // Drain the wake-up first: an event posted from here on signals again.
+  std::uint64_t signals = 0;
+  (void)!::read(wake_fd_, &signals, sizeof signals);
   std::size_t n = 0;
   for (;;) {
     std::function<void()> e;
@@ -192,7 +217,8 @@ void TrafficServerNode::on_ticket(const traffic::Ticket& t) {
 }
 
 void TrafficServerNode::send(const std::vector<traffic::TicketReply>& replies) {
-  for (const auto& r : replies) {
+  for (auto r : replies) {
+    r.stamp_ns = wall_ns();  // the write() time the robot's grant latency is measured from
     if (auto s = port_->publish_ticket_reply(r); !s) {
       std::cerr << "amr-traffic-server: reply to " << r.robot_id << ": " << s.error().message
                 << "\n";
@@ -241,10 +267,29 @@ void TrafficServerNode::tick() {
     send(ripe);
     publish_region_state_if_changed();
   }
-  if (now < next_relay_) {
+  if (now >= next_relay_ || (relay_pending_ && now >= next_capped_relay_)) {
+    publish_fleet(now);
+  }
+}
+
+void TrafficServerNode::relay_new_pose() {
+  if (!config_.relay_on_pose) {
     return;
   }
+  const auto now = clock_->now();
+  if (now >= next_capped_relay_) {
+    publish_fleet(now);
+  } else {
+    relay_pending_ = true;  // tick() publishes it when the cap allows
+  }
+}
+
+void TrafficServerNode::publish_fleet(core::Nanoseconds now) {
   next_relay_ = now + core::from_seconds(1.0 / config_.relay_rate_hz);
+  next_capped_relay_ = config_.relay_max_rate_hz > 0.0
+                           ? now + core::from_seconds(1.0 / config_.relay_max_rate_hz)
+                           : now;
+  relay_pending_ = false;
   std::vector<comm::FleetEntry> fleet;
   for (const auto& t : relay_.fleet()) {
     fleet.push_back({{t.robot_id, t.pose, t.twist, t.radius_m, t.stamp_ns}, t.alive});
@@ -252,6 +297,17 @@ void TrafficServerNode::tick() {
   if (!fleet.empty()) {
     (void)port_->publish_multi_robot(fleet, wall_ns());
   }
+}
+
+std::chrono::milliseconds TrafficServerNode::idle_timeout(std::chrono::milliseconds limit) const {
+  const auto now = clock_->now();
+  core::Nanoseconds due = next_relay_;
+  if (relay_pending_) {
+    due = std::min(due, next_capped_relay_);
+  }
+  const auto left =
+      std::chrono::ceil<std::chrono::milliseconds>(std::max(due - now, core::Nanoseconds{0}));
+  return std::min(limit, left);
 }
 
 std::string TrafficServerNode::reload() {

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <chrono>
 #include <deque>
 #include <functional>
 #include <map>
@@ -21,19 +22,29 @@ namespace amr::tools {
 /// The traffic management server: publishes map, masks and regions (transient-local),
 /// relays poses to `/multi_robot`, runs the region arbiter on `/ticket`, answers `amr ctl`.
 ///
-/// Port handlers (Fast DDS listener threads) only queue events; one thread calls
-/// process_events() / tick() / control(), so the arbiter and relay need no locks.
+/// Port handlers (Fast DDS listener threads) only queue events and signal wake_fd(); one
+/// thread calls process_events() / tick() / control(), so the arbiter and relay need no locks.
+/// That thread sleeps on wake_fd() (and the control socket), so a pose or ticket is handled
+/// as soon as it arrives, not at the next poll period.
 class TrafficServerNode {
  public:
   TrafficServerNode(traffic::TrafficConfig config, traffic::MapSources sources,
                     comm::ServerPort& port, const core::Clock& clock);
+  ~TrafficServerNode();
+  TrafficServerNode(const TrafficServerNode&) = delete;
+  TrafficServerNode& operator=(const TrafficServerNode&) = delete;
 
   /// Loads files, restores the journal, publishes everything. An error here is fatal.
   core::Status start();
   /// Handles every queued event (tickets, poses, liveliness); returns how many.
   std::size_t process_events();
-  /// Publishes `/multi_robot` when its period has passed.
+  /// Publishes `/multi_robot` when the heartbeat period has passed or a coalesced
+  /// (rate-capped) relay is due; runs the arbiter's timers.
   void tick();
+  /// Readable (an eventfd) while events are queued: poll it next to the control socket.
+  int wake_fd() const noexcept { return wake_fd_; }
+  /// How long the event thread may sleep without missing a due relay (at most `limit`).
+  std::chrono::milliseconds idle_timeout(std::chrono::milliseconds limit) const;
   /// One `amr ctl` request: "status", "release REGION", "reload". Reply starts ok / error.
   std::string control(const std::string& request);
   /// Re-reads the files and republishes what changed (SIGHUP, `amr ctl reload`).
@@ -47,6 +58,8 @@ class TrafficServerNode {
   void on_ticket(const traffic::Ticket& t);
   void send(const std::vector<traffic::TicketReply>& replies);
   void publish_region_state_if_changed();
+  void publish_fleet(core::Nanoseconds now);
+  void relay_new_pose();
   void publish_changes(const traffic::MapDistribution::Changes& changes);
   void watch(const std::string& robot_id);
   void on_identity(const comm::RemoteIdentity& r);
@@ -69,7 +82,10 @@ class TrafficServerNode {
   std::map<std::string, core::Nanoseconds> pending_since_;
   void expire_pending_identities();
   std::uint64_t published_state_version_ = 0;
-  core::Nanoseconds next_relay_{0};
+  core::Nanoseconds next_relay_{0};         ///< heartbeat due
+  core::Nanoseconds next_capped_relay_{0};  ///< earliest event-driven relay under the cap
+  bool relay_pending_ = false;              ///< a pose waits for the capped relay
+  int wake_fd_ = -1;
   std::mutex events_mutex_;
   std::deque<std::function<void()>> events_;
 };

@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -26,7 +27,9 @@
 #include "amr/costmap/layered_costmap.hpp"
 #include "amr/costmap/map_io.hpp"
 #include "amr/costmap/prohibition_layer.hpp"
+#include "amr/costmap/region_layer.hpp"
 #include "amr/traffic/control_channel.hpp"
+#include "amr/traffic/region_client.hpp"
 #include "args.hpp"
 #include "command_registry.hpp"
 #include "latency/latency_report.hpp"
@@ -39,9 +42,10 @@ using namespace amr;
 using namespace std::chrono_literals;
 
 constexpr const char* kUsage =
-    "usage: amr latency --source pose|mask|lane [--count N] [--json] [--csv FILE]\n"
+    "usage: amr latency --source pose|mask|lane|grant [--count N] [--json] [--csv FILE]\n"
     "                   [--histogram FILE.png] [--out DIR] [--domain D] [--interval-ms MS]\n"
-    "                   [--relay-rate HZ] [--compose-rate HZ] [--server PATH] [--timeout S]\n"
+    "                   [--relay-rate HZ] [--relay-cap HZ] [--compose-rate HZ] [--server PATH]\n"
+    "                   [--timeout S]\n"
     "\n"
     "Starts a real amr-traffic-server process (local transport profile) and a robot-side\n"
     "participant with a layered costmap, and measures per update the time from the DDS\n"
@@ -52,6 +56,9 @@ constexpr const char* kUsage =
     "  mask  /prohibition_mask (server, after `amr ctl reload` of a changed file) ->\n"
     "        prohibition layer -> master snapshot (one hop)\n"
     "  lane  /lane_mask (16-bit) the same way -> lane layer -> master snapshot (one hop)\n"
+    "  grant the robot reserves a region on /ticket; from the server's /ticket_reply\n"
+    "        (granted) write() -> region client -> region filter layer -> master snapshot\n"
+    "        (one hop; the region turns from lethal to free)\n"
     "Then, in the same run, the raw Fast DDS one-way latency of a bare writer / reader pair\n"
     "with the same QoS and payload size (the floor).\n"
     "  --count N          updates to measure (default 100)\n"
@@ -65,7 +72,9 @@ constexpr const char* kUsage =
     "                     [0.5, 1.5] x MS plus a random phase over the longest periodic step\n"
     "                     of the path, so updates meet the relay and costmap ticks at every\n"
     "                     phase)\n"
-    "  --relay-rate HZ    the server's relay_rate_hz (default 10, as config/traffic.yaml)\n"
+    "  --relay-rate HZ    the server's relay_rate_hz heartbeat (default 10, as\n"
+    "                     config/traffic.yaml); new poses are relayed at once regardless\n"
+    "  --relay-cap HZ     the server's relay_max_rate_hz (default 0: no cap)\n"
     "  --compose-rate HZ  the robot costmap's event-driven compose cap (default: the robot\n"
     "                     config default, max_compose_rate_hz)\n"
     "  --server PATH      amr-traffic-server binary (default: next to this amr binary)\n"
@@ -78,12 +87,13 @@ constexpr const char* kRxRobot = "amr_lat_rx";
 // The server child's pid, for the watchdog (which may fire while the run is stuck in DDS).
 std::atomic<pid_t> g_server_pid{0};
 
-constexpr int kSlots = 6;           // probe positions cycled through, 1.4 m apart
-constexpr int kBlockHalfCells = 5;  // mask block: 10 x 10 cells around the probe
-constexpr int kGridCells = 200;     // the 200 x 200 window of the target
+constexpr int kSlots = 6;                // probe positions cycled through, 1.4 m apart
+constexpr core::Vec2 kParked{0.5, 0.5};  // the receiving robot, outside every region
+constexpr int kBlockHalfCells = 5;       // mask block: 10 x 10 cells around the probe
+constexpr int kGridCells = 200;          // the 200 x 200 window of the target
 constexpr double kResolutionM = 0.05;
 
-enum class Source { pose, mask, lane };
+enum class Source { pose, mask, lane, grant };
 
 std::int64_t wall_ns() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(
@@ -135,12 +145,30 @@ core::Status write_mask_file(Source source, const fs::path& dir, int slot) {
               : costmap::write_map(dir / "mask.yaml", mask_metadata("mask.png"), pixels);
 }
 
-/// True when `snapshot` shows update `slot` and no longer the one before (`previous`).
-bool shows(const costmap::CostmapSnapshot& snapshot, int slot, int previous) {
+/// True when `snapshot` shows probe `lethal` lethal and probe `free` free.
+bool shows(const costmap::CostmapSnapshot& snapshot, int lethal, int free) {
   const auto& costs = snapshot.costs();
-  const auto now = costs.value_at(probe(slot));
-  const auto before = costs.value_at(probe(previous));
-  return now && before && *now >= core::kInscribedCost && *before < core::kInscribedCost;
+  const auto a = costs.value_at(probe(lethal));
+  const auto b = costs.value_at(probe(free));
+  return a && b && *a >= core::kInscribedCost && *b < core::kInscribedCost;
+}
+
+std::string region_id(int slot) {
+  return "lat_" + std::to_string(slot);
+}
+
+/// One exclusive region per probe slot: a 0.8 m square around it (the probes are 1.4 m apart).
+std::string regions_yaml() {
+  std::string out;
+  for (int i = 0; i < kSlots; ++i) {
+    const auto c = probe(i);
+    auto v = [&](double dx, double dy) {
+      return "[" + std::to_string(c.x + dx) + ", " + std::to_string(c.y + dy) + "]";
+    };
+    out += "- {id: " + region_id(i) + ", polygon: [" + v(-0.4, -0.4) + ", " + v(0.4, -0.4) + ", " +
+           v(0.4, 0.4) + ", " + v(-0.4, 0.4) + "], margin: 0.2}\n";
+  }
+  return out;
 }
 
 struct Options {
@@ -150,6 +178,7 @@ struct Options {
   int domain = 0;
   double interval_ms = 20.0;
   double relay_rate_hz = 10.0;
+  double relay_cap_hz = 0.0;
   double compose_rate_hz = config::CostmapConfig{}.max_compose_rate_hz;
   fs::path server;
   std::optional<fs::path> csv;
@@ -201,9 +230,12 @@ class Receiver {
         lane_ = &costmap_.add_layer<costmap::LaneLayer>(core::LaneRule{}, 0.05);
         lane_->set_reference_geometry(g);
         break;
+      case Source::grant:
+        region_ = &costmap_.add_layer<costmap::RegionLayer>();
+        break;
     }
     // This robot parks in a corner heading along +x (the lane layer reads its yaw).
-    (void)costmap_.set_robot_pose({0.5, 0.5, 0.0}, 0.3, clock_.now());
+    (void)costmap_.set_robot_pose({kParked.x, kParked.y, 0.0}, 0.3, clock_.now());
     auto port = comm::make_dds_robot_port(comm, kRxRobot);
     if (!port) {
       throw std::runtime_error(port.error().message);
@@ -237,6 +269,21 @@ class Receiver {
         }
       }
     };
+    h.on_regions = [this](const comm::RegionsSample& r) {
+      if (region_ == nullptr) {
+        return;
+      }
+      if (auto s = region_->set_regions(r.regions, clock_.now()); !s) {
+        std::cerr << "amr latency: regions rejected: " << s.error().message << "\n";
+        return;
+      }
+      {
+        std::lock_guard lock(client_mutex_);
+        client_.set_regions(r.regions);
+      }
+      regions_in_.store(true, std::memory_order_release);
+    };
+    h.on_ticket_reply = [this](const traffic::TicketReply& r) { on_reply(r); };
     h.on_rejected = [](const comm::Rejection& r) {
       std::cerr << "amr latency: rejected on " << comm::ros_name(r.topic) << ": " << r.reason
                 << "\n";
@@ -256,22 +303,54 @@ class Receiver {
   Receiver(const Receiver&) = delete;
   Receiver& operator=(const Receiver&) = delete;
 
-  /// Polls the newest snapshot (as a planner would) until it shows `slot` instead of
-  /// `previous`; returns the wall time [ns] it was seen, or -1 after `timeout`.
-  std::int64_t wait_for(int slot, int previous, std::chrono::milliseconds timeout) {
+  /// Polls the newest snapshot (as a planner would) until it shows probe `lethal` lethal and
+  /// probe `free` free; returns the wall time [ns] it was seen, or -1 after `timeout`.
+  std::int64_t wait_for(int lethal, int free, std::chrono::milliseconds timeout) {
     const auto deadline = std::chrono::steady_clock::now() + timeout;
     std::uint64_t seen = 0;
     while (std::chrono::steady_clock::now() < deadline) {
       if (costmap_.snapshots().latest_version() != seen) {
         const auto snapshot = costmap_.acquire();
         seen = snapshot->version();
-        if (shows(*snapshot, slot, previous)) {
+        if (shows(*snapshot, lethal, free)) {
           return wall_ns();
         }
       }
       std::this_thread::sleep_for(50us);
     }
     return -1;
+  }
+  bool regions_received() const { return regions_in_.load(std::memory_order_acquire); }
+  /// Sends a reserve of region `slot` through the region client.
+  void reserve(int slot) {
+    std::vector<traffic::Ticket> tickets;
+    {
+      std::lock_guard lock(client_mutex_);
+      tickets = client_.request(region_id(slot), clock_.now());
+    }
+    send(tickets);
+  }
+  /// The client's periodic update at the parked position: re-sends unanswered tickets.
+  void retry() {
+    std::vector<traffic::Ticket> tickets;
+    {
+      std::lock_guard lock(client_mutex_);
+      tickets = client_.update(kParked, clock_.now());
+    }
+    send(tickets);
+  }
+  /// Releases every region held or asked for.
+  void release_all() {
+    std::vector<traffic::Ticket> tickets;
+    {
+      std::lock_guard lock(client_mutex_);
+      tickets = client_.release_all(clock_.now());
+    }
+    send(tickets);
+  }
+  /// The server's stamp [ns, wall] of the newest grant of region `slot`, or 0.
+  std::int64_t grant_stamp(int slot) const {
+    return grant_stamps_[static_cast<std::size_t>(slot)].load(std::memory_order_acquire);
   }
   /// Source stamp [ns, wall] of the newest mask received.
   std::int64_t last_mask_stamp() const {
@@ -280,6 +359,50 @@ class Receiver {
   }
 
  private:
+  void send(const std::vector<traffic::Ticket>& tickets) {
+    for (const auto& t : tickets) {
+      if (auto s = port_->send_ticket(t); !s) {
+        std::cerr << "amr latency: ticket not sent: " << s.error().message << "\n";
+      }
+    }
+  }
+  /// Listener thread: the region client digests the reply (as on a robot); a changed grant
+  /// state goes to the region layer at once, whose input signal wakes the costmap thread.
+  /// client_mutex_ is shared with the main thread only, never with the costmap thread.
+  void on_reply(const traffic::TicketReply& r) {
+    if (region_ == nullptr || r.robot_id != kRxRobot) {
+      return;
+    }
+    std::vector<traffic::Ticket> follow_up;
+    costmap::GrantState grants;
+    {
+      std::lock_guard lock(client_mutex_);
+      follow_up = client_.on_reply(r, clock_.now());
+      for (int i = 0; i < kSlots; ++i) {
+        if (client_.may_enter(region_id(i))) {
+          grants.held_by_me.push_back(region_id(i));
+        }
+      }
+    }
+    send(follow_up);
+    if (r.status == traffic::ReplyStatus::granted) {
+      for (int i = 0; i < kSlots; ++i) {
+        if (std::find(r.region_ids.begin(), r.region_ids.end(), region_id(i)) !=
+            r.region_ids.end()) {
+          grant_stamps_[static_cast<std::size_t>(i)].store(r.stamp_ns, std::memory_order_release);
+        }
+      }
+    }
+    if (grants.held_by_me == published_grants_) {
+      return;  // only a change recomposes (as RobotNode does)
+    }
+    published_grants_ = grants.held_by_me;
+    grants.stamp = clock_.now();
+    if (auto s = region_->set_grants(std::move(grants)); !s) {
+      std::cerr << "amr latency: grant state rejected: " << s.error().message << "\n";
+    }
+  }
+
   void note_stamp(std::int64_t stamp) {
     std::lock_guard lock(mutex_);
     last_mask_stamp_ = stamp;
@@ -290,6 +413,12 @@ class Receiver {
   costmap::FleetLayer* fleet_ = nullptr;
   costmap::ProhibitionLayer* prohibition_ = nullptr;
   costmap::LaneLayer* lane_ = nullptr;
+  costmap::RegionLayer* region_ = nullptr;
+  std::mutex client_mutex_;  ///< main thread (requests) and listener (replies) only
+  traffic::RegionClient client_{{kRxRobot, 0, core::from_seconds(1.0)}, {}, 1};
+  std::array<std::atomic<std::int64_t>, kSlots> grant_stamps_{};
+  std::vector<std::string> published_grants_;  ///< listener thread only
+  std::atomic<bool> regions_in_{false};
   std::unique_ptr<comm::RobotPort> port_;
   std::unique_ptr<costmap::CostmapRunner> runner_;
   std::int64_t last_pose_stamp_ = -1;  ///< listener thread only
@@ -399,10 +528,60 @@ Measurement measure_mask(const Options& o, const fs::path& dir, const fs::path& 
   return m;
 }
 
+/// Grant updates: the robot holds one region at a time. Per update it releases the region it
+/// holds (lethal again in the snapshot before the clock starts), waits a random gap, asks for
+/// the next one and measures from the server's stamp on the granting reply (taken just before
+/// conversion and write()) to the snapshot that shows the region free.
+Measurement measure_grant(const Options& o, Receiver& rx) {
+  const auto first_deadline = std::chrono::steady_clock::now() + 15s;
+  while (!rx.regions_received()) {
+    if (std::chrono::steady_clock::now() > first_deadline) {
+      throw std::runtime_error("the server's /regions did not arrive in 15 s");
+    }
+    std::this_thread::sleep_for(10ms);
+  }
+  // Warm-up (discovery of /ticket and /ticket_reply): hold the last region until granted; a
+  // reserve written before the server's reader matched is re-sent by the client's retry.
+  int previous = kSlots - 1;
+  rx.reserve(previous);
+  const auto warm_deadline = std::chrono::steady_clock::now() + 15s;
+  while (rx.wait_for(0, previous, 250ms) < 0) {
+    if (std::chrono::steady_clock::now() > warm_deadline) {
+      throw std::runtime_error("no grant came back on /ticket_reply in 15 s");
+    }
+    rx.retry();
+  }
+  Measurement m;
+  m.like = comm::Topic::ticket_reply;
+  m.payload_bytes = 96;  // one reply (robot id, region id, seq, status) on the wire, ~80 bytes
+  std::mt19937 rng(1);
+  for (std::size_t i = 0; i < o.count; ++i) {
+    const int slot = static_cast<int>(i % kSlots);
+    rx.release_all();
+    if (rx.wait_for(previous, kSlots, kSampleTimeout) < 0) {  // the parking spot: never a region
+      throw std::runtime_error("the release of " + region_id(previous) +
+                               " did not reach the snapshot in 3 s");
+    }
+    pause_between(o, rng);
+    const auto stamp_before = rx.grant_stamp(slot);
+    rx.reserve(slot);
+    const auto t1 = rx.wait_for(previous, slot, kSampleTimeout);
+    const auto t0 = rx.grant_stamp(slot);
+    if (t1 < 0 || t0 == stamp_before || t0 <= 0) {
+      ++m.lost;
+      (void)rx.wait_for(previous, slot, kSampleTimeout);
+    } else {
+      m.samples_ms.push_back(static_cast<double>(t1 - t0) * 1e-6);
+    }
+    previous = slot;
+  }
+  return m;
+}
+
 Options parse(std::span<const std::string> argv) {
   const tools::Args args(argv,
                          {"source", "count", "csv", "histogram", "out", "domain", "interval-ms",
-                          "relay-rate", "compose-rate", "server", "timeout"},
+                          "relay-rate", "relay-cap", "compose-rate", "server", "timeout"},
                          {"json"});
   Options o;
   o.source_name = args.required("source");
@@ -413,8 +592,11 @@ Options parse(std::span<const std::string> argv) {
     o.source_name = "mask";
   } else if (o.source_name == "lane") {
     o.source = Source::lane;
+  } else if (o.source_name == "grant") {
+    o.source = Source::grant;
   } else {
-    throw tools::UsageError("--source: expected pose, mask or lane, got \"" + o.source_name + "\"");
+    throw tools::UsageError("--source: expected pose, mask, lane or grant, got \"" + o.source_name +
+                            "\"");
   }
   const long long count = args.integer_or("count", 100);
   if (count < 1 || count > 1'000'000) {
@@ -433,6 +615,10 @@ Options parse(std::span<const std::string> argv) {
   o.relay_rate_hz = args.number_or("relay-rate", o.relay_rate_hz);
   if (!(o.relay_rate_hz > 0.0 && o.relay_rate_hz < 1000.0)) {
     throw tools::UsageError("--relay-rate: expected a number in (0, 1000)");
+  }
+  o.relay_cap_hz = args.number_or("relay-cap", o.relay_cap_hz);
+  if (!(o.relay_cap_hz >= 0.0 && o.relay_cap_hz <= 10'000.0)) {
+    throw tools::UsageError("--relay-cap: expected 0 (no cap) .. 10000");
   }
   o.compose_rate_hz = args.number_or("compose-rate", o.compose_rate_hz);
   if (!(o.compose_rate_hz > 0.0 && o.compose_rate_hz <= 10'000.0)) {
@@ -472,8 +658,12 @@ int run_latency(std::span<const std::string> argv) {
   const fs::path socket = dir.path() / "ctl.sock";
   std::string config = "comm: {domain_id: " + std::to_string(o.domain) +
                        ", transport: local}\nrelay_rate_hz: " + std::to_string(o.relay_rate_hz) +
+                       "\nrelay_max_rate_hz: " + std::to_string(o.relay_cap_hz) +
                        "\ncontrol_socket: ctl.sock\nrobots: [" + kTxRobot + "]\n";
-  if (o.source != Source::pose) {
+  if (o.source == Source::grant) {
+    std::ofstream(dir.path() / "regions.yaml") << regions_yaml();
+    config += "regions: regions.yaml\n";
+  } else if (o.source != Source::pose) {
     if (auto s = write_mask_file(o.source, dir.path(), kSlots); !s) {
       std::cerr << "amr latency: " << s.error().message << "\n";
       return 1;
@@ -497,8 +687,18 @@ int run_latency(std::span<const std::string> argv) {
   comm::LatencyStats raw;
   try {
     Receiver rx(o, comm);
-    m = o.source == Source::pose ? measure_pose(o, comm, rx)
-                                 : measure_mask(o, dir.path(), socket, rx);
+    switch (o.source) {
+      case Source::pose:
+        m = measure_pose(o, comm, rx);
+        break;
+      case Source::grant:
+        m = measure_grant(o, rx);
+        break;
+      case Source::mask:
+      case Source::lane:
+        m = measure_mask(o, dir.path(), socket, rx);
+        break;
+    }
     // The floor, in the same run with the server still up: a bare pair, same QoS and size.
     auto r = comm::measure_raw_dds_latency(comm, m.like, m.payload_bytes, o.count, 5ms);
     if (!r) {
@@ -539,6 +739,7 @@ int run_latency(std::span<const std::string> argv) {
   j["compose_rate_hz"] = o.compose_rate_hz;
   if (o.source == Source::pose) {
     j["relay_rate_hz"] = o.relay_rate_hz;
+    j["relay_max_rate_hz"] = o.relay_cap_hz;
   }
   if (o.json) {
     std::cout << j.dump() << "\n";

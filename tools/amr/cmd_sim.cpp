@@ -42,6 +42,9 @@ traffic::TrafficConfig server_config(const sim::Scenario& s, int domain) {
   // (the paper's narrow path: B, the higher priority, passes first).
   c.arbiter.contention_window_s = 0.5;
   c.relay_rate_hz = 10.0;
+  // The simulator steps the server once per exchange: it keeps the fixed 10 Hz relay its
+  // experiments were run with (an event-driven relay would publish once per robot per step).
+  c.relay_on_pose = false;
   return c;
 }
 

@@ -80,8 +80,9 @@ ControlServer::~ControlServer() {
   }
 }
 
-void ControlServer::poll(std::chrono::milliseconds timeout, const Handler& handler) {
-  if (!wait_for(fd_, POLLIN, timeout)) {
+void ControlServer::poll(std::chrono::milliseconds timeout, const Handler& handler, int wake_fd) {
+  pollfd p[2] = {{fd_, POLLIN, 0}, {wake_fd, POLLIN, 0}};  // a negative fd is ignored
+  if (::poll(p, 2, static_cast<int>(timeout.count())) <= 0 || (p[0].revents & POLLIN) == 0) {
     return;
   }
   const int client = ::accept4(fd_, nullptr, nullptr, SOCK_CLOEXEC);

@@ -151,5 +151,64 @@ TEST(CostmapThreads, RunnerComposesOnInputWithoutWaitingForTheTick) {
   EXPECT_EQ(m.acquire()->costs().at({20, 20}), core::kLethalCost);
 }
 
+// The cap is a token bucket: an input right after a composition (here: the first one, with a
+// cap of one composition per 2 s) is composed at once, not 2 s later.
+TEST(CostmapThreads, RunnerComposesAnIsolatedInputRightAfterAComposition) {
+  const core::GridGeometry g{50, 50, 0.1, {}};
+  LayeredCostmap m({g, false, "me"});
+  auto& fleet = m.add_layer<FleetLayer>(0.2, 5.0, 1e9);
+  core::SteadyClock clock;
+  CostmapRunner runner(m, clock, 0.5, 0.1);  // cap: 1 per 2 s on average; tick every 10 s
+  runner.start();
+  const auto t_start = std::chrono::steady_clock::now();
+  while (runner.compositions() == 0 &&
+         std::chrono::steady_clock::now() - t_start < std::chrono::seconds(5)) {
+    std::this_thread::sleep_for(std::chrono::microseconds(200));
+  }
+  ASSERT_EQ(runner.compositions(), 1U);
+  const std::uint64_t before = m.snapshots().latest_version();
+  ASSERT_TRUE(fleet.set_robot_pose({RobotId::from("b"), {2.0, 2.0, 0.0}, 0.3, clock.now()}).ok());
+  const auto t0 = std::chrono::steady_clock::now();
+  while (m.snapshots().latest_version() == before &&
+         std::chrono::steady_clock::now() - t0 < std::chrono::seconds(5)) {
+    std::this_thread::sleep_for(std::chrono::microseconds(200));
+  }
+  const auto waited = std::chrono::steady_clock::now() - t0;
+  runner.stop();
+  EXPECT_GT(m.snapshots().latest_version(), before);
+  // A minimum-gap cap would have held it until 2 s after the first composition.
+  EXPECT_LT(waited, std::chrono::milliseconds(1500));
+  EXPECT_EQ(m.acquire()->costs().at({20, 20}), core::kLethalCost);
+}
+
+// A writer flooding the costmap cannot make the thread compose faster than the cap (plus the
+// burst): counted over a measured stretch, so a slow machine only lowers the count.
+TEST(CostmapThreads, RunnerHoldsAFloodOfInputsToTheRateCap) {
+  const core::GridGeometry g{50, 50, 0.1, {}};
+  LayeredCostmap m({g, false, "me"});
+  auto& fleet = m.add_layer<FleetLayer>(0.2, 5.0, 1e9);
+  core::SteadyClock clock;
+  constexpr double kCapHz = 20.0;
+  CostmapRunner runner(m, clock, kCapHz, 0.1);
+  std::atomic<bool> stop{false};
+  std::thread writer([&] {
+    for (long long k = 2; !stop.load(std::memory_order_relaxed); ++k) {
+      (void)fleet.set_robot_pose({RobotId::from("b"), pose_for(k), 0.23, clock.now()});
+      std::this_thread::sleep_for(std::chrono::microseconds(100));
+    }
+  });
+  const auto t0 = std::chrono::steady_clock::now();
+  runner.start();
+  std::this_thread::sleep_for(std::chrono::milliseconds(1000));
+  const std::uint64_t n = runner.compositions();
+  const double elapsed_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  stop = true;
+  writer.join();
+  runner.stop();
+  EXPECT_LE(static_cast<double>(n), elapsed_s * kCapHz + CostmapRunner::kBurst + 1) << n;
+  EXPECT_GE(n, 3U) << "the flood was composed at all";
+}
+
 }  // namespace
 }  // namespace amr::costmap

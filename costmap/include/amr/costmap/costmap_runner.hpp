@@ -8,11 +8,20 @@
 
 namespace amr::costmap {
 
-/// The costmap thread: composes when an input arrives (event-driven, at most `max_rate_hz`)
-/// and at `tick_rate_hz` without input (so stale fleet poses fade and sensor layers run).
+/// The costmap thread: composes when an input arrives (event-driven) and at `tick_rate_hz`
+/// without input (so stale fleet poses fade and sensor layers run).
 /// Writers only bump the costmap's InputSignal: they never wait for this thread.
+///
+/// The rate cap is a token bucket (GCRA), not a minimum gap: up to `kBurst` compositions may
+/// follow each other at once, and over any longer stretch at most `max_rate_hz` run. So an
+/// isolated input (a fleet pose, a grant) is composed as soon as it arrives even when the
+/// previous composition (a tick) was a moment ago, while a flood of inputs still cannot make
+/// this thread compose faster than the cap.
 class CostmapRunner {
  public:
+  /// Compositions allowed back to back before the cap spaces them 1 / max_rate_hz apart.
+  static constexpr int kBurst = 4;
+
   CostmapRunner(LayeredCostmap& costmap, core::Clock& clock, double max_rate_hz,
                 double tick_rate_hz);
   ~CostmapRunner() { stop(); }

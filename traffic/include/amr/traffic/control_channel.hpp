@@ -24,7 +24,8 @@ class ControlServer {
   ~ControlServer();
 
   /// Waits up to `timeout` for a connection and serves at most one request with `handler`.
-  void poll(std::chrono::milliseconds timeout, const Handler& handler);
+  /// Also returns as soon as `wake_fd` (>= 0, e.g. an eventfd) is readable; it is not read.
+  void poll(std::chrono::milliseconds timeout, const Handler& handler, int wake_fd = -1);
   const std::filesystem::path& path() const noexcept { return path_; }
 
  private:

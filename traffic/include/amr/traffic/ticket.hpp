@@ -55,6 +55,8 @@ struct TicketReply {
   ReplyReason reason = ReplyReason::none;
   std::uint32_t queue_place = 0;  ///< for queued: 1-based place among conflicting requests
   std::string detail;             ///< human-readable explanation
+  /// [ns] CLOCK_REALTIME when the server wrote the reply (set at the DDS edge; 0 = unset)
+  std::int64_t stamp_ns = 0;
 };
 
 std::string_view to_string(TicketAction action) noexcept;

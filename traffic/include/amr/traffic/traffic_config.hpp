@@ -20,8 +20,17 @@ struct TrafficConfig {
   double robot_radius_m = 0.3;             ///< [m] default region margin = radius + 0.2
   std::vector<std::string> robots;         ///< pose topics watched from the start
   ArbiterConfig arbiter;
-  std::filesystem::path journal;         ///< arbiter journal file; empty = no persistence
-  double relay_rate_hz = 10.0;           ///< [Hz] /multi_robot publication rate
+  std::filesystem::path journal;  ///< arbiter journal file; empty = no persistence
+  /// [Hz] /multi_robot heartbeat: the whole fleet is republished at least this often (lost
+  /// robots shown, a lost sample replaced) even when no new pose arrived.
+  double relay_rate_hz = 10.0;
+  /// Each new pose is relayed to /multi_robot as soon as it arrives (false: only the
+  /// heartbeat relays, the lockstep simulator's fixed-rate behaviour).
+  bool relay_on_pose = true;
+  /// [Hz] cap on the event-driven relay for big fleets (n robots at r Hz would publish n * r
+  /// fleet messages per second); poses arriving faster are coalesced into the next allowed
+  /// publication. 0 = no cap: every new pose is relayed at once.
+  double relay_max_rate_hz = 0.0;
   std::filesystem::path control_socket;  ///< Unix socket for `amr ctl`
 };
 
