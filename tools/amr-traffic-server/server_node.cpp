@@ -286,17 +286,18 @@ void TrafficServerNode::relay_new_pose() {
 
 void TrafficServerNode::publish_fleet(core::Nanoseconds now) {
   next_relay_ = now + core::from_seconds(1.0 / config_.relay_rate_hz);
-  next_capped_relay_ = config_.relay_max_rate_hz > 0.0
-                           ? now + core::from_seconds(1.0 / config_.relay_max_rate_hz)
-                           : now;
   relay_pending_ = false;
   std::vector<comm::FleetEntry> fleet;
   for (const auto& t : relay_.fleet()) {
     fleet.push_back({{t.robot_id, t.pose, t.twist, t.radius_m, t.stamp_ns}, t.alive});
   }
-  if (!fleet.empty()) {
-    (void)port_->publish_multi_robot(fleet, wall_ns());
+  if (fleet.empty()) {
+    return;  // nothing sent: the cap's slot stays free
   }
+  if (config_.relay_max_rate_hz > 0.0) {
+    next_capped_relay_ = now + core::from_seconds(1.0 / config_.relay_max_rate_hz);
+  }
+  (void)port_->publish_multi_robot(fleet, wall_ns());
 }
 
 std::chrono::milliseconds TrafficServerNode::idle_timeout(std::chrono::milliseconds limit) const {

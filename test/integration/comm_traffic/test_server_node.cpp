@@ -1,5 +1,8 @@
 // The traffic server node on the in-process bus: deterministic, on a simulated clock.
 #include <gtest/gtest.h>
+#include <poll.h>
+
+#include <chrono>
 
 #include "amr/comm/inprocess_bus.hpp"
 #include "amr/config/config_error.hpp"
@@ -19,6 +22,7 @@ class ServerNodeTest : public ::testing::Test {
   void SetUp() override {
     config_.regions = dir_.write("regions.yaml", kRegions);
     config_.robots = {"amr_a"};
+    configure(config_);
     sources_.regions =
         [](const std::filesystem::path& p) -> core::Result<std::vector<core::Region>> {
       try {
@@ -35,9 +39,23 @@ class ServerNodeTest : public ::testing::Test {
     h.on_regions = [this](const comm::RegionsSample& r) { regions_ = r; };
     h.on_ticket_reply = [this](const traffic::TicketReply& r) { replies_.push_back(r); };
     h.on_region_state = [this](const std::vector<traffic::RegionStatus>& s) { states_ = s; };
-    h.on_multi_robot = [this](const std::vector<comm::FleetEntry>& f) { fleet_ = f; };
+    h.on_multi_robot = [this](const std::vector<comm::FleetEntry>& f) {
+      fleet_ = f;
+      ++fleet_messages_;
+    };
     ASSERT_TRUE(robot_->start(h).ok());
     settle();
+  }
+  virtual void configure(traffic::TrafficConfig& /*config*/) {}
+  /// Delivers what robots sent and lets the node handle it, without its timers (tick()).
+  void handle_events() {
+    bus_.pump();
+    node_->process_events();
+    bus_.pump();
+  }
+  bool wake_fd_readable() const {
+    pollfd p{node_->wake_fd(), POLLIN, 0};
+    return ::poll(&p, 1, 0) == 1;
   }
   void settle() {
     for (int i = 0; i < 5; ++i) {
@@ -59,6 +77,12 @@ class ServerNodeTest : public ::testing::Test {
   std::vector<traffic::TicketReply> replies_;
   std::vector<traffic::RegionStatus> states_;
   std::vector<comm::FleetEntry> fleet_;
+  int fleet_messages_ = 0;
+};
+
+class CappedRelayTest : public ServerNodeTest {
+ protected:
+  void configure(traffic::TrafficConfig& c) override { c.relay_max_rate_hz = 10.0; }
 };
 
 TEST_F(ServerNodeTest, TicketsAreArbitratedAndStatePublished) {
@@ -94,6 +118,71 @@ TEST_F(ServerNodeTest, PosesAreRelayedAndLostRobotsMarked) {
   ASSERT_EQ(fleet_.size(), 1U);
   EXPECT_FALSE(fleet_[0].alive) << "lost, not vanished";
   EXPECT_NE(node_->control("status").find("LOST"), std::string::npos);
+}
+
+// Event-driven relay: the clock stands still (no heartbeat falls due), yet every new pose goes
+// out on /multi_robot as soon as the node handles it; the listener's event wakes the loop.
+TEST_F(ServerNodeTest, EachNewPoseIsRelayedAtOnceAndWakesTheEventThread) {
+  EXPECT_FALSE(wake_fd_readable());
+  ASSERT_TRUE(robot_->publish_pose({"amr_a", {1, 2, 0}, {}, 0.3, 5}).ok());
+  bus_.pump();
+  EXPECT_TRUE(wake_fd_readable()) << "a queued event signals the loop";
+  node_->process_events();
+  EXPECT_FALSE(wake_fd_readable()) << "drained with the events";
+  bus_.pump();
+  ASSERT_EQ(fleet_.size(), 1U);
+  EXPECT_DOUBLE_EQ(fleet_[0].pose.pose.x, 1.0);
+  const int before = fleet_messages_;
+  ASSERT_TRUE(robot_->publish_pose({"amr_a", {3, 2, 0}, {}, 0.3, 6}).ok());
+  handle_events();
+  EXPECT_EQ(fleet_messages_, before + 1);
+  ASSERT_EQ(fleet_.size(), 1U);
+  EXPECT_DOUBLE_EQ(fleet_[0].pose.pose.x, 3.0);
+  // Nothing new: the heartbeat alone republishes, once its period (1 / 10 Hz) has passed.
+  node_->tick();
+  bus_.pump();
+  EXPECT_EQ(fleet_messages_, before + 1);
+  clock_.advance(core::from_seconds(0.1));
+  node_->tick();
+  bus_.pump();
+  EXPECT_EQ(fleet_messages_, before + 2);
+}
+
+TEST_F(ServerNodeTest, TicketRepliesCarryTheServersWriteStamp) {
+  ASSERT_TRUE(
+      robot_->send_ticket({"amr_a", {"narrow"}, traffic::TicketAction::reserve, 1, 1, 0}).ok());
+  const auto t0 = std::chrono::system_clock::now().time_since_epoch();
+  handle_events();
+  const auto t1 = std::chrono::system_clock::now().time_since_epoch();
+  ASSERT_EQ(replies_.size(), 1U);
+  EXPECT_GE(replies_[0].stamp_ns, std::chrono::duration_cast<std::chrono::nanoseconds>(t0).count());
+  EXPECT_LE(replies_[0].stamp_ns, std::chrono::duration_cast<std::chrono::nanoseconds>(t1).count());
+}
+
+// With relay_max_rate_hz, a pose arriving sooner than 1 / cap after the last publication is
+// held and goes out (with the newest pose) when the cap allows, via tick().
+TEST_F(CappedRelayTest, PosesFasterThanTheCapAreCoalescedIntoTheNextSlot) {
+  ASSERT_TRUE(robot_->publish_pose({"amr_a", {1, 2, 0}, {}, 0.3, 5}).ok());
+  handle_events();
+  ASSERT_EQ(fleet_.size(), 1U);
+  const int before = fleet_messages_;
+  ASSERT_TRUE(robot_->publish_pose({"amr_a", {3, 2, 0}, {}, 0.3, 6}).ok());
+  ASSERT_TRUE(robot_->publish_pose({"amr_a", {4, 2, 0}, {}, 0.3, 7}).ok());
+  handle_events();
+  node_->tick();
+  bus_.pump();
+  EXPECT_EQ(fleet_messages_, before) << "held by the cap";
+  clock_.advance(core::from_seconds(0.05));
+  EXPECT_EQ(node_->idle_timeout(std::chrono::milliseconds(1000)), std::chrono::milliseconds(50));
+  EXPECT_EQ(node_->idle_timeout(std::chrono::milliseconds(5)), std::chrono::milliseconds(5));
+  node_->tick();
+  bus_.pump();
+  EXPECT_EQ(fleet_messages_, before);
+  clock_.advance(core::from_seconds(0.05));
+  node_->tick();
+  bus_.pump();
+  EXPECT_EQ(fleet_messages_, before + 1) << "one publication for both poses";
+  EXPECT_DOUBLE_EQ(fleet_[0].pose.pose.x, 4.0);
 }
 
 TEST_F(ServerNodeTest, ReloadRepublishesChangesAndRejectsABadFile) {

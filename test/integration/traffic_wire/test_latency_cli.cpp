@@ -94,6 +94,7 @@ TEST(LatencyCli, PosePathThroughTheServerRelayPrintsTheContractCsvAndHistogram) 
   expect_contract(j, "pose", 30);
   EXPECT_EQ(j.at("dds_hops").get<int>(), 2);
   EXPECT_EQ(j.at("relay_rate_hz").get<double>(), 50.0);
+  EXPECT_EQ(j.at("relay_max_rate_hz").get<double>(), 0.0) << "each pose relayed at once";
   std::string header;
   const auto samples = read_csv(csv, header);
   EXPECT_EQ(header, "end_to_end_ms");
@@ -130,12 +131,51 @@ TEST(LatencyCli, LaneMaskPath) {
   EXPECT_EQ(j.at("payload_bytes").get<int>(), 2 * 200 * 200);
 }
 
+// The server's granting /ticket_reply -> the robot's region client -> region filter layer ->
+// master snapshot (the granted region turns from lethal to free).
+TEST(LatencyCli, GrantPathFromTicketReplyToTheRegionFilterLayer) {
+  amr::test_support::TempDir dir;
+  int status = 0;
+  const std::string out = run_measurement(
+      latency_command("grant", 30, 120, "--json --out " + dir.path().string()), status);
+  ASSERT_EQ(status, 0) << out;
+  const auto j = nlohmann::json::parse(out);
+  expect_contract(j, "grant", 30);
+  EXPECT_EQ(j.at("dds_hops").get<int>(), 1);
+  EXPECT_EQ(j.at("payload_bytes").get<int>(), 96);
+  std::string header;
+  const auto samples = read_csv(dir.path() / "latency_grant.csv", header);
+  EXPECT_EQ(header, "end_to_end_ms");
+  ASSERT_EQ(samples.size(), 30U);
+  for (const double v : samples) {
+    EXPECT_GT(v, 0.0);
+    EXPECT_LE(v, j.at("max_ms").get<double>());
+  }
+  EXPECT_TRUE(is_png(dir.path() / "latency_grant.png"));
+}
+
+// With the relay capped (relay_max_rate_hz), poses faster than the cap are coalesced by the
+// server's timer: every update must still arrive.
+TEST(LatencyCli, PosePathWithARelayCapDeliversEveryUpdate) {
+  int status = 0;
+  const std::string out =
+      run_measurement(latency_command("pose", 12, 121, "--json --relay-cap 20"), status);
+  ASSERT_EQ(status, 0) << out;
+  const auto j = nlohmann::json::parse(out);
+  expect_contract(j, "pose", 12);
+  EXPECT_EQ(j.at("relay_max_rate_hz").get<double>(), 20.0);
+}
+
 TEST(LatencyCli, RejectsBadOptionsWithAUsageError) {
   int status = 0;
   std::string out = run(std::string(AMR_TOOL) + " latency --source warp 2>&1", status);
   EXPECT_EQ(WEXITSTATUS(status), 2);
-  EXPECT_NE(out.find("--source: expected pose, mask or lane, got \"warp\""), std::string::npos)
+  EXPECT_NE(out.find("--source: expected pose, mask, lane or grant, got \"warp\""),
+            std::string::npos)
       << out;
+  out = run(std::string(AMR_TOOL) + " latency --source grant --relay-cap -1 2>&1", status);
+  EXPECT_EQ(WEXITSTATUS(status), 2);
+  EXPECT_NE(out.find("--relay-cap: expected 0 (no cap) .. 10000"), std::string::npos) << out;
   out = run(std::string(AMR_TOOL) + " latency --source pose --count 0 2>&1", status);
   EXPECT_EQ(WEXITSTATUS(status), 2);
   EXPECT_NE(out.find("--count: expected 1..1000000"), std::string::npos) << out;
