@@ -205,6 +205,10 @@ void start_watchdog(double timeout_s) {
 
 struct Measurement {
   std::vector<double> samples_ms;
+  // The same samples split where the robot's listener hands the input to its layer: write()
+  // -> listener (DDS hops, server) and listener -> snapshot seen (layer, composition, poll).
+  std::vector<double> to_listener_ms;
+  std::vector<double> to_snapshot_ms;
   std::size_t lost = 0;
   std::size_t payload_bytes = 0;
   int dds_hops = 1;
@@ -249,6 +253,7 @@ class Receiver {
           continue;  // the relay republishes unchanged poses every tick
         }
         last_pose_stamp_ = e.pose.stamp_ns;
+        mark_input();
         (void)fleet_->set_robot_pose(
             {costmap::RobotId::from(e.pose.robot_id), e.pose.pose, e.pose.radius_m, clock_.now()});
       }
@@ -352,6 +357,8 @@ class Receiver {
   std::int64_t grant_stamp(int slot) const {
     return grant_stamps_[static_cast<std::size_t>(slot)].load(std::memory_order_acquire);
   }
+  /// When [ns, wall] the listener last handed an input to its layer.
+  std::int64_t input_ns() const { return input_ns_.load(std::memory_order_acquire); }
   /// Source stamp [ns, wall] of the newest mask received.
   std::int64_t last_mask_stamp() const {
     std::lock_guard lock(mutex_);
@@ -397,6 +404,7 @@ class Receiver {
       return;  // only a change recomposes (as RobotNode does)
     }
     published_grants_ = grants.held_by_me;
+    mark_input();
     grants.stamp = clock_.now();
     if (auto s = region_->set_grants(std::move(grants)); !s) {
       std::cerr << "amr latency: grant state rejected: " << s.error().message << "\n";
@@ -404,9 +412,11 @@ class Receiver {
   }
 
   void note_stamp(std::int64_t stamp) {
+    mark_input();
     std::lock_guard lock(mutex_);
     last_mask_stamp_ = stamp;
   }
+  void mark_input() { input_ns_.store(wall_ns(), std::memory_order_release); }
 
   core::SteadyClock clock_;
   costmap::LayeredCostmap costmap_;
@@ -419,6 +429,7 @@ class Receiver {
   std::array<std::atomic<std::int64_t>, kSlots> grant_stamps_{};
   std::vector<std::string> published_grants_;  ///< listener thread only
   std::atomic<bool> regions_in_{false};
+  std::atomic<std::int64_t> input_ns_{0};
   std::unique_ptr<comm::RobotPort> port_;
   std::unique_ptr<costmap::CostmapRunner> runner_;
   std::int64_t last_pose_stamp_ = -1;  ///< listener thread only
@@ -430,6 +441,14 @@ class Receiver {
 /// periodic parts of the path (the server's relay tick, the costmap's tick and rate cap) and
 /// see the same wait every time. A random phase over the longest period makes the samples
 /// cover every phase equally, as updates of real robots do.
+void record(Measurement& m, std::int64_t t0, std::int64_t t1, std::int64_t input) {
+  m.samples_ms.push_back(static_cast<double>(t1 - t0) * 1e-6);
+  if (input >= t0 && input <= t1) {
+    m.to_listener_ms.push_back(static_cast<double>(input - t0) * 1e-6);
+    m.to_snapshot_ms.push_back(static_cast<double>(t1 - input) * 1e-6);
+  }
+}
+
 void pause_between(const Options& o, std::mt19937& rng) {
   const double period_ms =
       1000.0 / std::min({o.relay_rate_hz, o.compose_rate_hz, config::CostmapConfig{}.tick_rate_hz});
@@ -481,7 +500,7 @@ Measurement measure_pose(const Options& o, const config::CommConfig& comm, Recei
       ++m.lost;
       (void)rx.wait_for(slot, previous, kSampleTimeout);  // resynchronise if it is just late
     } else {
-      m.samples_ms.push_back(static_cast<double>(t1 - t0) * 1e-6);
+      record(m, t0, t1, rx.input_ns());
     }
     previous = slot;
   }
@@ -521,7 +540,7 @@ Measurement measure_mask(const Options& o, const fs::path& dir, const fs::path& 
       ++m.lost;
       (void)rx.wait_for(slot, previous, kSampleTimeout);
     } else {
-      m.samples_ms.push_back(static_cast<double>(t1 - rx.last_mask_stamp()) * 1e-6);
+      record(m, rx.last_mask_stamp(), t1, rx.input_ns());
     }
     previous = slot;
   }
@@ -571,7 +590,7 @@ Measurement measure_grant(const Options& o, Receiver& rx) {
       ++m.lost;
       (void)rx.wait_for(previous, slot, kSampleTimeout);
     } else {
-      m.samples_ms.push_back(static_cast<double>(t1 - t0) * 1e-6);
+      record(m, t0, t1, rx.input_ns());
     }
     previous = slot;
   }
@@ -732,6 +751,12 @@ int run_latency(std::span<const std::string> argv) {
   j["p99_ms"] = e2e.p99_ms;
   j["max_ms"] = e2e.max_ms;
   j["raw_dds"] = {{"p50_ms", raw.p50_ms}, {"p99_ms", raw.p99_ms}, {"max_ms", raw.max_ms}};
+  auto stage = [](const std::vector<double>& v) {
+    const auto st = comm::summarize_latency(v);
+    return nlohmann::json{{"p50_ms", st.p50_ms}, {"p99_ms", st.p99_ms}, {"max_ms", st.max_ms}};
+  };
+  j["stages"] = {{"write_to_listener", stage(m.to_listener_ms)},
+                 {"listener_to_snapshot", stage(m.to_snapshot_ms)}};
   j["received"] = m.samples_ms.size();
   j["lost"] = m.lost;
   j["dds_hops"] = m.dds_hops;
