@@ -10,6 +10,7 @@
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
+#include <fastrtps/xmlparser/XMLProfileManager.h>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
 
@@ -20,6 +21,25 @@ namespace rtps = eprosima::fastrtps::rtps;
 namespace {
 
 constexpr std::uint32_t kInitialPeersRange = 32;  // participants per host and domain
+
+/// Fast DDS 2.9 delivers builtin liveliness (WLP) messages between two participants of one
+/// process directly (intra-process), and each participant's event thread does so while holding
+/// its own PDP mutex and then taking the other's: when both assert liveliness at the same
+/// moment they deadlock (ABBA; eProsima/Fast-DDS#1950, fixed upstream by PR #3115). The stuck
+/// participants stop announcing, the traffic server drops them when their 3 s lease ends and
+/// marks the robot LOST, and no later pose arrives. Seen in `amr latency` (two robot
+/// participants in one process) under heavy load; `amr sim --comm dds` and the integration
+/// tests put several participants in one process too. With intra-process delivery off, samples
+/// between participants of one process take shared memory / UDP as between processes, and no
+/// thread ever holds two participants' mutexes. Process-wide; set before every participant.
+void disable_intraprocess_delivery() {
+  using eprosima::fastrtps::xmlparser::XMLProfileManager;
+  auto settings = XMLProfileManager::library_settings();
+  if (settings.intraprocess_delivery != eprosima::fastrtps::INTRAPROCESS_OFF) {
+    settings.intraprocess_delivery = eprosima::fastrtps::INTRAPROCESS_OFF;
+    XMLProfileManager::library_settings(settings);
+  }
+}
 
 core::Error bad(const std::string& field, const std::string& message) {
   return core::make_error(core::ErrorCode::invalid_argument, "comm." + field + ": " + message);
@@ -274,6 +294,7 @@ core::Result<std::shared_ptr<Participant>> Participant::create(const config::Com
     return qos.error();
   }
   auto* factory = dds::DomainParticipantFactory::get_instance();
+  disable_intraprocess_delivery();
   std::unique_ptr<IdentityTracker> tracker;
   if (config.secure) {
     tracker = std::make_unique<IdentityTracker>();

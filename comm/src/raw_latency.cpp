@@ -6,8 +6,6 @@
 #include <mutex>
 #include <thread>
 
-#include <fastrtps/xmlparser/XMLProfileManager.h>
-
 #include "amr/comm/security.hpp"
 #include "amr/comm/typed_pubsub.hpp"
 #include "amr/msg/amr_msgsPubSubTypes.h"
@@ -79,17 +77,9 @@ LatencyStats summarize_latency(std::vector<double> samples_ms) {
 core::Result<LatencyStats> measure_raw_dds_latency(const config::CommConfig& config, Topic like,
                                                    std::size_t payload_bytes, std::size_t count,
                                                    std::chrono::microseconds interval) {
-  // Both ends live in this process: switch Fast DDS's intra-process shortcut off so the
-  // samples take the transports (shared memory / UDP) as between robot and server.
-  using eprosima::fastrtps::xmlparser::XMLProfileManager;
-  const auto previous = XMLProfileManager::library_settings();
-  auto settings = previous;
-  settings.intraprocess_delivery = eprosima::fastrtps::INTRAPROCESS_OFF;
-  XMLProfileManager::library_settings(settings);
-  struct Restore {
-    eprosima::fastrtps::LibrarySettingsAttributes s;
-    ~Restore() { XMLProfileManager::library_settings(s); }
-  } restore{previous};
+  // Both ends live in this process; Participant::create switches Fast DDS's intra-process
+  // shortcut off, so the samples take the transports (shared memory / UDP) as between robot
+  // and server.
   // Secure: both ends run as the server identity, whose permissions cover the probe topics.
   const std::string identity(kServerIdentity);
   auto wp = Participant::create(config, "amr_latency_writer", identity);

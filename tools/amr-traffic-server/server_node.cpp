@@ -75,6 +75,12 @@ core::Status TrafficServerNode::start() {
   };
   h.on_robot_liveliness = [this](const std::string& id, bool alive) {
     post([this, id, alive] {
+      const auto* before = relay_.find(id);
+      if (before == nullptr || before->alive != alive) {
+        std::cerr << "amr-traffic-server: " << id
+                  << (alive ? ": pose writer alive\n"
+                            : ": pose writer's liveliness lapsed: LOST\n");
+      }
       relay_.on_liveliness(id, alive);
       send(arbiter_->set_robot_alive(id, alive));
       publish_region_state_if_changed();

@@ -457,7 +457,16 @@ void pause_between(const Options& o, std::mt19937& rng) {
   std::this_thread::sleep_for(std::chrono::duration<double, std::milli>(gap(rng) + phase(rng)));
 }
 
-Measurement measure_pose(const Options& o, const config::CommConfig& comm, Receiver& rx) {
+/// What the server thinks of the robots when an update went missing (alive / LOST).
+void report_server_view(const fs::path& socket) {
+  auto reply = traffic::control_request(socket, "status", 2000ms);
+  std::string text = reply ? *reply : reply.error().message;
+  text = text.substr(0, text.find("regions:"));
+  std::cerr << "amr latency: an update did not arrive in 3 s; the server says: " << text;
+}
+
+Measurement measure_pose(const Options& o, const config::CommConfig& comm, const fs::path& socket,
+                         Receiver& rx) {
   auto tx = comm::make_dds_robot_port(comm, kTxRobot);
   if (!tx) {
     throw std::runtime_error(tx.error().message);
@@ -498,6 +507,7 @@ Measurement measure_pose(const Options& o, const config::CommConfig& comm, Recei
     const auto t1 = rx.wait_for(slot, previous, kSampleTimeout);
     if (t1 < 0) {
       ++m.lost;
+      report_server_view(socket);
       (void)rx.wait_for(slot, previous, kSampleTimeout);  // resynchronise if it is just late
     } else {
       record(m, t0, t1, rx.input_ns());
@@ -708,7 +718,7 @@ int run_latency(std::span<const std::string> argv) {
     Receiver rx(o, comm);
     switch (o.source) {
       case Source::pose:
-        m = measure_pose(o, comm, rx);
+        m = measure_pose(o, comm, socket, rx);
         break;
       case Source::grant:
         m = measure_grant(o, rx);
