@@ -437,10 +437,7 @@ class Receiver {
   std::int64_t last_mask_stamp_ = -1;
 };
 
-/// One update is in flight at a time, so the next one would start at a fixed phase of the
-/// periodic parts of the path (the server's relay tick, the costmap's tick and rate cap) and
-/// see the same wait every time. A random phase over the longest period makes the samples
-/// cover every phase equally, as updates of real robots do.
+/// One sample [ms] from write() (t0) to the snapshot seen (t1), split at the listener.
 void record(Measurement& m, std::int64_t t0, std::int64_t t1, std::int64_t input) {
   m.samples_ms.push_back(static_cast<double>(t1 - t0) * 1e-6);
   if (input >= t0 && input <= t1) {
@@ -449,6 +446,10 @@ void record(Measurement& m, std::int64_t t0, std::int64_t t1, std::int64_t input
   }
 }
 
+/// One update is in flight at a time, so the next one would start at a fixed phase of the
+/// periodic parts of the path (the server's relay tick, the costmap's tick and rate cap) and
+/// see the same wait every time. A random phase over the longest period makes the samples
+/// cover every phase equally, as updates of real robots do.
 void pause_between(const Options& o, std::mt19937& rng) {
   const double period_ms =
       1000.0 / std::min({o.relay_rate_hz, o.compose_rate_hz, config::CostmapConfig{}.tick_rate_hz});

@@ -9,7 +9,7 @@ find_package(nlohmann_json 3 REQUIRED)
 amr_add_test(test_integration_latency_cli SOURCES test_latency_cli.cpp
              LIBS amr_test_support nlohmann_json::nlohmann_json
              LABELS integration TIMEOUT 450 NO_GTEST_MAIN)
-# Alone: the measured paths are timing paths, and a starved machine once stalled one.
+# Alone: the measured paths are timing paths.
 if(TARGET test_integration_latency_cli)
   set_tests_properties(test_integration_latency_cli PROPERTIES RUN_SERIAL TRUE)
 endif()

@@ -20,14 +20,13 @@ std::string run(const std::string& command, int& status) {
   return amr::test_support::run_command(command, status);
 }
 
-// A stalled DDS path (the tool's watchdog, exit 3) is retried once and reported: it has been
-// seen under heavy load, a pose writer marked lost whose later samples never arrived (see
-// docs/latency.md). A second stall fails the test.
+// A stalled DDS path ends the tool with exit status 3 (its watchdog) and fails the test: the
+// stall once seen under heavy load (two participants of one process deadlocked in Fast DDS,
+// see docs/latency.md) is fixed, so a stall is a regression, not noise to retry.
 std::string run_measurement(const std::string& command, int& status) {
   std::string out = run(command, status);
   if (WIFEXITED(status) && WEXITSTATUS(status) == 3) {
-    std::fprintf(stderr, "note: the measured DDS path stalled once, retrying:\n%s\n", out.c_str());
-    out = run(command, status);
+    ADD_FAILURE() << "the measured DDS path stalled (watchdog):\n" << out;
   }
   return out;
 }
