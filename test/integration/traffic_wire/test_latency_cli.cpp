@@ -148,7 +148,7 @@ TEST(LatencyCli, GrantPathFromTicketReplyToTheRegionFilterLayer) {
   ASSERT_EQ(samples.size(), 30U);
   for (const double v : samples) {
     EXPECT_GT(v, 0.0);
-    EXPECT_LE(v, j.at("max_ms").get<double>());
+    EXPECT_LE(v, j.at("max_ms").get<double>() + 1e-3) << "the CSV rounds to 6 digits";
   }
   EXPECT_TRUE(is_png(dir.path() / "latency_grant.png"));
 }
