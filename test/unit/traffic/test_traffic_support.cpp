@@ -17,7 +17,8 @@ TEST(TrafficConfig, LoadsAndResolvesPathsRelativeToTheFile) {
   const auto path = dir.write("traffic.yaml",
                               "comm: {domain_id: 7}\nregions: maps/regions.yaml\n"
                               "journal: /var/tmp/j\nrobots: [amr_a, amr_b]\n"
-                              "arbiter: {ageing_per_s: 0.5}\nrelay_rate_hz: 5\n");
+                              "arbiter: {ageing_per_s: 0.5}\nrelay_rate_hz: 5\n"
+                              "relay_on_pose: false\nrelay_max_rate_hz: 40\n");
   const auto c = load_traffic_config(path);
   EXPECT_EQ(c.comm.domain_id, 7);
   EXPECT_EQ(c.regions, dir.path() / "maps/regions.yaml");
@@ -26,6 +27,8 @@ TEST(TrafficConfig, LoadsAndResolvesPathsRelativeToTheFile) {
   EXPECT_EQ(c.robots, (std::vector<std::string>{"amr_a", "amr_b"}));
   EXPECT_DOUBLE_EQ(c.arbiter.ageing_per_s, 0.5);
   EXPECT_DOUBLE_EQ(c.relay_rate_hz, 5.0);
+  EXPECT_FALSE(c.relay_on_pose);
+  EXPECT_DOUBLE_EQ(c.relay_max_rate_hz, 40.0);
   EXPECT_FALSE(c.control_socket.empty());
 }
 
@@ -33,7 +36,7 @@ TEST(TrafficConfig, ProblemsNameKeyAndValue) {
   test_support::TempDir dir;
   const auto path = dir.write("traffic.yaml",
                               "comm: {domain_id: 999}\nrelay_rate_hz: -1\nrobots: [\"bad id\"]\n"
-                              "colour: blue\n");
+                              "colour: blue\nrelay_max_rate_hz: -5\n");
   try {
     (void)load_traffic_config(path);
     FAIL() << "expected a ConfigError";
@@ -41,6 +44,7 @@ TEST(TrafficConfig, ProblemsNameKeyAndValue) {
     const std::string what = e.what();
     EXPECT_NE(what.find("comm.domain_id"), std::string::npos) << what;
     EXPECT_NE(what.find("relay_rate_hz"), std::string::npos) << what;
+    EXPECT_NE(what.find("relay_max_rate_hz"), std::string::npos) << what;
     EXPECT_NE(what.find("bad id"), std::string::npos) << what;
     EXPECT_NE(what.find("colour"), std::string::npos) << what;
   }
@@ -49,6 +53,8 @@ TEST(TrafficConfig, ProblemsNameKeyAndValue) {
 TEST(TrafficConfig, ShippedDefaultLoads) {
   const auto c = load_traffic_config(test_support::source_dir() / "config/traffic.yaml");
   EXPECT_EQ(c.comm.transport, "local");
+  EXPECT_TRUE(c.relay_on_pose) << "each pose relayed at once by default";
+  EXPECT_DOUBLE_EQ(c.relay_max_rate_hz, 0.0);
 }
 
 TEST(FleetRelay, KeepsLostRobotsMarkedAndIgnoresOlderPoses) {
