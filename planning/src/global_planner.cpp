@@ -271,27 +271,32 @@ bool GlobalPlanner::search(const PlanRequest& request, std::uint32_t start, std:
     }
     const int cx = static_cast<int>(c % static_cast<std::uint32_t>(width));
     const int cy = static_cast<int>(c / static_cast<std::uint32_t>(width));
+    // The eight neighbours' entry costs, read once: a diagonal move's corner check reuses
+    // its two orthogonal neighbours' instead of reading the grid again.
+    std::array<int, 8> ncosts{};
+    const bool interior = cx > 0 && cy > 0 && cx + 1 < width && cy + 1 < height;
+    for (std::size_t d = 0; d < 8; ++d) {
+      const int nx = cx + kDx[d];
+      const int ny = cy + kDy[d];
+      ncosts[d] = interior || (nx >= 0 && ny >= 0 && nx < width && ny < height)
+                      ? cell_cost(costs, static_cast<std::uint32_t>(ny * width + nx))
+                      : kBlocked;
+    }
     for (int d = 0; d < 8; ++d) {
       const auto du = static_cast<std::size_t>(d);
-      const int nx = cx + kDx[du];
-      const int ny = cy + kDy[du];
-      if (nx < 0 || ny < 0 || nx >= width || ny >= height) {
-        continue;
-      }
-      const auto n = static_cast<std::uint32_t>(ny * width + nx);
-      if (nodes_[n].stamp == closed) {
-        continue;
-      }
-      const int ncost = cell_cost(costs, n);
+      const int ncost = ncosts[du];
       if (ncost == kBlocked) {
         continue;
       }
-      if ((d & 1) != 0) {
-        const auto side_a = static_cast<std::uint32_t>(cy * width + nx);
-        const auto side_b = static_cast<std::uint32_t>(ny * width + cx);
-        if (cell_cost(costs, side_a) == kBlocked || cell_cost(costs, side_b) == kBlocked) {
-          continue;
-        }
+      // Diagonal d lies between the orthogonal directions d - 1 and d + 1 (kDx / kDy order).
+      if ((d & 1) != 0 && (ncosts[du - 1] == kBlocked || ncosts[(du + 1) & 7U] == kBlocked)) {
+        continue;
+      }
+      const int nx = cx + kDx[du];
+      const int ny = cy + kDy[du];
+      const auto n = static_cast<std::uint32_t>(ny * width + nx);
+      if (nodes_[n].stamp == closed) {
+        continue;
       }
       const int lane = lane_cost(request, d, c, n);
       if (lane >= params_.lethal_cost) {
