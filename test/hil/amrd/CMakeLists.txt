@@ -9,7 +9,6 @@ if(NOT TARGET amrd OR NOT TARGET amr)
 endif()
 add_executable(test_hil_amrd test_hil_amrd.cpp)
 set_target_properties(test_hil_amrd PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
-target_include_directories(test_hil_amrd PRIVATE ${CMAKE_SOURCE_DIR}/test/hil/control)
 target_link_libraries(test_hil_amrd PRIVATE amr_hal amr_traffic amr_test_support amr_warnings
                                             GTest::gtest GTest::gtest_main)
 add_dependencies(test_hil_amrd amr amrd amr-traffic-server)

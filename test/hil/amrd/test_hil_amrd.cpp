@@ -12,16 +12,16 @@
 #include <thread>
 
 #include "amr/hal/socket_can_bus.hpp"
+#include "amr/test_support/child_process.hpp"
 #include "amr/test_support/run_command.hpp"
 #include "amr/test_support/temp_dir.hpp"
 #include "amr/traffic/control_channel.hpp"
-#include "hil_process.hpp"
 
 namespace amr {
 namespace {
 
 namespace fs = std::filesystem;
-using hil::Process;
+using Process = test_support::ChildProcess;
 using namespace std::chrono_literals;
 
 fs::path bin(const std::string& name) {
