@@ -140,8 +140,10 @@ class PortContract : public ::testing::TestWithParam<std::string> {
 };
 
 TEST_P(PortContract, LateJoinerReceivesLatchedMapsMasksRegionsAndState) {
-  auto server = harness_->server();
+  // Inboxes first: destroyed after the ports, whose listener threads write into them.
   ServerInbox sin;
+  RobotInbox in;
+  auto server = harness_->server();
   ASSERT_TRUE(server->start(sin.handlers()).ok());
   ASSERT_TRUE(server->publish_map(grid8(40, 30, 1)).ok());
   ASSERT_TRUE(server->publish_map(grid8(40, 30, 2)).ok());  // keep-last 1: only v2 matters
@@ -157,7 +159,6 @@ TEST_P(PortContract, LateJoinerReceivesLatchedMapsMasksRegionsAndState) {
   harness_->settle();
 
   auto robot = harness_->robot("amr_late");
-  RobotInbox in;
   ASSERT_TRUE(robot->start(in.handlers()).ok());
   ASSERT_TRUE(harness_->eventually([&] {
     return in.with([](RobotInbox& i) {
@@ -183,12 +184,13 @@ TEST_P(PortContract, LateJoinerReceivesLatchedMapsMasksRegionsAndState) {
 }
 
 TEST_P(PortContract, PosesTicketsAndRepliesFlow) {
-  auto server = harness_->server();
+  // Inboxes first: destroyed after the ports, whose listener threads write into them.
   ServerInbox sin;
+  RobotInbox in;
+  auto server = harness_->server();
   ASSERT_TRUE(server->start(sin.handlers()).ok());
   ASSERT_TRUE(server->watch_robot("amr_a").ok());
   auto robot = harness_->robot("amr_a");
-  RobotInbox in;
   ASSERT_TRUE(robot->start(in.handlers()).ok());
   harness_->settle();
 
@@ -243,12 +245,13 @@ TEST_P(PortContract, PosesTicketsAndRepliesFlow) {
 }
 
 TEST_P(PortContract, InvalidSamplesAreRefusedAtTheSenderAndNothingIsLost) {
-  auto server = harness_->server();
+  // Inboxes first: destroyed after the ports, whose listener threads write into them.
   ServerInbox sin;
+  RobotInbox in;
+  auto server = harness_->server();
   ASSERT_TRUE(server->start(sin.handlers()).ok());
   ASSERT_TRUE(server->watch_robot("amr_a").ok());
   auto robot = harness_->robot("amr_a");
-  RobotInbox in;
   ASSERT_TRUE(robot->start(in.handlers()).ok());
   ASSERT_TRUE(server->publish_map(grid8(10, 10, 1)).ok());
 
@@ -268,12 +271,13 @@ TEST_P(PortContract, InvalidSamplesAreRefusedAtTheSenderAndNothingIsLost) {
 }
 
 TEST_P(PortContract, RobotGoingAwayIsReportedLost) {
-  auto server = harness_->server();
+  // Inboxes first: destroyed after the ports, whose listener threads write into them.
   ServerInbox sin;
+  RobotInbox in;
+  auto server = harness_->server();
   ASSERT_TRUE(server->start(sin.handlers()).ok());
   ASSERT_TRUE(server->watch_robot("amr_a").ok());
   auto robot = harness_->robot("amr_a");
-  RobotInbox in;
   ASSERT_TRUE(robot->start(in.handlers()).ok());
   ASSERT_TRUE(harness_->eventually([&] {
     (void)robot->publish_pose({"amr_a", {1, 1, 0}, {}, 0.3, 1});
@@ -288,11 +292,12 @@ TEST_P(PortContract, RobotGoingAwayIsReportedLost) {
 }
 
 TEST_P(PortContract, ServerRestartIsSeenByRobots) {
-  auto robot = harness_->robot("amr_a");
+  // Inboxes first: destroyed after the ports, whose listener threads write into them.
+  ServerInbox sin;
   RobotInbox in;
+  auto robot = harness_->robot("amr_a");
   ASSERT_TRUE(robot->start(in.handlers()).ok());
   auto server = harness_->server();
-  ServerInbox sin;
   ASSERT_TRUE(server->start(sin.handlers()).ok());
   ASSERT_TRUE(server->publish_region_state({}, 1).ok());
   ASSERT_TRUE(harness_->eventually([&] {
@@ -312,6 +317,9 @@ TEST_P(PortContract, ServerRestartIsSeenByRobots) {
 }
 
 TEST_P(PortContract, LargeMaskArrivesIntact) {
+  // Inboxes first: destroyed after the ports, whose listener threads write into them.
+  ServerInbox sin;
+  RobotInbox in;
 #if defined(__SANITIZE_THREAD__)
   if (GetParam() == "dds") {
     // 4 MB through uninstrumented Fast DDS under TSan takes minutes; it is a throughput case,
@@ -320,12 +328,10 @@ TEST_P(PortContract, LargeMaskArrivesIntact) {
   }
 #endif
   auto server = harness_->server();
-  ServerInbox sin;
   ASSERT_TRUE(server->start(sin.handlers()).ok());
   const Grid8Sample big = grid8(2000, 2000, 9);  // 4 MB
   ASSERT_TRUE(server->publish_prohibition_mask(big).ok());
   auto robot = harness_->robot("amr_a");
-  RobotInbox in;
   ASSERT_TRUE(robot->start(in.handlers()).ok());
   ASSERT_TRUE(harness_->eventually(
       [&] { return in.with([](RobotInbox& i) { return i.mask.has_value(); }); }));
