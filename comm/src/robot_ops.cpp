@@ -4,6 +4,7 @@
 #include <map>
 #include <mutex>
 
+#include "amr/comm/converters.hpp"
 #include "amr/comm/participant.hpp"
 #include "amr/comm/typed_pubsub.hpp"
 #include "amr/msg/amr_msgsPubSubTypes.h"
@@ -273,6 +274,27 @@ class DdsOperatorPort final : public OperatorPort {
     return {};
   }
 
+  core::Status watch_pose(const std::string& robot_id,
+                          std::function<void(const RobotPoseSample&)> on_pose) override {
+    if (auto ok = check_id(robot_id, "robot id"); !ok) {
+      return ok;
+    }
+    auto cb = [robot_id, on_pose = std::move(on_pose)](msg::RobotPose&& m, const SampleMeta&) {
+      const auto p = comm::from_msg(m);
+      if (p && p->robot_id == robot_id && on_pose) {
+        on_pose(*p);
+      }
+    };
+    auto r = Reader<msg::RobotPose, msg::RobotPosePubSubType>::create(participant_, Topic::pose,
+                                                                      robot_id, std::move(cb));
+    if (!r) {
+      return r.error();
+    }
+    const std::lock_guard lock(mutex_);
+    pose_readers_.push_back(std::move(*r));
+    return {};
+  }
+
   int goal_readers(const std::string& robot_id) override {
     auto w = goal_writer(robot_id);
     return w ? (*w)->matched() : 0;
@@ -321,6 +343,7 @@ class DdsOperatorPort final : public OperatorPort {
   ~DdsOperatorPort() override {
     const std::lock_guard lock(mutex_);
     status_readers_.clear();
+    pose_readers_.clear();
   }
 
  private:
@@ -348,6 +371,7 @@ class DdsOperatorPort final : public OperatorPort {
   std::map<std::string, std::unique_ptr<GoalWriter>> goal_writers_;
   std::map<std::string, WriterPtr<msg::LaserScan, msg::LaserScanPubSubType>> scan_writers_;
   std::vector<ReaderPtr<msg::RobotStatus, msg::RobotStatusPubSubType>> status_readers_;
+  std::vector<ReaderPtr<msg::RobotPose, msg::RobotPosePubSubType>> pose_readers_;
 };
 
 }  // namespace

@@ -121,4 +121,18 @@ void to_laser_scan(const comm::ScanSample& in, localization::LaserScan& out) {
   out.sensor_pose = in.sensor_pose;
 }
 
+void to_scan_sample(const localization::LaserScan& in, std::int64_t stamp_ns,
+                    comm::ScanSample& out) {
+  out.stamp_ns = stamp_ns;
+  out.ranges_m.resize(in.ranges.size());
+  for (std::size_t i = 0; i < in.ranges.size(); ++i) {
+    out.ranges_m[i] = static_cast<float>(in.ranges[i]);
+  }
+  out.angle_min_rad = static_cast<float>(in.angle_min);
+  out.angle_increment_rad = static_cast<float>(in.angle_increment);
+  out.range_min_m = static_cast<float>(in.range_min);
+  out.range_max_m = static_cast<float>(in.range_max);
+  out.sensor_pose = in.sensor_pose;
+}
+
 }  // namespace amr::robot

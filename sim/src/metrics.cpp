@@ -108,7 +108,8 @@ void MetricsRecorder::record(double sim_time_s, double dt_s,
       }
     }
     if (r.estimate) {
-      squared_error_sum_[r.id] += std::pow(core::distance(r.estimate->position(), p), 2);
+      const core::Vec2 truth = r.estimate_truth ? r.estimate_truth->position() : p;
+      squared_error_sum_[r.id] += std::pow(core::distance(r.estimate->position(), truth), 2);
       ++estimate_count_[r.id];
     }
     const double gap = world_gap_m(*in_.world, p, r.radius_m, kClearanceHorizonM);

@@ -4,6 +4,17 @@
 
 namespace amr::sim {
 
+void drive_body(DiscBody& body, const control::DiffDrive& kinematics,
+                const config::WheelsConfig& wheels,
+                const firmware_if::emulator::EmulatorSnapshot& left,
+                const firmware_if::emulator::EmulatorSnapshot& right, double dt_s) noexcept {
+  const double wl = kinematics.from_module_velocity(
+      static_cast<std::int32_t>(std::lround(left.velocity)), wheels.left_inverted);
+  const double wr = kinematics.from_module_velocity(
+      static_cast<std::int32_t>(std::lround(right.velocity)), wheels.right_inverted);
+  body.advance(wl * wheels.radius_m, wr * wheels.radius_m, wheels.track_width_m, dt_s);
+}
+
 SimRobotHardware::SimRobotHardware(const config::RobotConfig& config, const core::SimClock& clock,
                                    const core::Pose2& start, double radius_m, std::uint64_t seed)
     : lidar(LidarConfig{}, seed),
@@ -30,13 +41,7 @@ void SimRobotHardware::step(core::Nanoseconds now, double dt_s) noexcept {
   for (auto& m : modules_) {
     m->step(now);
   }
-  const auto left = modules_[0]->snapshot();
-  const auto right = modules_[1]->snapshot();
-  const double wl = kinematics_.from_module_velocity(
-      static_cast<std::int32_t>(std::lround(left.velocity)), wheels_.left_inverted);
-  const double wr = kinematics_.from_module_velocity(
-      static_cast<std::int32_t>(std::lround(right.velocity)), wheels_.right_inverted);
-  body.advance(wl * wheels_.radius_m, wr * wheels_.radius_m, wheels_.track_width_m, dt_s);
+  drive_body(body, kinematics_, wheels_, modules_[0]->snapshot(), modules_[1]->snapshot(), dt_s);
 }
 
 }  // namespace amr::sim

@@ -1,4 +1,7 @@
 // amr sim: the fleet simulator on the real code paths (see sim/ and docs/simulator.md).
+#include <atomic>
+#include <csignal>
+#include <fstream>
 #include <iostream>
 
 #include "amr/comm/dds_ports.hpp"
@@ -6,6 +9,7 @@
 #include "amr/config/config_error.hpp"
 #include "amr/costmap/map_io.hpp"
 #include "amr/sim/fleet_sim.hpp"
+#include "amr/sim/world_only.hpp"
 #include "args.hpp"
 #include "command_registry.hpp"
 #include "server_node.hpp"
@@ -16,12 +20,26 @@ namespace {
 constexpr const char* kUsage =
     "usage: amr sim --scenario FILE --out DIR [--comm inproc|dds] [--speed X]\n"
     "               [--params dwa.yaml] [--domain N] [--no-video] [--quiet]\n"
+    "       amr sim --world-only --scenario FILE --out DIR [--can ROBOT=IF,...] [--domain N]\n"
+    "               [--ready-timeout S] [--hold] [--no-video] [--quiet]\n"
     "  Runs a scenario: the traffic server and every robot (RobotNode: control loop and CAN\n"
     "  driver against emulated wheel modules, AMCL on simulated lidar, layered costmaps, A*,\n"
     "  DWA, region tickets). Writes DIR/metrics.json, final.png, costmap_<robot>_<t>.png and\n"
     "  run.avi. --comm inproc (default): lockstep and deterministic. --comm dds: real Fast DDS\n"
     "  participants (local profile, domain --domain, default 77), paced at --speed x real time.\n"
-    "  --params: a dwa.yaml that replaces every robot's dwa: section (tuning).\n";
+    "  --params: a dwa.yaml that replaces every robot's dwa: section (tuning).\n"
+    "  --world-only: only the world; the robots are amrd processes and the traffic server an\n"
+    "  amr-traffic-server process (real time, Fast DDS, local profile). Writes their files to\n"
+    "  DIR/launch (commands.txt has the command lines) and prints the commands; emulates each\n"
+    "  robot's wheel modules on its SocketCAN interface (--can, default robot i on vcan<i>),\n"
+    "  publishes its lidar on /<robot>/scan, sends its plan as goals and writes the same\n"
+    "  outputs. --hold: after the run keep modules and lidar up until SIGINT/SIGTERM, so the\n"
+    "  robots can be stopped cleanly first. Needs vcan: scripts/hil-vm provides it.\n";
+
+std::atomic<bool> g_stop{false};
+void on_stop_signal(int) {
+  g_stop.store(true);
+}
 
 // The scenario's world, masks and regions as the traffic server's files. Regions may be
 // inline in the scenario, so the region source hands out the scenario's parsed list.
@@ -38,9 +56,7 @@ traffic::TrafficConfig server_config(const sim::Scenario& s, int domain) {
   if (!s.robots.empty()) {
     c.robot_radius_m = s.robots.front().radius_m;
   }
-  // Two robots reaching a region within half a second of each other are decided by priority
-  // (the paper's narrow path: B, the higher priority, passes first).
-  c.arbiter.contention_window_s = 0.5;
+  c.arbiter.contention_window_s = sim::kScenarioContentionWindowS;
   c.relay_rate_hz = 10.0;
   // The simulator steps the server once per exchange: it keeps the fixed 10 Hz relay its
   // experiments were run with (an event-driven relay would publish once per robot per step).
@@ -138,9 +154,74 @@ class DdsTransport final : public sim::SimTransport {
   std::unique_ptr<tools::TrafficServerNode> server_;
 };
 
+int run_world_only(const tools::Args& args, const sim::Scenario& scenario, const sim::World& world,
+                   int domain) {
+  auto can = sim::parse_can_map(args.get_or("can", ""), scenario);
+  if (!can) {
+    throw tools::UsageError(can.error().message);
+  }
+  const double ready_timeout = args.number_or("ready-timeout", 120.0);
+  if (!(ready_timeout > 0.0)) {
+    throw tools::UsageError("--ready-timeout: expected a number of seconds > 0");
+  }
+  sim::WorldOnlyOptions o;
+  o.out_dir = args.required("out");
+  o.domain_id = domain;
+  o.can = std::move(*can);
+  o.ready_timeout_s = ready_timeout;
+  o.video = !args.flag("no-video");
+  o.hold = args.flag("hold");
+  o.stop = &g_stop;
+  o.on_launch = [](const sim::Launch& l) {
+    std::cerr << "amr sim: world up; start the traffic server and the robots ("
+              << l.commands.string() << "):\n";
+    std::ifstream in(l.commands);
+    for (std::string line; std::getline(in, line);) {
+      std::cerr << "  " << line << "\n";
+    }
+  };
+  o.on_finished = [hold = o.hold](const sim::Metrics& m) {
+    std::cout << sim::to_json(m) << std::endl;
+    if (hold) {
+      std::cerr << "amr sim: run finished; holding the world until SIGINT/SIGTERM" << std::endl;
+    }
+  };
+  if (!args.flag("quiet")) {
+    o.progress = [](const std::string& line) { std::cerr << line << "\n"; };
+  }
+  std::signal(SIGINT, on_stop_signal);
+  std::signal(SIGTERM, on_stop_signal);
+  auto metrics = sim::run_world_only(scenario, world, o);
+  if (!metrics) {
+    std::cerr << "amr sim: " << metrics.error().message << "\n";
+    return 1;
+  }
+  return 0;
+}
+
 int run_sim(std::span<const std::string> argv) {
-  const tools::Args args(argv, {"scenario", "out", "comm", "speed", "params", "domain"},
-                         {"no-video", "quiet"});
+  const tools::Args args(
+      argv, {"scenario", "out", "comm", "speed", "params", "domain", "can", "ready-timeout"},
+      {"no-video", "quiet", "world-only", "hold"});
+  const bool world_only = args.flag("world-only");
+  if (world_only) {
+    for (const char* opt : {"comm", "speed", "params"}) {
+      if (args.get(opt)) {
+        throw tools::UsageError(std::string("--") + opt +
+                                ": not with --world-only (the robots run in amrd, in real "
+                                "time; give amrd --dwa for DWA parameters)");
+      }
+    }
+  } else {
+    for (const char* opt : {"can", "ready-timeout"}) {
+      if (args.get(opt)) {
+        throw tools::UsageError(std::string("--") + opt + ": only with --world-only");
+      }
+    }
+    if (args.flag("hold")) {
+      throw tools::UsageError("--hold: only with --world-only");
+    }
+  }
   const std::filesystem::path scenario_file = args.required("scenario");
   const std::filesystem::path out = args.required("out");
   const std::string mode = args.get_or("comm", "inproc");
@@ -167,6 +248,9 @@ int run_sim(std::span<const std::string> argv) {
   if (!world) {
     std::cerr << "amr sim: " << world.error().message << "\n";
     return 1;
+  }
+  if (world_only) {
+    return run_world_only(args, scenario, *world, static_cast<int>(domain));
   }
   core::SimClock clock;
   std::unique_ptr<sim::SimTransport> transport;

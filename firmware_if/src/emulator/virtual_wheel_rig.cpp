@@ -1,76 +1,21 @@
 #include "amr/firmware_if/emulator/virtual_wheel_rig.hpp"
 
-#include <cstdio>
-
-#include "amr/firmware_if/cia402.hpp"
-
 namespace amr::firmware_if::emulator {
-
-double counts_per_s_per_velocity_unit(const config::WheelsConfig& wheels) noexcept {
-  const double cpr = static_cast<double>(wheels.encoder_counts_per_rev);
-  if (wheels.velocity_unit == "0.1rpm") {
-    return cpr / 600.0;
-  }
-  if (wheels.velocity_unit == "counts_per_s") {
-    return 1.0;
-  }
-  return cpr / 60.0;  // rpm
-}
 
 VirtualWheelRig::VirtualWheelRig(const config::CanConfig& can, const config::WheelsConfig& wheels,
                                  const core::Clock& clock)
-    : clock_(clock), hub_(clock, 1 << 12) {
+    : hub_(clock, 1 << 12) {
   master_port_ = hub_.connect("master", 1);
   const std::array<std::uint8_t, 2> nodes{can.left_node_id, can.right_node_id};
   for (std::size_t i = 0; i < 2; ++i) {
     module_ports_[i] = hub_.connect("node" + std::to_string(nodes[i]), 2 + i);
-    EmulatorConfig ec;
-    ec.node_id = nodes[i];
-    ec.encoder_counts_per_rev = wheels.encoder_counts_per_rev;
-    ec.counts_per_s_per_velocity_unit = counts_per_s_per_velocity_unit(wheels);
-    modules_[i] = std::make_unique<WheelModuleEmulator>(*module_ports_[i], ec);
   }
+  modules_ =
+      std::make_unique<WheelModulePair>(*module_ports_[0], *module_ports_[1], can, wheels, clock);
 }
 
 VirtualWheelRig::~VirtualWheelRig() {
   stop();
-}
-
-void VirtualWheelRig::start(core::Nanoseconds period) {
-  stop_.store(false, std::memory_order_release);
-  // One thread per module, as each module is its own microcontroller; run() powers it on.
-  for (std::size_t i = 0; i < 2; ++i) {
-    threads_[i] = std::thread([this, i, period] { modules_[i]->run(clock_, stop_, period); });
-  }
-}
-
-void VirtualWheelRig::stop() {
-  stop_.store(true, std::memory_order_release);
-  for (auto& t : threads_) {
-    if (t.joinable()) {
-      t.join();
-    }
-  }
-}
-
-void VirtualWheelRig::step(core::Nanoseconds now) noexcept {
-  for (auto& m : modules_) {
-    m->step(now);
-  }
-}
-
-std::string describe(const VirtualWheelRig& rig) {
-  std::string out;
-  const char* side[] = {"left", "right"};
-  for (std::size_t i = 0; i < 2; ++i) {
-    const EmulatorSnapshot s = rig.snapshot(i);
-    const auto state = cia402::to_string(s.state);
-    char buf[160];
-    std::snprintf(buf, sizeof buf, "%s%s 402=%.*s target=%d v=%.1f", i == 0 ? "" : ", ", side[i],
-                  static_cast<int>(state.size()), state.data(), s.target_velocity, s.velocity);
-    out += buf;
-  }
-  return out;
 }
 
 }  // namespace amr::firmware_if::emulator

@@ -9,3 +9,5 @@ amr_add_test(test_comm_wire_rejections SOURCES test_wire_rejections.cpp ${AMR_FA
 # its own threads; our side of the probe is single-threaded. ASan + UBSan still run it.
 amr_add_test(test_comm_raw_latency SOURCES test_raw_latency.cpp ${AMR_FASTDDS_SANITIZER_OPTIONS}
              LIBS amr_comm LABELS unit TIMEOUT 60)
+amr_add_test(test_comm_operator_port SOURCES test_operator_port.cpp ${AMR_FASTDDS_SANITIZER_OPTIONS}
+             LIBS amr_comm LABELS unit TIMEOUT 60)

@@ -82,6 +82,10 @@ class OperatorPort {
   /// Starts listening to `/<robot_id>/status`; `on_status` runs on a listener thread.
   virtual core::Status watch_status(const std::string& robot_id,
                                     std::function<void(const RobotStatusSample&)> on_status) = 0;
+  /// Starts listening to `/<robot_id>/pose` (what the robot believes, with its stamp; the
+  /// simulator scores localization with it); samples that fail the wire checks are dropped.
+  virtual core::Status watch_pose(const std::string& robot_id,
+                                  std::function<void(const RobotPoseSample&)> on_pose) = 0;
   /// Readers of `/<robot_id>/goal` matched so far (0 while the robot is not discovered).
   virtual int goal_readers(const std::string& robot_id) = 0;
   virtual core::Status send_goal(const GoalSample& goal) = 0;

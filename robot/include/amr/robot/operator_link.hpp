@@ -60,5 +60,8 @@ std::string faults_of(const control::ControlOutputs& control);
 
 /// A wire scan as AMCL and the obstacle layers take it.
 void to_laser_scan(const comm::ScanSample& in, localization::LaserScan& out);
+/// A scan for the wire (a lidar driver, the simulator); `out`'s range buffer is reused.
+void to_scan_sample(const localization::LaserScan& in, std::int64_t stamp_ns,
+                    comm::ScanSample& out);
 
 }  // namespace amr::robot

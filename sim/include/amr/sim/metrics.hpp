@@ -19,8 +19,11 @@ struct RobotSample {
   double speed_m_s = 0.0;  ///< signed body speed along its heading
   double radius_m = 0.3;
   std::optional<core::Pose2> estimate;  ///< AMCL's estimate, when it has one
-  bool plan_done = false;               ///< every plan step finished
-  bool dwelling = false;                ///< executing a dwell step (not "waiting")
+  /// The true pose when `estimate` was taken, if not `pose` (an estimate that crossed a
+  /// process boundary is older than the step; it is scored against where the robot was then).
+  std::optional<core::Pose2> estimate_truth;
+  bool plan_done = false;  ///< every plan step finished
+  bool dwelling = false;   ///< executing a dwell step (not "waiting")
 };
 
 struct RobotMetrics {

@@ -14,6 +14,13 @@
 
 namespace amr::sim {
 
+/// Moves `body` by dt_s at the wheel speeds the two modules actually produce (their motor
+/// model, acceleration limits and faults included), converted as the robot's wheels are.
+void drive_body(DiscBody& body, const control::DiffDrive& kinematics,
+                const config::WheelsConfig& wheels,
+                const firmware_if::emulator::EmulatorSnapshot& left,
+                const firmware_if::emulator::EmulatorSnapshot& right, double dt_s) noexcept;
+
 /// One simulated robot's hardware: its own CAN bus (VirtualCanBus) with the master port the
 /// real driver uses and two emulated wheel modules (the module firmware, simulated), a disc
 /// body that moves with the wheel speeds the modules really produce, and a lidar.

@@ -1,15 +1,13 @@
 #pragma once
 
 #include <array>
-#include <atomic>
 #include <memory>
 #include <string>
-#include <thread>
 
 #include "amr/config/can_config.hpp"
 #include "amr/config/wheels_config.hpp"
 #include "amr/core/clock.hpp"
-#include "amr/firmware_if/emulator/wheel_module_emulator.hpp"
+#include "amr/firmware_if/emulator/wheel_module_pair.hpp"
 #include "amr/hal/virtual_can_bus.hpp"
 
 namespace amr::firmware_if::emulator {
@@ -32,34 +30,29 @@ class VirtualWheelRig {
 
   /// The master's port on the bus (for WheelModuleDriver).
   hal::CanBus& master_port() noexcept { return *master_port_; }
-  /// Powers the modules on and runs them on a thread of their own, stepping every `period`.
-  void start(core::Nanoseconds period = std::chrono::milliseconds(1));
-  /// Stops and joins the module thread (also done by the destructor).
-  void stop();
+  /// Powers the modules on and runs them on threads of their own, stepping every `period`.
+  void start(core::Nanoseconds period = std::chrono::milliseconds(1)) { modules_->start(period); }
+  /// Stops and joins the module threads (also done by the destructor).
+  void stop() { modules_->stop(); }
   /// Lockstep alternative to start(): handle frames and advance both modules to `now`.
-  void step(core::Nanoseconds now) noexcept;
+  void step(core::Nanoseconds now) noexcept { modules_->step(now); }
 
   /// Thread-safe: module 0 (left) or 1 (right).
-  EmulatorSnapshot snapshot(std::size_t index) const noexcept {
-    return modules_[index]->snapshot();
-  }
-  WheelModuleEmulator& module(std::size_t index) noexcept { return *modules_[index]; }
+  EmulatorSnapshot snapshot(std::size_t index) const noexcept { return modules_->snapshot(index); }
+  WheelModuleEmulator& module(std::size_t index) noexcept { return modules_->module(index); }
+  const WheelModulePair& modules() const noexcept { return *modules_; }
   hal::VirtualCanHub& hub() noexcept { return hub_; }
 
  private:
-  const core::Clock& clock_;
   hal::VirtualCanHub hub_;
   std::unique_ptr<hal::VirtualCanBus> master_port_;
   std::array<std::unique_ptr<hal::VirtualCanBus>, 2> module_ports_;
-  std::array<std::unique_ptr<WheelModuleEmulator>, 2> modules_;
-  std::atomic<bool> stop_{false};
-  std::array<std::thread, 2> threads_;
+  std::unique_ptr<WheelModulePair> modules_;  // after the ports: stopped before they go
 };
 
-/// Encoder counts per second per module velocity unit ("rpm", "0.1rpm", "counts_per_s").
-double counts_per_s_per_velocity_unit(const config::WheelsConfig& wheels) noexcept;
-
-/// One line describing both modules for logs: "left node 1: 402=... v=0.0, right node 2: ...".
-std::string describe(const VirtualWheelRig& rig);
+/// One line describing both modules for logs: "left 402=... target=.. v=0.0, right ...".
+inline std::string describe(const VirtualWheelRig& rig) {
+  return describe(rig.modules());
+}
 
 }  // namespace amr::firmware_if::emulator

@@ -1,0 +1,53 @@
+#pragma once
+
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "amr/core/result.hpp"
+#include "amr/sim/scenario.hpp"
+
+namespace amr::sim {
+
+/// [s] requests for a region this close together are decided by priority: the paper's narrow
+/// path has B (the higher priority) pass first although both arrive at about the same time.
+/// Every scenario run uses it, lockstep, DDS and multi-process alike.
+inline constexpr double kScenarioContentionWindowS = 0.5;
+
+/// What the processes of a multi-process run (`amr sim --world-only`) are started with.
+struct LaunchOptions {
+  std::filesystem::path dir;               ///< where the files go (created)
+  int domain_id = 77;                      ///< DDS domain of every process
+  std::map<std::string, std::string> can;  ///< robot id -> SocketCAN interface
+};
+
+struct RobotLaunch {
+  std::string id;
+  std::filesystem::path config;  ///< robot.yaml for amrd
+  std::string can_interface;
+  std::vector<std::string> argv;  ///< amrd's command line
+};
+
+struct Launch {
+  std::filesystem::path traffic_config;  ///< traffic.yaml for amr-traffic-server
+  std::vector<std::string> server_argv;
+  std::vector<RobotLaunch> robots;
+  std::filesystem::path commands;  ///< the command lines, one per line (commands.txt)
+};
+
+/// Writes the traffic server's and each robot's configuration for running `scenario` as
+/// separate processes: traffic.yaml (the scenario's map, masks and regions; regions.yaml when
+/// the scenario lists them inline), `<robot>.yaml` (the robot's config with the scenario's
+/// layers and radius, its CAN interface and the domain), and commands.txt with the
+/// `amr-traffic-server` and `amrd` command lines (binaries by name: on PATH). Every robot needs
+/// an interface in `options.can`. Each file is read back with its real loader before this
+/// returns, so a launch that would not start is an error here, naming the file.
+core::Result<Launch> write_launch_files(const Scenario& scenario, const LaunchOptions& options);
+
+/// "amr_a=vcan0,amr_b=vcan1" -> map; an empty text gives robot i the interface vcan<i>.
+/// Errors name the entry and what was expected (every robot once, no unknown robot).
+core::Result<std::map<std::string, std::string>> parse_can_map(const std::string& text,
+                                                               const Scenario& scenario);
+
+}  // namespace amr::sim
