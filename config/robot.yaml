@@ -134,6 +134,7 @@ planning:                       # global planner (names as ROS global_planner), 
   region_stop_distance_m: 0.3
   ticket_request_distance_m: 1.0
   stop_tolerance_m: 0.15
+  goal_tolerance_m: 1.0         # a blocked goal (a robot on it): plan to a free cell this close
   recovery: { max_tries: 3, rotate_angle_rad: 1.57, rotate_speed_rad_s: 0.5,
               backup_distance_m: 0.25, backup_speed_m_s: 0.1, wait_s: 3.0,
               blocked_lookahead_m: 3.0 }

@@ -17,7 +17,8 @@ void read_section(MapReader& r, PlannerConfig& c) {
       .field("region_policy", c.region_policy, one_of({"stop", "avoid"}))
       .field("region_stop_distance_m", c.region_stop_distance_m, non_negative)
       .field("ticket_request_distance_m", c.ticket_request_distance_m, non_negative)
-      .field("stop_tolerance_m", c.stop_tolerance_m, positive);
+      .field("stop_tolerance_m", c.stop_tolerance_m, positive)
+      .field("goal_tolerance_m", c.goal_tolerance_m, non_negative);
   auto rec = r.section("recovery");
   rec.field("max_tries", c.recovery.max_tries, in_range(0, 100))
       .field("rotate_angle_rad", c.recovery.rotate_angle_rad, non_negative)

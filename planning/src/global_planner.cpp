@@ -69,6 +69,7 @@ GlobalPlannerParams GlobalPlannerParams::from_config(const config::PlannerConfig
   p.smooth_path = config.smooth_path;
   p.region_policy = config.region_policy == "avoid" ? RegionPolicy::avoid : RegionPolicy::stop;
   p.region_stop_distance_m = config.region_stop_distance_m;
+  p.goal_tolerance_m = config.goal_tolerance_m;
   p.lane_rule = lane_rule;
   return p;
 }
@@ -209,21 +210,66 @@ PlanStatus GlobalPlanner::plan(const PlanRequest& request, GlobalPlan& out) {
   }
   mark_avoided_regions(request);
   const auto start = static_cast<std::uint32_t>(geo.index(*start_cell));
-  const auto goal = static_cast<std::uint32_t>(geo.index(*goal_cell));
+  auto goal = static_cast<std::uint32_t>(geo.index(*goal_cell));
+  PlanRequest planned = request;  // the goal it ends at: the request's, or its stand-in
+  bool substituted = false;
   if (cell_cost(costs, goal) == kBlocked) {
-    return PlanStatus::goal_blocked;
+    const auto stand_in = stand_in_goal(costs, *goal_cell, request.start.position());
+    if (!stand_in) {
+      return PlanStatus::goal_blocked;
+    }
+    goal = *stand_in;
+    const core::Vec2 at = geo.cell_center(geo.cell_of_index(goal));
+    planned.goal = {at.x, at.y, request.goal.yaw};
+    substituted = true;
   }
-  if (!search(request, start, goal, out)) {
+  if (!search(planned, start, goal, out)) {
     out.grid_path.clear();
     return PlanStatus::no_path;
   }
   if (params_.smooth_path) {
-    smooth_and_emit(request, out);
+    smooth_and_emit(planned, out);
   } else {
-    emit_grid_path(request, out);
+    emit_grid_path(planned, out);
   }
-  find_region_stops(request, out);
+  find_region_stops(planned, out);
+  out.goal_substituted = substituted;
   return PlanStatus::ok;
+}
+
+std::optional<std::uint32_t> GlobalPlanner::stand_in_goal(const core::Grid<std::uint8_t>& costs,
+                                                          core::Cell goal,
+                                                          core::Vec2 start) const {
+  const core::GridGeometry& geo = costs.geometry();
+  const int r = static_cast<int>(std::floor(params_.goal_tolerance_m / geo.resolution_m));
+  if (r <= 0) {
+    return std::nullopt;
+  }
+  // Near the goal, and on the side the robot comes from rather than behind what blocks the
+  // goal: a quarter of the distance to the start counts too. Around a robot standing on the
+  // goal the free cells form a ring whose near side is then chosen.
+  std::optional<std::uint32_t> best;
+  double best_score = 0.0;
+  for (int dy = -r; dy <= r; ++dy) {
+    for (int dx = -r; dx <= r; ++dx) {
+      const core::Cell c{goal.x + dx, goal.y + dy};
+      const int d2 = dx * dx + dy * dy;
+      if (d2 > r * r || !geo.in_bounds(c)) {
+        continue;
+      }
+      const auto index = static_cast<std::uint32_t>(geo.index(c));
+      if (cell_cost(costs, index) == kBlocked) {
+        continue;
+      }
+      const double score = std::sqrt(static_cast<double>(d2)) * geo.resolution_m +
+                           0.25 * core::distance(geo.cell_center(c), start);
+      if (!best || score < best_score) {
+        best = index;
+        best_score = score;
+      }
+    }
+  }
+  return best;
 }
 
 bool GlobalPlanner::search(const PlanRequest& request, std::uint32_t start, std::uint32_t goal,

@@ -148,9 +148,18 @@ void RobotNode::run_mission(core::Nanoseconds now, const core::Pose2& pose,
     recovery_.reset();
   }
   const double time_s = core::to_seconds(now);
+  // A plan to a stand-in for a blocked goal (another robot stands on it): plan again every
+  // second, so the route reaches the real goal once it is free.
+  if (have_plan_ && plan_.goal_substituted && now >= next_plan_try_) {
+    have_plan_ = false;
+  }
   if (!have_plan_ && now >= next_plan_try_) {
     if (!make_plan(pose, step.goal)) {
       next_plan_try_ = now + core::from_seconds(1.0);
+    } else if (plan_.goal_substituted) {
+      next_plan_try_ = now + core::from_seconds(1.0);
+      last_problem_ = "goal (" + std::to_string(step.goal.x) + ", " + std::to_string(step.goal.y) +
+                      ") is occupied: heading for the nearest free cell, planning again each second";
     }
   }
   if (!have_plan_) {
@@ -254,6 +263,10 @@ void RobotNode::run_mission(core::Nanoseconds now, const core::Pose2& pose,
   const bool waiting = decision.state != planning::RegionEntryState::clear;
   if (result.status == planning::DwaStatus::goal_reached) {
     command(now, result.cmd);
+    if (!waiting && plan_.goal_substituted) {
+      state_ = NodeState::planning;  // at the stand-in: the goal is still occupied
+      return;
+    }
     if (!waiting) {
       next_step(now);
       return;

@@ -72,6 +72,18 @@ YAML::Node regions_yaml(const std::vector<core::Region>& regions) {
   return list;
 }
 
+// Sections merge key by key; anything else the overlay gives replaces what was there.
+void merge_over(YAML::Node base, const YAML::Node& overlay) {
+  for (const auto& kv : overlay) {
+    const std::string key = kv.first.as<std::string>();
+    if (kv.second.IsMap() && base[key].IsMap()) {
+      merge_over(base[key], kv.second);
+    } else {
+      base[key] = kv.second;
+    }
+  }
+}
+
 // Reads a file back with the loader its process will use: a launch that cannot start fails
 // here, with the loader's own message.
 template <class Load>
@@ -133,6 +145,17 @@ core::Result<Launch> write_launch_files(const Scenario& scenario, const LaunchOp
   }
   const std::filesystem::path dir = std::filesystem::absolute(options.dir);
   Launch launch;
+  YAML::Node overlay;
+  if (!options.robot_overlay.empty()) {
+    try {
+      overlay = YAML::LoadFile(options.robot_overlay.string());
+    } catch (const YAML::Exception& e) {
+      return io_error(options.robot_overlay, std::string("cannot read: ") + e.what());
+    }
+    if (!overlay.IsMap()) {
+      return io_error(options.robot_overlay, "expected a map of robot.yaml sections");
+    }
+  }
 
   // The traffic server: the scenario's files, the relay event-driven as on a real site.
   YAML::Node traffic;
@@ -200,6 +223,9 @@ core::Result<Launch> write_launch_files(const Scenario& scenario, const LaunchOp
         return io_error(r.config, "expected a map of sections");
       }
     }
+    if (overlay.IsMap()) {
+      merge_over(cfg, overlay);
+    }
     cfg["can"]["interface"] = can->second;
     cfg["comm"]["domain_id"] = options.domain_id;
     cfg["comm"]["transport"] = "local";
@@ -214,7 +240,10 @@ core::Result<Launch> write_launch_files(const Scenario& scenario, const LaunchOp
     rl.id = r.id;
     rl.can_interface = can->second;
     rl.config = dir / (r.id + ".yaml");
-    const std::string from = r.config.empty() ? "built-in defaults" : r.config.string();
+    std::string from = r.config.empty() ? "built-in defaults" : r.config.string();
+    if (!options.robot_overlay.empty()) {
+      from += " (overlaid with " + options.robot_overlay.string() + ")";
+    }
     if (auto s = write_text(rl.config,
                             emit(cfg, "# " + r.id + " in scenario " + scenario.name + ": " + from +
                                           " with the scenario's layers, radius, CAN "

@@ -111,6 +111,7 @@ core::Result<Metrics> run_world_only(const Scenario& scenario, const World& worl
   lo.dir = options.out_dir / "launch";
   lo.domain_id = options.domain_id;
   lo.can = options.can;
+  lo.robot_overlay = options.robot_overlay;
   auto launch = write_launch_files(scenario, lo);
   if (!launch) {
     return launch.error();
@@ -135,17 +136,20 @@ core::Result<Metrics> run_world_only(const Scenario& scenario, const World& worl
     r.lidar = std::make_unique<SimLidar>(LidarConfig{}, 1000 + i);
     r.sequencer = std::make_unique<GoalSequencer>(r.spec->id, r.spec->plan);
   }
+  // Not at a real-time priority: in an emulated VM, SCHED_FIFO module threads starved the
+  // robots' own non-real-time threads (status and planning stopped).
   for (Robot& r : robots) {
     r.body->start_modules();
   }
   std::atomic<bool> physics_stop{false};
   std::thread physics([&] {
-    // 1 kHz, as the lockstep simulator's wheel step; a late wake-up integrates the time it
-    // really missed, so the bodies keep to the wall clock the robots run on.
+    // 250 Hz: the body moves on the exact arc of the wheel speeds held over each step, so a
+    // finer step adds nothing but wake-ups; a late wake-up integrates the time it really
+    // missed, so the bodies keep to the wall clock the robots run on.
     SteadyTime last = std::chrono::steady_clock::now();
     SteadyTime next = last;
     while (!physics_stop.load(std::memory_order_acquire)) {
-      next += 1ms;
+      next += 4ms;
       std::this_thread::sleep_until(next);
       const SteadyTime now = std::chrono::steady_clock::now();
       const double dt = seconds_between(last, now);
@@ -326,9 +330,16 @@ core::Result<Metrics> run_world_only(const Scenario& scenario, const World& worl
     }
     const auto state_of = [](Robot& r) {
       const std::lock_guard lock(r.inbound->mutex);
-      return r.inbound->status
-                 ? std::make_pair(r.inbound->status->state, r.inbound->status->waiting_for)
-                 : std::make_pair(std::string("unknown"), std::string());
+      if (!r.inbound->status) {
+        return std::make_pair(std::string("unknown"), std::string());
+      }
+      const comm::RobotStatusSample& st = *r.inbound->status;
+      std::string state = st.state;
+      if (st.state == "stopped") {  // the control loop holds it: say why
+        state += " [" + st.safety + ": " + st.stop_reason +
+                 (st.faults.empty() ? "" : ", " + st.faults) + "]";
+      }
+      return std::make_pair(state, st.waiting_for);
     };
     if (options.pictures && t >= next_frame_s) {
       next_frame_s += 0.2;

@@ -21,7 +21,8 @@ constexpr const char* kUsage =
     "usage: amr sim --scenario FILE --out DIR [--comm inproc|dds] [--speed X]\n"
     "               [--params dwa.yaml] [--domain N] [--no-video] [--quiet]\n"
     "       amr sim --world-only --scenario FILE --out DIR [--can ROBOT=IF,...] [--domain N]\n"
-    "               [--ready-timeout S] [--hold] [--no-video] [--quiet]\n"
+    "               [--robot-overlay FILE] [--ready-timeout S] [--hold] [--no-video]\n"
+    "               [--quiet]\n"
     "  Runs a scenario: the traffic server and every robot (RobotNode: control loop and CAN\n"
     "  driver against emulated wheel modules, AMCL on simulated lidar, layered costmaps, A*,\n"
     "  DWA, region tickets). Writes DIR/metrics.json, final.png, costmap_<robot>_<t>.png and\n"
@@ -33,7 +34,8 @@ constexpr const char* kUsage =
     "  DIR/launch (commands.txt has the command lines) and prints the commands; emulates each\n"
     "  robot's wheel modules on its SocketCAN interface (--can, default robot i on vcan<i>),\n"
     "  publishes its lidar on /<robot>/scan, sends its plan as goals and writes the same\n"
-    "  outputs. --hold: after the run keep modules and lidar up until SIGINT/SIGTERM, so the\n"
+    "  outputs. --robot-overlay: a partial robot.yaml merged over each robot's config.\n"
+    "  --hold: after the run keep modules and lidar up until SIGINT/SIGTERM, so the\n"
     "  robots can be stopped cleanly first. Needs vcan: scripts/hil-vm provides it.\n";
 
 std::atomic<bool> g_stop{false};
@@ -169,6 +171,7 @@ int run_world_only(const tools::Args& args, const sim::Scenario& scenario, const
   o.domain_id = domain;
   o.can = std::move(*can);
   o.ready_timeout_s = ready_timeout;
+  o.robot_overlay = args.get_or("robot-overlay", "");
   o.video = !args.flag("no-video");
   o.hold = args.flag("hold");
   o.stop = &g_stop;
@@ -200,9 +203,10 @@ int run_world_only(const tools::Args& args, const sim::Scenario& scenario, const
 }
 
 int run_sim(std::span<const std::string> argv) {
-  const tools::Args args(
-      argv, {"scenario", "out", "comm", "speed", "params", "domain", "can", "ready-timeout"},
-      {"no-video", "quiet", "world-only", "hold"});
+  const tools::Args args(argv,
+                         {"scenario", "out", "comm", "speed", "params", "domain", "can",
+                          "ready-timeout", "robot-overlay"},
+                         {"no-video", "quiet", "world-only", "hold"});
   const bool world_only = args.flag("world-only");
   if (world_only) {
     for (const char* opt : {"comm", "speed", "params"}) {
@@ -213,7 +217,7 @@ int run_sim(std::span<const std::string> argv) {
       }
     }
   } else {
-    for (const char* opt : {"can", "ready-timeout"}) {
+    for (const char* opt : {"can", "ready-timeout", "robot-overlay"}) {
       if (args.get(opt)) {
         throw tools::UsageError(std::string("--") + opt + ": only with --world-only");
       }

@@ -87,9 +87,12 @@ class OperatorDesk {
   static void log_transitions(const comm::RobotStatusSample& was,
                               const comm::RobotStatusSample& is) {
     if (was.state != is.state) {
-      daemon_log("state %s%s%s (%.2f, %.2f)", is.state.c_str(),
-                 is.waiting_for.empty() ? "" : " for ", is.waiting_for.c_str(), is.pose.x,
-                 is.pose.y);
+      // "stopped" is the control loop refusing to drive: the operator needs its reason.
+      const std::string why =
+          is.state == "stopped" ? " [" + is.safety + ": " + is.stop_reason + "]" : "";
+      daemon_log("state %s%s%s%s (%.2f, %.2f)", is.state.c_str(),
+                 is.waiting_for.empty() ? "" : " for ", is.waiting_for.c_str(), why.c_str(),
+                 is.pose.x, is.pose.y);
     }
     if (is.mission_done && !was.mission_done && is.steps > 0) {
       daemon_log(is.failed_steps > was.failed_steps ? "goal failed at (%.2f, %.2f): %s"

@@ -396,3 +396,53 @@ TEST(GlobalPlanner, NoAllocationPerQueryAfterWarmUp) {
 
 }  // namespace
 }  // namespace amr::planning
+
+namespace amr::planning {
+namespace {
+
+using test::add_box;
+using test::free_costmap;
+using test::inflate;
+
+// Another robot stands on the goal: a lethal disc there, inflated as the fleet layer does.
+TEST(GlobalPlannerGoalTolerance, ABlockedGoalIsPlannedToTheNearestFreeCellOnTheNearSide) {
+  auto costs = free_costmap(200, 100, 0.05);  // 10 m x 5 m
+  add_box(costs, 7.7, 2.2, 8.3, 2.8);         // the other robot at (8, 2.5)
+  inflate(costs, 0.35, 1.0);
+  GlobalPlannerParams params;
+  params.goal_tolerance_m = 1.0;
+  GlobalPlanner planner(params);
+  GlobalPlan plan;
+  const PlanRequest request{{1.0, 2.5, 0.0}, {8.0, 2.5, 1.0}, &costs, nullptr, {}};
+  ASSERT_EQ(planner.plan(request, plan), PlanStatus::ok);
+  EXPECT_TRUE(plan.goal_substituted);
+  const core::Pose2 end = plan.poses.back();
+  const double d = core::distance(end.position(), request.goal.position());
+  EXPECT_LE(d, 1.0);
+  EXPECT_GT(d, 0.3 + 0.35 - 0.05);         // outside the disc and its inscribed band
+  EXPECT_LT(end.x, 8.0);                   // on the side the robot comes from
+  EXPECT_DOUBLE_EQ(end.yaw, request.goal.yaw);
+  const auto cell = costs.geometry().world_to_cell(end.position());
+  ASSERT_TRUE(cell);
+  EXPECT_LT(costs.at(*cell), params.lethal_cost);
+
+  // Without a tolerance, or when the obstacle is bigger than it, the goal stays blocked.
+  params.goal_tolerance_m = 0.0;
+  planner.set_params(params);
+  EXPECT_EQ(planner.plan(request, plan), PlanStatus::goal_blocked);
+  EXPECT_TRUE(plan.poses.empty());
+  params.goal_tolerance_m = 0.5;
+  planner.set_params(params);
+  EXPECT_EQ(planner.plan(request, plan), PlanStatus::goal_blocked);
+
+  // A free goal is planned to exactly, and says so.
+  params.goal_tolerance_m = 1.0;
+  planner.set_params(params);
+  const PlanRequest free_goal{{1.0, 2.5, 0.0}, {5.0, 2.5, 0.0}, &costs, nullptr, {}};
+  ASSERT_EQ(planner.plan(free_goal, plan), PlanStatus::ok);
+  EXPECT_FALSE(plan.goal_substituted);
+  EXPECT_DOUBLE_EQ(plan.poses.back().x, 5.0);
+}
+
+}  // namespace
+}  // namespace amr::planning

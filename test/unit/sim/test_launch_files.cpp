@@ -34,8 +34,8 @@ std::vector<std::string> lines_of(const std::filesystem::path& file) {
 TEST(LaunchFiles, TheServerGetsTheScenariosWorldRegionsAndRobots) {
   const Scenario s = shipped("exclusive_area");
   TempDir dir;
-  const auto launch =
-      write_launch_files(s, {dir.path() / "launch", 141, {{"amr_a", "vcan0"}, {"amr_b", "vcan1"}}});
+  const auto launch = write_launch_files(
+      s, {dir.path() / "launch", 141, {{"amr_a", "vcan0"}, {"amr_b", "vcan1"}}, {}});
   ASSERT_TRUE(launch) << launch.error().message;
   const traffic::TrafficConfig t = traffic::load_traffic_config(launch->traffic_config);
   EXPECT_EQ(t.comm.domain_id, 141);
@@ -61,8 +61,8 @@ TEST(LaunchFiles, TheServerGetsTheScenariosWorldRegionsAndRobots) {
 TEST(LaunchFiles, EachRobotGetsItsConfigWithTheScenariosLayersRadiusInterfaceAndDomain) {
   const Scenario s = shipped("fleet_swap");
   TempDir dir;
-  const auto launch =
-      write_launch_files(s, {dir.path() / "launch", 142, {{"amr_a", "vcan1"}, {"amr_b", "can7"}}});
+  const auto launch = write_launch_files(
+      s, {dir.path() / "launch", 142, {{"amr_a", "vcan1"}, {"amr_b", "can7"}}, {}});
   ASSERT_TRUE(launch) << launch.error().message;
   ASSERT_EQ(launch->robots.size(), 2U);
   const config::RobotConfig base = config::load_robot_config(s.robots[0].config);
@@ -94,10 +94,40 @@ TEST(LaunchFiles, EachRobotGetsItsConfigWithTheScenariosLayersRadiusInterfaceAnd
   EXPECT_THAT(lines[2], HasSubstr("--robot amr_b --can can7 --lidar topic --pose 10,3,3.14159"));
 }
 
+TEST(LaunchFiles, AnOverlayChangesEveryRobotButNotWhatTheScenarioSays) {
+  const Scenario s = shipped("fleet_swap");
+  TempDir dir;
+  const auto overlay = dir.write("overlay.yaml",
+                                 "control: {rate_hz: 50, lock_memory: false}\n"
+                                 "can: {interface: can9}\n"
+                                 "costmap: {layers: [static], local_width_m: 6.0}\n");
+  LaunchOptions o{dir.path() / "launch", 144, {{"amr_a", "vcan0"}, {"amr_b", "vcan1"}}, {}};
+  o.robot_overlay = overlay;
+  const auto launch = write_launch_files(s, o);
+  ASSERT_TRUE(launch) << launch.error().message;
+  const config::RobotConfig base = config::load_robot_config(s.robots[0].config);
+  const config::RobotConfig c = config::load_robot_config(launch->robots[0].config);
+  EXPECT_DOUBLE_EQ(c.control.rate_hz, 50.0);
+  EXPECT_FALSE(c.control.lock_memory);
+  EXPECT_DOUBLE_EQ(c.control.max_vel_x, base.control.max_vel_x);  // the rest of control: stays
+  EXPECT_DOUBLE_EQ(c.costmap.local_width_m, 6.0);
+  EXPECT_EQ(c.costmap.layers, s.layers);
+  EXPECT_EQ(c.can.interface, "vcan0");
+
+  o.robot_overlay = dir.write("bad.yaml", "- not a map\n");
+  const auto bad = write_launch_files(s, o);
+  ASSERT_FALSE(bad);
+  EXPECT_THAT(bad.error().message, HasSubstr("bad.yaml: expected a map"));
+  o.robot_overlay = dir.write("unknown.yaml", "control: {rate_hertz: 50}\n");
+  const auto unknown = write_launch_files(s, o);
+  ASSERT_FALSE(unknown);
+  EXPECT_THAT(unknown.error().message, HasSubstr("rate_hertz"));
+}
+
 TEST(LaunchFiles, AMissingInterfaceIsAnError) {
   const Scenario s = shipped("fleet_swap");
   TempDir dir;
-  const auto launch = write_launch_files(s, {dir.path() / "launch", 143, {{"amr_a", "vcan0"}}});
+  const auto launch = write_launch_files(s, {dir.path() / "launch", 143, {{"amr_a", "vcan0"}}, {}});
   ASSERT_FALSE(launch);
   EXPECT_THAT(launch.error().message, HasSubstr("amr_b"));
 }

@@ -32,6 +32,11 @@ struct PlannerConfig {
   double ticket_request_distance_m = 1.0;
   /// The robot counts as arrived at the stop point within this distance [m].
   double stop_tolerance_m = 0.15;
+  /// A goal whose cell is blocked (another robot stands on it, the lidar sees something there)
+  /// is planned to the traversable cell nearest to it within this distance [m] (as Nav2's
+  /// planner `tolerance`); the robot plans again every second until the real goal is free,
+  /// and waits at the stand-in meanwhile. 0: a blocked goal fails the plan.
+  double goal_tolerance_m = 1.0;
 
   struct Recovery {
     int max_tries = 3;               ///< recovery steps (rotate, back up, wait, ...) before failure

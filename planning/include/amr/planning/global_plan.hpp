@@ -54,6 +54,9 @@ struct GlobalPlan {
   std::vector<std::uint32_t> grid_path;  ///< the A* cell indices before smoothing
   double cost = 0.0;                     ///< sum of the A* edge costs along grid_path
   std::size_t expanded = 0;              ///< cells A* closed
+  /// The goal cell was blocked: the plan ends at the nearest traversable cell within the
+  /// goal tolerance instead (poses.back()), with the goal's yaw.
+  bool goal_substituted = false;
 
   void clear() noexcept {
     poses.clear();
@@ -61,6 +64,7 @@ struct GlobalPlan {
     grid_path.clear();
     cost = 0.0;
     expanded = 0;
+    goal_substituted = false;
   }
 };
 

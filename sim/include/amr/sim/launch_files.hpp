@@ -20,6 +20,10 @@ struct LaunchOptions {
   std::filesystem::path dir;               ///< where the files go (created)
   int domain_id = 77;                      ///< DDS domain of every process
   std::map<std::string, std::string> can;  ///< robot id -> SocketCAN interface
+  /// A partial robot.yaml merged over every robot's config, key by key (e.g. a slower control
+  /// rate for an emulated machine); the scenario's layers, radius, interface and domain still
+  /// win. Empty: none.
+  std::filesystem::path robot_overlay;
 };
 
 struct RobotLaunch {

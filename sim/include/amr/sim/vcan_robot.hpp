@@ -37,8 +37,9 @@ class VcanRobotBody {
   VcanRobotBody(const VcanRobotBody&) = delete;
   VcanRobotBody& operator=(const VcanRobotBody&) = delete;
 
-  /// Powers the modules on (they answer the master from now on, on threads of their own).
-  void start_modules() { modules_->start(); }
+  /// Powers the modules on (they answer the master from now on, each on a thread of its own).
+  /// A 2 ms firmware step: frames are answered as they come in whatever the step.
+  void start_modules() { modules_->start(std::chrono::milliseconds(2)); }
   void stop_modules() { modules_->stop(); }
 
   /// The physics thread only: moves the disc by dt_s at the modules' current wheel speeds.

@@ -18,6 +18,7 @@ struct WorldOnlyOptions {
   std::filesystem::path out_dir;  ///< metrics.json, final.png, run.avi, launch/
   int domain_id = 77;
   std::map<std::string, std::string> can;  ///< robot id -> SocketCAN interface
+  std::filesystem::path robot_overlay;     ///< LaunchOptions::robot_overlay
   double ready_timeout_s = 120.0;          ///< for every robot to boot, localize and take goals
   bool pictures = true;
   bool video = true;
