@@ -89,11 +89,17 @@ struct Robot {
 
 /// What stops a robot from starting, "" when it is ready for its first goal.
 std::string not_ready(Robot& r, comm::OperatorPort& port) {
-  const std::lock_guard lock(r.inbound->mutex);
-  if (!r.inbound->status) {
+  std::optional<comm::RobotStatusSample> status;
+  {
+    // Never held across a call into Fast DDS: its listener threads take this mutex while
+    // holding the participant's own locks (holding it into goal_readers() deadlocked the run).
+    const std::lock_guard lock(r.inbound->mutex);
+    status = r.inbound->status;
+  }
+  if (!status) {
     return "no status on /" + r.spec->id + "/status yet";
   }
-  if (!r.inbound->status->localized) {
+  if (!status->localized) {
     return "not localized";
   }
   if (port.goal_readers(r.spec->id) == 0) {

@@ -85,10 +85,16 @@ TEST_P(HilWorldOnly, TwoAmrdProcessesRunTheScenarioOnVcanThroughTheTrafficServer
       test_support::source_dir() / "config" / "scenarios" / (scenario_name + ".yaml");
   test_support::TempDir dir;
   const fs::path out = dir.path() / "out";
-  // A TCG VM (no KVM), sanitizer builds: the control loop at 50 Hz with a lenient TPDO miss
-  // limit and no mlockall (ASan's shadow memory), as test/hil/amrd.
-  const fs::path overlay = dir.write(
-      "vm_overlay.yaml", "control: {rate_hz: 50, tpdo_miss_limit: 25, lock_memory: false}\n");
+  // A TCG VM (no KVM), sanitizer builds, two robots and their world on two emulated cores:
+  // the control loop at 50 Hz with a lenient TPDO miss limit and no mlockall (ASan's shadow
+  // memory), as test/hil/amrd; heartbeats every 250 ms (a module is lost after 750 ms of
+  // silence, not 300: the guest stalls for that long under load, and a lost module stops the
+  // robot for good); AMCL with fewer particles.
+  const fs::path overlay =
+      dir.write("vm_overlay.yaml",
+                "control: {rate_hz: 50, tpdo_miss_limit: 25, lock_memory: false}\n"
+                "can: {heartbeat_producer_ms: 250, heartbeat_consumer_ms: 1000}\n"
+                "amcl: {min_particles: 100, max_particles: 500}\n");
 
   const auto t_start = std::chrono::steady_clock::now();
   Process sim({bin("amr").string(), "sim", "--world-only", "--scenario", scenario.string(), "--out",
