@@ -48,6 +48,11 @@ struct Inbound {
   std::uint64_t poses = 0;
 };
 
+/// Above amrd's control thread (robot.yaml control.rt_priority, 80 by default): the modules
+/// stand for microcontrollers of their own, which a busy robot computer cannot delay. Without
+/// it a TCG VM running two robots missed 25 TPDO deadlines in a row within 10 s.
+constexpr int kModuleRtPriority = 85;
+
 struct TruthSample {
   std::int64_t stamp_ns = 0;  ///< CLOCK_REALTIME, as the robots stamp their poses
   core::Pose2 pose{};
@@ -142,10 +147,12 @@ core::Result<Metrics> run_world_only(const Scenario& scenario, const World& worl
     r.lidar = std::make_unique<SimLidar>(LidarConfig{}, 1000 + i);
     r.sequencer = std::make_unique<GoalSequencer>(r.spec->id, r.spec->plan);
   }
-  // Not at a real-time priority: in an emulated VM, SCHED_FIFO module threads starved the
-  // robots' own non-real-time threads (status and planning stopped).
   for (Robot& r : robots) {
-    r.body->start_modules();
+    r.body->start_modules(kModuleRtPriority);
+  }
+  if (const std::string why = robots.front().body->modules().refused();
+      !why.empty() && options.progress) {
+    options.progress(why + "; on a loaded machine TPDOs may then miss their deadline");
   }
   std::atomic<bool> physics_stop{false};
   std::thread physics([&] {

@@ -1,5 +1,8 @@
 #include "amr/firmware_if/emulator/wheel_module_pair.hpp"
 
+#include <pthread.h>
+#include <sched.h>
+
 #include <cstdio>
 
 #include "amr/firmware_if/cia402.hpp"
@@ -36,11 +39,32 @@ WheelModulePair::~WheelModulePair() {
   stop();
 }
 
-void WheelModulePair::start(core::Nanoseconds period) {
+void WheelModulePair::start(core::Nanoseconds period, int rt_priority) {
   stop_.store(false, std::memory_order_release);
+  refused_.store(0, std::memory_order_release);
+  started_.store(0, std::memory_order_release);
   for (std::size_t i = 0; i < 2; ++i) {
-    threads_[i] = std::thread([this, i, period] { modules_[i]->run(clock_, stop_, period); });
+    threads_[i] = std::thread([this, i, period, rt_priority] {
+      if (rt_priority > 0) {
+        sched_param sp{};
+        sp.sched_priority = rt_priority;
+        if (pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp) != 0) {
+          refused_.fetch_add(1, std::memory_order_acq_rel);
+        }
+      }
+      started_.fetch_add(1, std::memory_order_acq_rel);
+      modules_[i]->run(clock_, stop_, period);
+    });
   }
+  while (started_.load(std::memory_order_acquire) < 2) {
+    std::this_thread::yield();  // so refused() is final when start() returns
+  }
+}
+
+std::string WheelModulePair::refused() const {
+  return refused_.load(std::memory_order_acquire) > 0
+             ? "SCHED_FIFO refused for the emulated modules (needs CAP_SYS_NICE or RLIMIT_RTPRIO)"
+             : "";
 }
 
 void WheelModulePair::stop() {

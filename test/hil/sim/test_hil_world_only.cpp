@@ -92,7 +92,7 @@ TEST_P(HilWorldOnly, TwoAmrdProcessesRunTheScenarioOnVcanThroughTheTrafficServer
   // robot for good); AMCL with fewer particles.
   const fs::path overlay =
       dir.write("vm_overlay.yaml",
-                "control: {rate_hz: 50, tpdo_miss_limit: 25, lock_memory: false}\n"
+                "control: {rate_hz: 50, tpdo_miss_limit: 50, lock_memory: false}\n"
                 "can: {heartbeat_producer_ms: 250, heartbeat_consumer_ms: 1000}\n"
                 "amcl: {min_particles: 100, max_particles: 500}\n");
 

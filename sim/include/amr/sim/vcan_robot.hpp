@@ -37,9 +37,12 @@ class VcanRobotBody {
   VcanRobotBody(const VcanRobotBody&) = delete;
   VcanRobotBody& operator=(const VcanRobotBody&) = delete;
 
-  /// Powers the modules on (they answer the master from now on, each on a thread of its own).
-  /// A 2 ms firmware step: frames are answered as they come in whatever the step.
-  void start_modules() { modules_->start(std::chrono::milliseconds(2)); }
+  /// Powers the modules on (they answer the master from now on, each on a thread of its own,
+  /// SCHED_FIFO `rt_priority` where permitted). A 2 ms firmware step: frames are answered as
+  /// they come in whatever the step.
+  void start_modules(int rt_priority) {
+    modules_->start(std::chrono::milliseconds(2), rt_priority);
+  }
   void stop_modules() { modules_->stop(); }
 
   /// The physics thread only: moves the disc by dt_s at the modules' current wheel speeds.

@@ -28,8 +28,12 @@ class WheelModulePair {
   WheelModulePair& operator=(const WheelModulePair&) = delete;
 
   /// Powers the modules on and runs each on a thread of its own (each module is its own
-  /// microcontroller), stepping every `period`.
-  void start(core::Nanoseconds period = std::chrono::milliseconds(1));
+  /// microcontroller), stepping every `period`. `rt_priority` > 0: SCHED_FIFO at that priority
+  /// where permitted, so a loaded machine cannot delay what stands for separate hardware;
+  /// refused() then says whether the system allowed it.
+  void start(core::Nanoseconds period = std::chrono::milliseconds(1), int rt_priority = 0);
+  /// "" when the requested priority was granted (or none was asked for); valid after start().
+  std::string refused() const;
   /// Stops and joins the module threads (also done by the destructor).
   void stop();
   /// Lockstep alternative to start(): handle frames and advance both modules to `now`.
@@ -45,6 +49,8 @@ class WheelModulePair {
   const core::Clock& clock_;
   std::array<std::unique_ptr<WheelModuleEmulator>, 2> modules_;
   std::atomic<bool> stop_{false};
+  std::atomic<int> refused_{0};
+  std::atomic<int> started_{0};
   std::array<std::thread, 2> threads_;
 };
 
