@@ -48,10 +48,11 @@ struct Inbound {
   std::uint64_t poses = 0;
 };
 
-/// Above amrd's control thread (robot.yaml control.rt_priority, 80 by default): the modules
-/// stand for microcontrollers of their own, which a busy robot computer cannot delay. Without
-/// it a TCG VM running two robots missed 25 TPDO deadlines in a row within 10 s.
-constexpr int kModuleRtPriority = 85;
+/// Real-time, below amrd's control thread (robot.yaml control.rt_priority, 80 by default): the
+/// modules stand for microcontrollers of their own, which the robots' planning and
+/// localization must not delay (without it a TCG VM running two robots missed 25 TPDO
+/// deadlines in a row within 10 s); above the control loop they starved it there.
+constexpr int kModuleRtPriority = 70;
 
 struct TruthSample {
   std::int64_t stamp_ns = 0;  ///< CLOCK_REALTIME, as the robots stamp their poses

@@ -123,7 +123,9 @@ TEST_P(HilWorldOnly, TwoAmrdProcessesRunTheScenarioOnVcanThroughTheTrafficServer
   }
   const double ready_s = seconds_since(t_start);
   const auto logs = [&] {
-    std::string all = "--- amr sim\n" + sim.output() + "\n--- server\n" + server.output();
+    const auto status = traffic::control_request(socket, "status", 2000ms);
+    std::string all = "--- amr sim\n" + sim.output() + "\n--- server\n" + server.output() +
+                      "\n--- amr ctl status\n" + (status ? *status : status.error().message);
     for (std::size_t i = 0; i < robots.size(); ++i) {
       all += "\n--- amrd " + std::to_string(i + 1) + "\n" + robots[i]->output();
     }
