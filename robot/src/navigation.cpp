@@ -185,6 +185,7 @@ void RobotNode::run_mission(core::Nanoseconds now, const core::Pose2& pose,
   const planning::RegionEntryDecision decision = guard_.update(
       pose, [this](std::size_t i) { return i < region_views_.size() && region_views_[i].held; });
   for (const auto& id : std::exchange(pending_region_requests_, {})) {
+    const std::lock_guard lock(client_mutex_);
     send(client_->request(id, now));
   }
   if (decision.violation) {

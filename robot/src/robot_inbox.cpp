@@ -12,22 +12,38 @@ comm::RobotHandlers RobotInbox::handlers() {
     latest_map_ = m;
   };
   h.on_prohibition_mask = [this](const comm::Grid8Sample& m) {
+    const std::lock_guard route(route_mutex_[kProhibition]);
+    const bool fed = feed_ != nullptr && feed_->on_prohibition_mask(m);
     const std::lock_guard lock(mutex_);
     pending_.prohibition_mask = m;
+    pending_.prohibition_mask_fed = fed;
   };
   h.on_lane_mask = [this](const comm::Grid16Sample& m) {
+    const std::lock_guard route(route_mutex_[kLane]);
+    const bool fed = feed_ != nullptr && feed_->on_lane_mask(m);
     const std::lock_guard lock(mutex_);
     pending_.lane_mask = m;
+    pending_.lane_mask_fed = fed;
   };
   h.on_regions = [this](const comm::RegionsSample& r) {
     const std::lock_guard lock(mutex_);
     pending_.regions = r;
   };
   h.on_multi_robot = [this](const std::vector<comm::FleetEntry>& fleet) {
+    const std::lock_guard route(route_mutex_[kFleet]);
+    if (feed_ != nullptr) {
+      feed_->on_multi_robot(fleet);
+      return;
+    }
     const std::lock_guard lock(mutex_);
     pending_.fleet = fleet;
   };
   h.on_ticket_reply = [this](const traffic::TicketReply& reply) {
+    const std::lock_guard route(route_mutex_[kReply]);
+    if (feed_ != nullptr) {
+      feed_->on_ticket_reply(reply);
+      return;
+    }
     const std::lock_guard lock(mutex_);
     pending_.replies.push_back(reply);
   };
@@ -54,6 +70,51 @@ InboxBatch RobotInbox::drain() {
 std::optional<comm::Grid8Sample> RobotInbox::latest_map() const {
   const std::lock_guard lock(mutex_);
   return latest_map_;
+}
+
+void RobotInbox::attach(InboxFeed* feed) {
+  // Every routed handler waits here, so nothing routed is queued or fed meanwhile; only
+  // drain() (which takes mutex_ alone) may run.
+  const std::scoped_lock routes(route_mutex_[kFleet], route_mutex_[kReply],
+                                route_mutex_[kProhibition], route_mutex_[kLane]);
+  feed_ = feed;
+  if (feed == nullptr) {
+    return;
+  }
+  std::optional<std::vector<comm::FleetEntry>> fleet;
+  std::vector<traffic::TicketReply> replies;
+  std::optional<comm::Grid8Sample> prohibition;
+  std::optional<comm::Grid16Sample> lane;
+  {
+    const std::lock_guard lock(mutex_);
+    fleet = std::exchange(pending_.fleet, std::nullopt);
+    replies = std::exchange(pending_.replies, {});
+    if (!pending_.prohibition_mask_fed) {
+      prohibition = std::exchange(pending_.prohibition_mask, std::nullopt);
+    }
+    if (!pending_.lane_mask_fed) {
+      lane = std::exchange(pending_.lane_mask, std::nullopt);
+    }
+  }
+  if (fleet) {
+    feed->on_multi_robot(*fleet);
+  }
+  for (const auto& r : replies) {
+    feed->on_ticket_reply(r);
+  }
+  const bool prohibition_fed = prohibition && feed->on_prohibition_mask(*prohibition);
+  const bool lane_fed = lane && feed->on_lane_mask(*lane);
+  // Back for the planning thread (it replans with them). No newer mask can have been queued
+  // meanwhile: its handler waits on the route mutex held here.
+  const std::lock_guard lock(mutex_);
+  if (prohibition) {
+    pending_.prohibition_mask = std::move(prohibition);
+    pending_.prohibition_mask_fed = prohibition_fed;
+  }
+  if (lane) {
+    pending_.lane_mask = std::move(lane);
+    pending_.lane_mask_fed = lane_fed;
+  }
 }
 
 }  // namespace amr::robot

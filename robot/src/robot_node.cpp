@@ -147,16 +147,127 @@ void RobotNode::set_mission(Mission mission) {
   have_plan_ = false;
 }
 
-void RobotNode::send(const std::vector<traffic::Ticket>& tickets) {
+std::string RobotNode::send_tickets(const std::vector<traffic::Ticket>& tickets) {
+  std::string problem;
   for (const auto& t : tickets) {
-    if (auto s = port_.send_ticket(t); !s) {
-      last_problem_ = "ticket not sent: " + s.error().message;
+    if (auto s = port_.send_ticket(t); !s && problem.empty()) {
+      problem = "ticket not sent: " + s.error().message;
+    }
+  }
+  return problem;
+}
+
+void RobotNode::send(const std::vector<traffic::Ticket>& tickets) {
+  if (std::string problem = send_tickets(tickets); !problem.empty()) {
+    last_problem_ = std::move(problem);
+  }
+}
+
+void RobotNode::note_comm_problem(std::string problem) {
+  const std::lock_guard lock(comm_problem_mutex_);
+  comm_problem_ = std::move(problem);
+}
+
+void RobotNode::feed_fleet(const std::vector<comm::FleetEntry>& fleet, core::Nanoseconds now) {
+  for (const auto& entry : fleet) {
+    if (entry.pose.robot_id == options_.robot_id || !entry.alive) {
+      continue;  // a lost robot's last pose fades out in the fleet layer
+    }
+    costmap::RobotPose p;
+    p.id = costmap::RobotId::from(entry.pose.robot_id);
+    p.pose = entry.pose.pose;
+    p.radius_m = entry.pose.radius_m;
+    p.stamp = now;  // receive time on our clock: senders' clocks are not ours
+    for (auto* built : {&global_, &local_}) {
+      if (built->layers.fleet != nullptr) {
+        (void)built->layers.fleet->set_robot_pose(p);
+      }
     }
   }
 }
 
+std::string RobotNode::feed_prohibition(const core::Grid<std::uint8_t>& mask,
+                                        core::Nanoseconds now) {
+  std::string problem;
+  for (auto* built : {&global_, &local_}) {
+    if (built->layers.prohibition != nullptr) {
+      if (auto s = built->layers.prohibition->set_mask(mask, now); !s) {
+        problem = "prohibition mask rejected: " + s.error().message;
+      }
+    }
+  }
+  return problem;
+}
+
+std::string RobotNode::feed_lanes(const core::Grid<std::uint16_t>& lanes, core::Nanoseconds now) {
+  if (local_.layers.lane != nullptr) {
+    if (auto s = local_.layers.lane->set_lanes(lanes, now); !s) {
+      return "lane mask rejected: " + s.error().message;
+    }
+  }
+  return {};
+}
+
+void RobotNode::reply_from_listener(const traffic::TicketReply& reply, core::Nanoseconds now) {
+  const std::lock_guard lock(client_mutex_);
+  if (std::string problem = send_tickets(client_->on_reply(reply, now)); !problem.empty()) {
+    note_comm_problem(std::move(problem));
+  }
+  publish_grants(now);
+}
+
+/// The inbox's feed while RobotThreads runs the node: listener threads, stamped by the
+/// threads' clock (the one every step's `now` comes from).
+class RobotNode::ListenerFeed final : public InboxFeed {
+ public:
+  ListenerFeed(RobotNode& node, const core::Clock& clock) : node_(node), clock_(clock) {}
+  void on_multi_robot(const std::vector<comm::FleetEntry>& fleet) override {
+    node_.feed_fleet(fleet, clock_.now());
+  }
+  void on_ticket_reply(const traffic::TicketReply& reply) override {
+    node_.reply_from_listener(reply, clock_.now());
+  }
+  bool on_prohibition_mask(const comm::Grid8Sample& mask) override {
+    if (std::string problem = node_.feed_prohibition(mask.grid, clock_.now()); !problem.empty()) {
+      node_.note_comm_problem(std::move(problem));
+    }
+    return true;
+  }
+  bool on_lane_mask(const comm::Grid16Sample& mask) override {
+    if (std::string problem = node_.feed_lanes(mask.grid, clock_.now()); !problem.empty()) {
+      node_.note_comm_problem(std::move(problem));
+    }
+    return true;
+  }
+
+ private:
+  RobotNode& node_;
+  const core::Clock& clock_;
+};
+
+RobotNode::~RobotNode() {
+  feed_from_listeners(nullptr);
+}
+
+void RobotNode::feed_from_listeners(const core::Clock* clock) {
+  if (clock == nullptr) {
+    inbox_.attach(nullptr);  // returns once no listener is inside feed_
+    feed_.reset();
+    return;
+  }
+  auto feed = std::make_unique<ListenerFeed>(*this, *clock);
+  inbox_.attach(feed.get());
+  feed_ = std::move(feed);  // the previous feed (if any) is no longer reachable
+}
+
 void RobotNode::apply_inbox(core::Nanoseconds now) {
   InboxBatch in = inbox_.drain();
+  {
+    const std::lock_guard lock(comm_problem_mutex_);
+    if (!comm_problem_.empty()) {
+      last_problem_ = std::exchange(comm_problem_, {});
+    }
+  }
   if (in.map) {
     for (auto* built : {&global_, &local_}) {
       if (built->layers.static_layer != nullptr) {
@@ -168,25 +279,27 @@ void RobotNode::apply_inbox(core::Nanoseconds now) {
     have_plan_ = false;
   }
   if (in.prohibition_mask) {
-    for (auto* built : {&global_, &local_}) {
-      if (built->layers.prohibition != nullptr) {
-        if (auto s = built->layers.prohibition->set_mask(in.prohibition_mask->grid, now); !s) {
-          last_problem_ = "prohibition mask rejected: " + s.error().message;
-        }
+    if (!in.prohibition_mask_fed) {
+      if (std::string problem = feed_prohibition(in.prohibition_mask->grid, now);
+          !problem.empty()) {
+        last_problem_ = std::move(problem);
       }
     }
     have_plan_ = false;
   }
   if (in.lane_mask) {
     if (local_.layers.lane != nullptr) {
-      if (auto s = local_.layers.lane->set_lanes(in.lane_mask->grid, now); !s) {
-        last_problem_ = "lane mask rejected: " + s.error().message;
+      if (!in.lane_mask_fed) {
+        if (std::string problem = feed_lanes(in.lane_mask->grid, now); !problem.empty()) {
+          last_problem_ = std::move(problem);
+        }
       }
       // Only a robot with the lane filter enabled plans lane-aware.
       lanes_ = std::move(in.lane_mask->grid);
     }
     have_plan_ = false;
   }
+  const std::lock_guard lock(client_mutex_);
   if (in.regions) {
     regions_ = in.regions->regions;
     client_->set_regions(regions_);
@@ -205,21 +318,7 @@ void RobotNode::apply_inbox(core::Nanoseconds now) {
     have_plan_ = false;
   }
   if (in.fleet) {
-    for (const auto& entry : *in.fleet) {
-      if (entry.pose.robot_id == options_.robot_id || !entry.alive) {
-        continue;  // a lost robot's last pose fades out in the fleet layer
-      }
-      costmap::RobotPose p;
-      p.id = costmap::RobotId::from(entry.pose.robot_id);
-      p.pose = entry.pose.pose;
-      p.radius_m = entry.pose.radius_m;
-      p.stamp = now;  // receive time on our clock: senders' clocks are not ours
-      for (auto* built : {&global_, &local_}) {
-        if (built->layers.fleet != nullptr) {
-          (void)built->layers.fleet->set_robot_pose(p);
-        }
-      }
-    }
+    feed_fleet(*in.fleet, now);
   }
   for (const auto& reply : in.replies) {
     send(client_->on_reply(reply, now));
@@ -239,9 +338,14 @@ void RobotNode::apply_inbox(core::Nanoseconds now) {
 }
 
 void RobotNode::update_grants(core::Nanoseconds now) {
+  const std::lock_guard lock(client_mutex_);
   for (auto& view : region_views_) {
     view.held = client_->may_enter(view.region->id);
   }
+  publish_grants(now);
+}
+
+void RobotNode::publish_grants(core::Nanoseconds now) {
   if (local_.layers.region == nullptr) {
     return;
   }
@@ -297,7 +401,10 @@ void RobotNode::plan_cycle(core::Nanoseconds now) {
   apply_inbox(now);
   const core::Pose2 pose = this->pose();
   const control::ControlOutputs out = controller_.outputs();
-  send(client_->update(pose.position(), now));
+  {
+    const std::lock_guard lock(client_mutex_);
+    send(client_->update(pose.position(), now));
+  }
   update_grants(now);
   run_mission(now, pose, out.odometry.velocity);
   publish_pose(now, pose, out.odometry.velocity);
@@ -324,6 +431,7 @@ void RobotNode::shutdown(core::Nanoseconds now) {
   command(now, {});
   mission_.clear();
   step_ = 0;
+  const std::lock_guard lock(client_mutex_);
   send(client_->release_all(now));
 }
 

@@ -23,12 +23,15 @@ void RobotThreads::start() {
   stop_localization_ = false;
   localization_ = std::thread([this] { localization_loop(); });
 
-  control::PeriodicLoop::Options m;
-  m.name = std::string(kRobotThreads[2].name);
-  m.rate_hz = options_.costmap_rate_hz;
-  costmap_ = std::make_unique<control::PeriodicLoop>(
-      m, [this](core::Nanoseconds now) { node_.compose(now); });
-  costmap_->start();
+  local_costmap_ = std::make_unique<costmap::CostmapRunner>(
+      node_.local_costmap(), clock_, options_.compose_max_rate_hz, options_.compose_tick_rate_hz);
+  global_costmap_ = std::make_unique<costmap::CostmapRunner>(
+      node_.global_costmap(), clock_, options_.compose_max_rate_hz, options_.compose_tick_rate_hz);
+  local_costmap_->start();
+  global_costmap_->start();
+  // From here the listeners write the fleet, region (grants) and mask layers' input ports,
+  // which wake the runners: no wait for the planning thread's drain.
+  node_.feed_from_listeners(&clock_);
 
   control::PeriodicLoop::Options p;
   p.name = std::string(kRobotThreads[3].name);
@@ -49,8 +52,12 @@ void RobotThreads::stop_planning() {
   if (planning_) {
     planning_->stop();
   }
-  if (costmap_) {
-    costmap_->stop();
+  // Before the caller takes over the planning-thread state (shutdown, the region client).
+  node_.feed_from_listeners(nullptr);
+  for (auto* runner : {local_costmap_.get(), global_costmap_.get()}) {
+    if (runner != nullptr) {
+      runner->stop();
+    }
   }
   {
     const std::lock_guard lock(scan_mutex_);

@@ -216,6 +216,8 @@ int run_robot_daemon(const DaemonOptions& o, const std::atomic<bool>& stop,
   OperatorDesk desk(node, inbox, goals, **daemon_port, wall_offset_ns);
   robot::RobotThreads::Options to;
   to.control_rate_hz = cfg.control.rate_hz;
+  to.compose_max_rate_hz = cfg.costmap.max_compose_rate_hz;
+  to.compose_tick_rate_hz = cfg.costmap.tick_rate_hz;
   to.control_realtime = {cfg.control.rt_priority, cfg.control.cpu_affinity,
                          cfg.control.lock_memory};
   to.before_plan = [&desk](core::Nanoseconds now) { desk.before_plan(now); };

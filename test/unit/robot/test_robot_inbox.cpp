@@ -2,7 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <atomic>
 #include <thread>
+#include <vector>
 
 namespace amr::robot {
 namespace {
@@ -74,6 +77,99 @@ TEST(RobotInbox, ListenerThreadsAndTheDrainingThreadLoseNothing) {
   listener.join();
   EXPECT_TRUE(ordered);
   EXPECT_EQ(seen, kReplies);
+}
+
+/// Records what the inbox routes to it (one routed handler at a time, as the inbox promises:
+/// `inside` would exceed 1 otherwise).
+class RecordingFeed final : public InboxFeed {
+ public:
+  void on_multi_robot(const std::vector<comm::FleetEntry>& fleet) override {
+    enter();
+    fleets += fleet.size();
+    leave();
+  }
+  void on_ticket_reply(const traffic::TicketReply& r) override {
+    enter();
+    seqs.push_back(r.seq);
+    leave();
+  }
+  bool on_prohibition_mask(const comm::Grid8Sample& m) override {
+    prohibition_versions.push_back(m.version);
+    return true;
+  }
+  bool on_lane_mask(const comm::Grid16Sample&) override { return false; }
+
+  std::size_t fleets = 0;
+  std::vector<std::uint64_t> seqs;
+  std::vector<std::uint32_t> prohibition_versions;
+  std::atomic<int> most_inside{0};
+
+ private:
+  void enter() {
+    const int n = ++inside_;
+    most_inside = std::max(most_inside.load(), n);
+  }
+  void leave() { --inside_; }
+  std::atomic<int> inside_{0};
+};
+
+TEST(RobotInbox, AnAttachedFeedGetsWhatWasQueuedThenEveryRoutedMessageAtOnce) {
+  RobotInbox inbox;
+  const comm::RobotHandlers h = inbox.handlers();
+  h.on_ticket_reply(reply(1));
+  h.on_multi_robot({comm::FleetEntry{}});
+  h.on_prohibition_mask(map_version(3));
+  comm::Grid16Sample lanes;
+  lanes.version = 4;
+  h.on_lane_mask(lanes);
+
+  RecordingFeed feed;
+  inbox.attach(&feed);
+  EXPECT_EQ(feed.seqs, std::vector<std::uint64_t>{1}) << "queued replies are handed over";
+  EXPECT_EQ(feed.fleets, 1U);
+  EXPECT_EQ(feed.prohibition_versions, std::vector<std::uint32_t>{3});
+  h.on_ticket_reply(reply(2));
+  h.on_multi_robot({comm::FleetEntry{}, comm::FleetEntry{}});
+  h.on_prohibition_mask(map_version(5));
+  EXPECT_EQ(feed.seqs, (std::vector<std::uint64_t>{1, 2}));
+  EXPECT_EQ(feed.fleets, 3U);
+
+  // The planning thread still gets the masks (to replan), marked as already in the layers
+  // when the feed took them; the fleet and the replies it does not see.
+  InboxBatch b = inbox.drain();
+  EXPECT_TRUE(b.replies.empty());
+  EXPECT_FALSE(b.fleet);
+  ASSERT_TRUE(b.prohibition_mask);
+  EXPECT_EQ(b.prohibition_mask->version, 5U);
+  EXPECT_TRUE(b.prohibition_mask_fed);
+  ASSERT_TRUE(b.lane_mask);
+  EXPECT_FALSE(b.lane_mask_fed) << "the feed declined it: the planning thread applies it";
+
+  inbox.attach(nullptr);
+  h.on_ticket_reply(reply(3));
+  EXPECT_EQ(feed.seqs.size(), 2U);
+  b = inbox.drain();
+  ASSERT_EQ(b.replies.size(), 1U) << "detached: replies queue again";
+  EXPECT_EQ(b.replies[0].seq, 3U);
+}
+
+TEST(RobotInbox, AFeedIsCalledByOneListenerAtATimePerTopic) {
+  RobotInbox inbox;
+  const comm::RobotHandlers h = inbox.handlers();
+  RecordingFeed feed;
+  inbox.attach(&feed);
+  constexpr int kEach = 2000;
+  auto fleet_writer = [&] {
+    for (int i = 0; i < kEach; ++i) {
+      h.on_multi_robot({comm::FleetEntry{}});
+    }
+  };
+  std::thread a(fleet_writer);  // /multi_robot on two receive threads (shared memory and UDP)
+  std::thread b(fleet_writer);
+  a.join();
+  b.join();
+  EXPECT_EQ(feed.fleets, 2U * kEach);
+  EXPECT_EQ(feed.most_inside.load(), 1);
 }
 
 }  // namespace

@@ -70,14 +70,19 @@ struct RobotStatus {
 ///   localization on_scan(), per lidar scan
 ///   costmap     compose()
 ///   planning    plan_cycle(), 10 Hz (also drains the comm inbox and publishes the pose)
+///   comm        with feed_from_listeners(): fleet poses, ticket replies and masks straight
+///               from the Fast DDS listeners into the layers (amrd); without it they wait in
+///               the inbox for plan_cycle() (the lockstep simulator: its step order decides)
 /// Steps share data only through single-writer lock-free buffers (the DriveController's
 /// SeqLocks, the costmaps' snapshot buffers and input ports, a SeqLock for the estimate), so
 /// amrd runs them on their own threads and the simulator runs them in a fixed order on one.
+/// The one lock between steps is the region client's, shared by planning and comm only.
 class RobotNode {
  public:
   /// Start-up (allocates): `map` is the static map as the server published it.
   RobotNode(RobotNodeOptions options, firmware_if::WheelModuleDriver& driver, comm::RobotPort& port,
             RobotInbox& inbox, const comm::Grid8Sample& map);
+  ~RobotNode();
   RobotNode(const RobotNode&) = delete;
   RobotNode& operator=(const RobotNode&) = delete;
 
@@ -112,6 +117,13 @@ class RobotNode {
   /// start; `source` outlives the node.
   void set_dwa_source(const planning::DwaParamsWatcher* source) noexcept;
 
+  // ---- comm ----------------------------------------------------------------------------------
+  /// Non-null: from now on the inbox hands fleet poses, ticket replies and masks to this node
+  /// on the listener thread, stamped by `clock` (the threads' clock), so a cost update reaches
+  /// the costmap layers without waiting for plan_cycle(). Null: back to the inbox (returns
+  /// once no listener is inside the node). RobotThreads attaches at start, detaches at stop.
+  void feed_from_listeners(const core::Clock* clock);
+
   // ---- any thread ---------------------------------------------------------------------------
   RobotStatus status() const;
   control::ControlOutputs control_outputs() const noexcept { return controller_.outputs(); }
@@ -124,15 +136,30 @@ class RobotNode {
   costmap::LayeredCostmap& local_costmap() noexcept { return *local_.costmap; }
   costmap::LayeredCostmap& global_costmap() noexcept { return *global_.costmap; }
   const planning::GlobalPlan& plan() const noexcept { return plan_; }
+  /// Not while feed_from_listeners() is on (a listener may be changing it).
   const traffic::RegionClient& region_client() const noexcept { return *client_; }
 
  private:
+  class ListenerFeed;
+
   struct Estimate {
     core::Pose2 map_from_odom{};
     bool valid = false;
   };
 
   void apply_inbox(core::Nanoseconds now);
+  // Shared by apply_inbox() (planning thread) and ListenerFeed (comm thread); each input port
+  // has one of the two as its writer at a time (RobotInbox routes a topic to one of them).
+  void feed_fleet(const std::vector<comm::FleetEntry>& fleet, core::Nanoseconds now);
+  std::string feed_prohibition(const core::Grid<std::uint8_t>& mask, core::Nanoseconds now);
+  std::string feed_lanes(const core::Grid<std::uint16_t>& lanes, core::Nanoseconds now);
+  void reply_from_listener(const traffic::TicketReply& reply, core::Nanoseconds now);
+  void note_comm_problem(std::string problem);
+  /// client_mutex_ held: the region layer's grant state from the client, when it changed.
+  void publish_grants(core::Nanoseconds now);
+  /// client_mutex_ held: sends in order; returns the first failure ("" when all went out).
+  std::string send_tickets(const std::vector<traffic::Ticket>& tickets);
+  /// Planning thread, client_mutex_ held: send_tickets(), a failure into last_problem_.
   void send(const std::vector<traffic::Ticket>& tickets);
   void publish_pose(core::Nanoseconds now, const core::Pose2& pose, const core::Twist2& velocity);
   void update_grants(core::Nanoseconds now);
@@ -152,7 +179,24 @@ class RobotNode {
   std::unique_ptr<localization::Amcl> amcl_;
   costmap::BuiltCostmap global_;
   costmap::BuiltCostmap local_;
+  // The region client is shared by the planning thread (pose updates, requests, region
+  // state) and, with a listener feed, the /ticket_reply listener: a grant reaches the region
+  // layer on the listener thread instead of waiting up to a planning period for the drain.
+  // Why a lock and not a hand-over: the client decides which replies count (seq, session,
+  // superseded tickets) and its answers change the seqs of the tickets it sends next, so a
+  // second copy of that logic in the listener, or a lock-free copy of the client's state,
+  // could disagree with it; waking the planning thread instead adds a thread hand-off and
+  // waits behind a running plan_cycle() (A* can take tens of ms). The client's calls take
+  // microseconds, the lock is held for them plus the ticket writes (keep-last history: a
+  // write never blocks on acknowledgements), and neither the control nor the costmap thread
+  // ever takes it. Guards: client_, the grant state written to the region layer (so its
+  // port keeps one writer at a time), published_grants_, writes of regions_ and
+  // region_state_ (the planning thread reads its own writes without it), ticket sends.
+  mutable std::mutex client_mutex_;
   std::unique_ptr<traffic::RegionClient> client_;
+  std::unique_ptr<ListenerFeed> feed_;
+  std::mutex comm_problem_mutex_;  // listener -> planning thread: a problem for status
+  std::string comm_problem_;
   planning::GlobalPlanner planner_;
   planning::DwaPlanner dwa_;
   planning::RegionEntryGuard guard_;

@@ -9,7 +9,9 @@
 #include <string_view>
 #include <thread>
 
+#include "amr/config/costmap_config.hpp"
 #include "amr/control/periodic_loop.hpp"
+#include "amr/costmap/costmap_runner.hpp"
 #include "amr/hal/realtime.hpp"
 #include "amr/localization/laser_scan.hpp"
 #include "amr/robot/robot_node.hpp"
@@ -19,7 +21,7 @@ namespace amr::robot {
 /// One thread of a robot: name, rate and real-time request, all declared in kRobotThreads.
 struct ThreadSpec {
   std::string_view name;
-  double rate_hz;  ///< 0 = event driven (localization: per scan)
+  double rate_hz;  ///< 0 = event driven (localization: per scan; costmap: per input)
   bool realtime;   ///< SCHED_FIFO + mlockall where permitted (control only)
 };
 
@@ -28,20 +30,28 @@ struct ThreadSpec {
 inline constexpr ThreadSpec kRobotThreads[] = {
     {"control", 0.0, true},        // control.rate_hz (100 Hz default)
     {"localization", 0.0, false},  // per lidar scan; 10 Hz odometry-only when none comes
-    {"costmap", 20.0, false},      // compose, rate-capped by costmap.max_compose_rate_hz
+    {"costmap", 0.0, false},       // per new input, costmap.max_compose_rate_hz cap, tick
     {"planning", 10.0, false},     // inbox, mission, region client, A*, DWA, pose out
 };
 
 /// Runs a RobotNode's steps on their own threads, as amrd does: control in a PeriodicLoop
-/// (SCHED_FIFO where permitted), localization woken by each new scan, costmap and planning at
-/// fixed rates. Hooks let the composition root do its own work on the planning thread (apply
-/// goals before plan_cycle(), publish status after it) without another thread.
+/// (SCHED_FIFO where permitted), localization woken by each new scan, planning at a fixed
+/// rate, and the costmaps composed on new input: the node takes fleet poses, ticket replies
+/// and masks on the comm listener threads (RobotNode::feed_from_listeners) and a
+/// costmap::CostmapRunner per costmap composes as soon as a layer's input port signals,
+/// rate-capped, with a tick for the sensor layers and fading poses. The local costmap (the
+/// one the DWA reads) and the global one run on their own runners, so a large global
+/// composition never delays a local snapshot. Hooks let the composition root do its own work
+/// on the planning thread (apply goals before plan_cycle(), publish status after it) without
+/// another thread.
 class RobotThreads {
  public:
   struct Options {
     double control_rate_hz = 100.0;
     hal::RealtimeRequest control_realtime{};
-    double costmap_rate_hz = kRobotThreads[2].rate_hz;
+    /// Compositions per second at most (token bucket, CostmapRunner) and without input.
+    double compose_max_rate_hz = config::CostmapConfig{}.max_compose_rate_hz;
+    double compose_tick_rate_hz = config::CostmapConfig{}.tick_rate_hz;
     double planning_rate_hz = kRobotThreads[3].rate_hz;
     /// Planning thread, before / after each plan_cycle().
     std::function<void(core::Nanoseconds now)> before_plan;
@@ -55,7 +65,8 @@ class RobotThreads {
 
   /// Starts control, then localization, costmap and planning. The wheel modules must be booted.
   void start();
-  /// Joins planning, costmap and localization; control keeps running (the wheels are held by
+  /// Joins planning, detaches the listener feed (inputs queue in the inbox again), joins the
+  /// costmap runners and localization; control keeps running (the wheels are held by
   /// it until stop_control()). After this the caller owns the planning-thread state
   /// (RobotNode::shutdown() may be called).
   void stop_planning();
@@ -80,7 +91,8 @@ class RobotThreads {
   Options options_;
   core::SteadyClock clock_;
   std::unique_ptr<control::PeriodicLoop> control_;
-  std::unique_ptr<control::PeriodicLoop> costmap_;
+  std::unique_ptr<costmap::CostmapRunner> local_costmap_;
+  std::unique_ptr<costmap::CostmapRunner> global_costmap_;
   std::unique_ptr<control::PeriodicLoop> planning_;
   std::thread localization_;
   std::mutex scan_mutex_;  // post_scan() vs the localization thread only
