@@ -6,3 +6,5 @@ amr_add_test(test_robot_operator_link SOURCES test_operator_link.cpp LIBS amr_ro
              LABELS unit)
 amr_add_test(test_robot_threads SOURCES test_robot_threads.cpp LIBS amr_robot LABELS unit
              THREADED TIMEOUT 180)
+amr_add_test(test_robot_listener_feed SOURCES test_robot_listener_feed.cpp LIBS amr_robot
+             LABELS unit THREADED TIMEOUT 120)
