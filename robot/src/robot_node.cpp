@@ -210,10 +210,13 @@ std::string RobotNode::feed_lanes(const core::Grid<std::uint16_t>& lanes, core::
 
 void RobotNode::reply_from_listener(const traffic::TicketReply& reply, core::Nanoseconds now) {
   const std::lock_guard lock(client_mutex_);
-  if (std::string problem = send_tickets(client_->on_reply(reply, now)); !problem.empty()) {
+  const std::vector<traffic::Ticket> follow_up = client_->on_reply(reply, now);
+  // The layer first: a region taken away (released, or granted and handed back) is lethal
+  // before the follow-up ticket (a new reserve) is even written.
+  publish_grants(now);
+  if (std::string problem = send_tickets(follow_up); !problem.empty()) {
     note_comm_problem(std::move(problem));
   }
-  publish_grants(now);
 }
 
 /// The inbox's feed while RobotThreads runs the node: listener threads, stamped by the
