@@ -36,8 +36,11 @@ void CostmapRunner::run() {
   while (running_.load(std::memory_order_acquire)) {
     const std::uint32_t seen = signal.count();
     const core::Nanoseconds start = clock_.now();
-    costmap_.update(start);
+    const bool fresh = costmap_.update(start);
     compositions_.fetch_add(1, std::memory_order_relaxed);
+    if (fresh) {
+      published_.notify();
+    }
     due = std::max(due, start) + min_period_;
     // Sleep until new input or the tick, then respect the rate cap.
     signal.wait(seen, tick_period_);

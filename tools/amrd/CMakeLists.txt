@@ -1,6 +1,6 @@
 # amrd: the robot daemon. One RobotNode on its threads, Fast DDS to the traffic server and the
 # operators, wheel modules over SocketCAN (or emulated on a VirtualCanBus: --can virtual).
-add_executable(amrd main.cpp daemon_options.cpp robot_daemon.cpp shutdown.cpp
+add_executable(amrd main.cpp costmap_probe.cpp daemon_options.cpp robot_daemon.cpp shutdown.cpp
                     ${CMAKE_CURRENT_SOURCE_DIR}/../amr/args.cpp)
 target_include_directories(amrd PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
                                         ${CMAKE_CURRENT_SOURCE_DIR}/../amr)

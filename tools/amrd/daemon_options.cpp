@@ -1,6 +1,8 @@
 #include "daemon_options.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdlib>
 
 #include "amr/comm/topics.hpp"
 #include "args.hpp"
@@ -32,12 +34,38 @@ core::Pose2 parse_pose(const std::string& text) {
   return {v[0], v[1], v[2]};
 }
 
+std::vector<core::Vec2> parse_probe_points(const std::string& text) {
+  std::vector<core::Vec2> points;
+  std::size_t begin = 0;
+  while (begin <= text.size()) {
+    const std::size_t end = std::min(text.find(';', begin), text.size());
+    const std::string item = text.substr(begin, end - begin);
+    const auto comma = item.find(',');
+    char* x_end = nullptr;
+    char* y_end = nullptr;
+    const double x = comma == std::string::npos ? NAN : std::strtod(item.c_str(), &x_end);
+    const double y =
+        comma == std::string::npos ? NAN : std::strtod(item.c_str() + comma + 1, &y_end);
+    if (!std::isfinite(x) || !std::isfinite(y) || x_end != item.c_str() + comma ||
+        y_end != item.c_str() + item.size()) {
+      throw UsageError("--costmap-probe: expected X,Y points separated by ';', got \"" + item +
+                       "\"");
+    }
+    points.push_back({x, y});
+    begin = end + 1;
+  }
+  if (points.size() > 16) {
+    throw UsageError("--costmap-probe: at most 16 points");
+  }
+  return points;
+}
+
 }  // namespace
 
 DaemonOptions parse_daemon_options(std::span<const std::string> argv) {
   const Args args(argv,
                   {"config", "robot", "can", "lidar", "domain", "profile", "pose", "priority",
-                   "rt-priority", "map-timeout-s", "dwa"},
+                   "rt-priority", "map-timeout-s", "dwa", "costmap-probe"},
                   {"no-mlock"});
   if (!args.positional().empty()) {
     throw UsageError("unexpected argument \"" + args.positional()[0] + "\"");
@@ -87,6 +115,9 @@ DaemonOptions parse_daemon_options(std::span<const std::string> argv) {
   }
   if (const auto dwa = args.get("dwa")) {
     o.dwa_file = *dwa;
+  }
+  if (const auto probe = args.get("costmap-probe")) {
+    o.costmap_probe = parse_probe_points(*probe);
   }
   return o;
 }

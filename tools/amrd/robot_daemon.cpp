@@ -14,6 +14,7 @@
 #include "amr/planning/dwa_params_watcher.hpp"
 #include "amr/robot/operator_link.hpp"
 #include "amr/robot/robot_threads.hpp"
+#include "costmap_probe.hpp"
 #include "daemon_log.hpp"
 #include "shutdown.hpp"
 
@@ -248,6 +249,12 @@ int run_robot_daemon(const DaemonOptions& o, const std::atomic<bool>& stop,
   if (!threads.realtime_refused().empty()) {
     daemon_log("control thread: %s", threads.realtime_refused().c_str());
   }
+  std::unique_ptr<CostmapProbe> probe;
+  if (!o.costmap_probe.empty()) {
+    probe = std::make_unique<CostmapProbe>(
+        node.local_costmap(), threads.local_costmap_runner()->published(), o.costmap_probe);
+    probe->start();
+  }
   if (auto s = (*daemon_port)->start(std::move(h), o.lidar == LidarSource::topic); !s) {
     daemon_port->reset();
     threads.stop_planning();
@@ -274,6 +281,9 @@ int run_robot_daemon(const DaemonOptions& o, const std::atomic<bool>& stop,
   }
 
   daemon_log("shutdown: stopping");
+  if (probe) {
+    probe->stop();
+  }
   threads.stop_planning();
   daemon_port->reset();  // after the planning thread (it publishes status), before `threads`
   const auto unconfirmed = release_regions(node, inbox, clock, 2000ms);

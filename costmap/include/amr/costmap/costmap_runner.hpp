@@ -35,6 +35,10 @@ class CostmapRunner {
   std::uint64_t compositions() const noexcept {
     return compositions_.load(std::memory_order_relaxed);
   }
+  /// Bumped after each composition that published a new snapshot (wait-free for this
+  /// thread: one FUTEX_WAKE), so an observer can sleep until one is out instead of polling
+  /// (amrd --costmap-probe).
+  const InputSignal& published() const noexcept { return published_; }
 
  private:
   void run();
@@ -45,6 +49,7 @@ class CostmapRunner {
   core::Nanoseconds tick_period_;
   std::atomic<bool> running_{false};
   std::atomic<std::uint64_t> compositions_{0};
+  InputSignal published_;
   std::thread thread_;
 };
 

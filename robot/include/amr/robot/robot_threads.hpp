@@ -80,6 +80,12 @@ class RobotThreads {
     return scans_processed_.load(std::memory_order_acquire);
   }
 
+  /// The local costmap's runner (null before start()): its published() signal says when a
+  /// new snapshot is out (amrd --costmap-probe).
+  const costmap::CostmapRunner* local_costmap_runner() const noexcept {
+    return local_costmap_.get();
+  }
+
   /// What the system refused for the control thread ("" when all was granted).
   const std::string& realtime_refused() const noexcept;
   control::LoopTimingStats control_stats() const noexcept;
