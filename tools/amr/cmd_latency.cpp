@@ -32,6 +32,7 @@
 #include "amr/traffic/region_client.hpp"
 #include "args.hpp"
 #include "command_registry.hpp"
+#include "latency/amrd_log.hpp"
 #include "latency/latency_report.hpp"
 #include "latency/server_process.hpp"
 
@@ -45,7 +46,7 @@ constexpr const char* kUsage =
     "usage: amr latency --source pose|mask|lane|grant [--count N] [--json] [--csv FILE]\n"
     "                   [--histogram FILE.png] [--out DIR] [--domain D] [--interval-ms MS]\n"
     "                   [--relay-rate HZ] [--relay-cap HZ] [--compose-rate HZ] [--server PATH]\n"
-    "                   [--timeout S]\n"
+    "                   [--timeout S] [--robot inline|amrd] [--amrd PATH]\n"
     "\n"
     "Starts a real amr-traffic-server process (local transport profile) and a robot-side\n"
     "participant with a layered costmap, and measures per update the time from the DDS\n"
@@ -78,11 +79,20 @@ constexpr const char* kUsage =
     "  --compose-rate HZ  the robot costmap's event-driven compose cap (default: the robot\n"
     "                     config default, max_compose_rate_hz)\n"
     "  --server PATH      amr-traffic-server binary (default: next to this amr binary)\n"
-    "  --timeout S        give up after S seconds with exit status 3 (default 120)\n";
+    "  --timeout S        give up after S seconds with exit status 3 (default 120)\n"
+    "  --robot inline     the receiving robot is a participant in this process feeding one\n"
+    "                     costmap layer, composed by the real CostmapRunner (default)\n"
+    "  --robot amrd       the receiving robot is a real amrd process (--can virtual --lidar\n"
+    "                     none, default robot.yaml but --compose-rate); its snapshots are\n"
+    "                     observed through amrd --costmap-probe; grant: an operator release\n"
+    "                     (`amr ctl release`) of the region amrd holds, amrd asks again, and\n"
+    "                     the clock runs from the server's granting reply\n"
+    "  --amrd PATH        amrd binary (default: next to this amr binary)\n";
 
 constexpr std::chrono::seconds kSampleTimeout{3};
 constexpr const char* kTxRobot = "amr_lat_tx";
 constexpr const char* kRxRobot = "amr_lat_rx";
+constexpr const char* kObserver = "amr_lat_obs";  // --robot amrd: sees stamps, sends nothing
 
 // The server child's pid, for the watchdog (which may fire while the run is stuck in DDS).
 std::atomic<pid_t> g_server_pid{0};
@@ -181,6 +191,8 @@ struct Options {
   double relay_cap_hz = 0.0;
   double compose_rate_hz = config::CostmapConfig{}.max_compose_rate_hz;
   fs::path server;
+  bool amrd_robot = false;  ///< --robot amrd
+  fs::path amrd;
   std::optional<fs::path> csv;
   std::optional<fs::path> histogram;
   bool json = false;
@@ -215,9 +227,22 @@ struct Measurement {
   comm::Topic like = comm::Topic::pose;
 };
 
+/// The receiving robot as the measurements see it.
+class RobotSide {
+ public:
+  virtual ~RobotSide() = default;
+  /// Until the snapshot shows probe `lethal` lethal and probe `free` free: the wall time [ns]
+  /// it was seen, or -1 after `timeout`.
+  virtual std::int64_t wait_for(int lethal, int free, std::chrono::milliseconds timeout) = 0;
+  /// When [ns, wall] the robot's listener last handed an input to its layer (0: not seen).
+  virtual std::int64_t input_ns() const = 0;
+  /// Source stamp [ns, wall] of the newest mask received (-1: none yet).
+  virtual std::int64_t last_mask_stamp() const = 0;
+};
+
 /// The robot side: a DDS robot port feeding one costmap layer, composed by the real
 /// CostmapRunner; the main thread plays the planner and polls for new snapshots.
-class Receiver {
+class Receiver final : public RobotSide {
  public:
   Receiver(const Options& o, const config::CommConfig& comm)
       : costmap_({window_geometry(), false, kRxRobot}) {
@@ -310,7 +335,7 @@ class Receiver {
 
   /// Polls the newest snapshot (as a planner would) until it shows probe `lethal` lethal and
   /// probe `free` free; returns the wall time [ns] it was seen, or -1 after `timeout`.
-  std::int64_t wait_for(int lethal, int free, std::chrono::milliseconds timeout) {
+  std::int64_t wait_for(int lethal, int free, std::chrono::milliseconds timeout) override {
     const auto deadline = std::chrono::steady_clock::now() + timeout;
     std::uint64_t seen = 0;
     while (std::chrono::steady_clock::now() < deadline) {
@@ -358,9 +383,9 @@ class Receiver {
     return grant_stamps_[static_cast<std::size_t>(slot)].load(std::memory_order_acquire);
   }
   /// When [ns, wall] the listener last handed an input to its layer.
-  std::int64_t input_ns() const { return input_ns_.load(std::memory_order_acquire); }
+  std::int64_t input_ns() const override { return input_ns_.load(std::memory_order_acquire); }
   /// Source stamp [ns, wall] of the newest mask received.
-  std::int64_t last_mask_stamp() const {
+  std::int64_t last_mask_stamp() const override {
     std::lock_guard lock(mutex_);
     return last_mask_stamp_;
   }
@@ -437,6 +462,148 @@ class Receiver {
   std::int64_t last_mask_stamp_ = -1;
 };
 
+/// `--robot amrd`: the receiving robot is a real amrd process (emulated wheel modules, no
+/// lidar), its costmaps on amrd's own threads. Its local snapshots are observed through
+/// amrd's --costmap-probe lines (the probe thread's wall-clock read of each new snapshot that
+/// changes a probe point's cost), the sources' stamps through an observer participant that
+/// only listens (mask stamps, the server's replies to amrd).
+class AmrdSide final : public RobotSide {
+ public:
+  AmrdSide(const Options& o, const config::CommConfig& comm, const fs::path& dir)
+      : log_file_(dir / "amrd.log") {
+    // The robot.yaml defaults, but: no mlockall (a shared machine) and the compose cap asked.
+    std::ofstream(dir / "robot.yaml")
+        << "control: {lock_memory: false}\n"
+        << "costmap: {max_compose_rate_hz: " << o.compose_rate_hz << "}\n";
+    std::string points;
+    for (int i = 0; i <= kSlots; ++i) {
+      const auto p = probe(i);
+      points += (i > 0 ? ";" : "") + std::to_string(p.x) + "," + std::to_string(p.y);
+    }
+    // grant: parked in region lat_0 (it asks for it at once); otherwise where its 10 m local
+    // window covers every probe and the parking spot, and none is under its own footprint.
+    const core::Vec2 at = o.source == Source::grant ? probe(0) : core::Vec2{5.0, 6.75};
+    process_ = std::make_unique<tools::ServerProcess>(
+        o.amrd,
+        std::vector<std::string>{
+            "--config",        (dir / "robot.yaml").string(),
+            "--robot",         kRxRobot,
+            "--can",           "virtual",
+            "--lidar",         "none",
+            "--domain",        std::to_string(comm.domain_id),
+            "--profile",       "local",
+            "--pose",          std::to_string(at.x) + "," + std::to_string(at.y) + ",0",
+            "--rt-priority",   "0",
+            "--map-timeout-s", "15",
+            "--costmap-probe", points},
+        log_file_);
+    log_ = std::make_unique<tools::ProbeLog>(log_file_);
+    auto port = comm::make_dds_robot_port(comm, kObserver);
+    if (!port) {
+      throw std::runtime_error(port.error().message);
+    }
+    observer_ = std::move(*port);
+    comm::RobotHandlers h;
+    h.on_prohibition_mask = [this](const comm::Grid8Sample& m) { mask_stamp_.store(m.stamp_ns); };
+    h.on_lane_mask = [this](const comm::Grid16Sample& m) { mask_stamp_.store(m.stamp_ns); };
+    h.on_ticket_reply = [this](const traffic::TicketReply& r) {
+      if (r.robot_id == kRxRobot && r.status == traffic::ReplyStatus::granted &&
+          std::find(r.region_ids.begin(), r.region_ids.end(), region_id(0)) != r.region_ids.end()) {
+        grant_stamp_.store(r.stamp_ns, std::memory_order_release);
+      }
+    };
+    if (auto st = observer_->start(h); !st) {
+      throw std::runtime_error(st.error().message);
+    }
+    const auto deadline = std::chrono::steady_clock::now() + 40s;
+    while (!log_->saw("amrd: ready")) {
+      if (!process_->running() || std::chrono::steady_clock::now() > deadline) {
+        throw std::runtime_error("amrd did not come up:\n" + process_->log_tail());
+      }
+      std::this_thread::sleep_for(20ms);
+    }
+  }
+  ~AmrdSide() override {
+    process_->stop();  // SIGTERM: amrd releases its region and stops its wheels
+    observer_.reset();
+  }
+  AmrdSide(const AmrdSide&) = delete;
+  AmrdSide& operator=(const AmrdSide&) = delete;
+
+  std::int64_t wait_for(int lethal, int free, std::chrono::milliseconds timeout) override {
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    std::size_t next = log_->size();
+    if (next > 0 && shows(log_->at(next - 1), lethal, free)) {
+      return wall_ns();  // already so (as the inline receiver's first poll)
+    }
+    while (std::chrono::steady_clock::now() < deadline) {
+      for (; next < log_->size(); ++next) {
+        const auto line = log_->at(next);
+        if (shows(line, lethal, free)) {
+          return line.wall_ns;
+        }
+      }
+      std::this_thread::sleep_for(200us);
+    }
+    return -1;
+  }
+  /// The first probe line from index `from` on where probe `slot` turns from lethal to free;
+  /// its wall time [ns], or -1 after `timeout`.
+  std::int64_t wait_freed(std::size_t from, int slot, std::chrono::milliseconds timeout) {
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    bool lethal_seen = false;
+    for (std::size_t next = from; std::chrono::steady_clock::now() < deadline;) {
+      for (; next < log_->size(); ++next) {
+        const auto line = log_->at(next);
+        const int c = line.costs.at(static_cast<std::size_t>(slot));
+        if (c >= core::kInscribedCost) {
+          lethal_seen = true;
+        } else if (lethal_seen && c >= 0) {
+          return line.wall_ns;
+        }
+      }
+      std::this_thread::sleep_for(200us);
+    }
+    return -1;
+  }
+  std::int64_t input_ns() const override { return 0; }  // inside amrd: not observed
+  std::int64_t last_mask_stamp() const override { return mask_stamp_.load(); }
+  std::size_t probe_lines() const { return log_->size(); }
+  /// " cost@wall_ms ..." of probe `slot` in the lines from `from` on (a lost update's report).
+  std::string probe_costs_since(std::size_t from, int slot) const {
+    std::string out;
+    for (std::size_t i = from; i < log_->size(); ++i) {
+      const auto line = log_->at(i);
+      char word[48];
+      std::snprintf(word, sizeof word, " %d@%.3f", line.costs.at(static_cast<std::size_t>(slot)),
+                    static_cast<double>(line.wall_ns % 100'000'000'000) * 1e-6);
+      out.append(word);
+    }
+    return out;
+  }
+  /// The server's stamp [ns, wall] on its newest reply granting lat_0 to amrd (0: none).
+  std::int64_t grant_stamp() const { return grant_stamp_.load(std::memory_order_acquire); }
+  std::string log_tail() const { return process_->log_tail(); }
+
+ private:
+  static bool shows(const tools::ProbeLine& line, int lethal, int free) {
+    const auto n = static_cast<int>(line.costs.size());
+    if (lethal >= n || free >= n) {
+      return false;
+    }
+    const int a = line.costs[static_cast<std::size_t>(lethal)];
+    const int b = line.costs[static_cast<std::size_t>(free)];
+    return a >= core::kInscribedCost && b >= 0 && b < core::kInscribedCost;
+  }
+
+  fs::path log_file_;
+  std::unique_ptr<tools::ServerProcess> process_;
+  std::unique_ptr<tools::ProbeLog> log_;
+  std::unique_ptr<comm::RobotPort> observer_;
+  std::atomic<std::int64_t> mask_stamp_{-1};
+  std::atomic<std::int64_t> grant_stamp_{0};
+};
+
 /// One sample [ms] from write() (t0) to the snapshot seen (t1), split at the listener.
 void record(Measurement& m, std::int64_t t0, std::int64_t t1, std::int64_t input) {
   m.samples_ms.push_back(static_cast<double>(t1 - t0) * 1e-6);
@@ -467,7 +634,7 @@ void report_server_view(const fs::path& socket) {
 }
 
 Measurement measure_pose(const Options& o, const config::CommConfig& comm, const fs::path& socket,
-                         Receiver& rx) {
+                         RobotSide& rx) {
   auto tx = comm::make_dds_robot_port(comm, kTxRobot);
   if (!tx) {
     throw std::runtime_error(tx.error().message);
@@ -519,7 +686,7 @@ Measurement measure_pose(const Options& o, const config::CommConfig& comm, const
 }
 
 Measurement measure_mask(const Options& o, const fs::path& dir, const fs::path& socket,
-                         Receiver& rx) {
+                         RobotSide& rx) {
   Measurement m;
   const bool lane = o.source == Source::lane;
   m.like = lane ? comm::Topic::lane_mask : comm::Topic::prohibition_mask;
@@ -608,11 +775,59 @@ Measurement measure_grant(const Options& o, Receiver& rx) {
   return m;
 }
 
+/// Grant updates on amrd: amrd, parked in region lat_0, holds it. Per update an operator
+/// release (`amr ctl release lat_0`, as on a site) takes it away; amrd's region client, its
+/// centre inside, asks again at once (on the listener thread that got the release) and the
+/// server grants it. Measured from the server's stamp on that granting reply to amrd's first
+/// snapshot where lat_0 turns free again. A release and re-grant that both reach the layer
+/// before one composition leave no lethal snapshot to see: counted as lost.
+Measurement measure_grant_amrd(const Options& o, const fs::path& socket, AmrdSide& rx) {
+  const auto warm_deadline = std::chrono::steady_clock::now() + 20s;
+  while (rx.wait_for(1, 0, 250ms) < 0) {  // lat_1 is never held: lethal; lat_0 granted: free
+    if (std::chrono::steady_clock::now() > warm_deadline) {
+      throw std::runtime_error("amrd did not get region lat_0 in 20 s; its log:\n" + rx.log_tail());
+    }
+  }
+  Measurement m;
+  m.like = comm::Topic::ticket_reply;
+  m.payload_bytes = 96;
+  std::mt19937 rng(1);
+  for (std::size_t i = 0; i < o.count; ++i) {
+    pause_between(o, rng);
+    const std::size_t from = rx.probe_lines();
+    const auto stamp_before = rx.grant_stamp();
+    auto reply = traffic::control_request(socket, "release " + region_id(0), 5000ms);
+    if (!reply || reply->rfind("ok", 0) != 0) {
+      throw std::runtime_error("amr ctl release failed: " +
+                               (reply ? *reply : reply.error().message));
+    }
+    const auto t1 = rx.wait_freed(from, 0, kSampleTimeout);
+    std::int64_t t0 = rx.grant_stamp();
+    for (int k = 0; k < 100 && t0 == stamp_before; ++k) {  // the observer may see it later
+      std::this_thread::sleep_for(1ms);
+      t0 = rx.grant_stamp();
+    }
+    if (t1 < 0 || t0 == stamp_before || t0 <= 0) {
+      ++m.lost;
+      std::cerr << "amr latency: update " << i << " lost: "
+                << (t1 < 0 ? "amrd's snapshots never showed lat_0 lethal, then free"
+                           : "no granting reply to amrd seen")
+                << " (lat_0 costs seen since the release:" << rx.probe_costs_since(from, 0)
+                << ")\n";
+      (void)rx.wait_for(1, 0, kSampleTimeout);  // resynchronise: held again
+    } else {
+      record(m, t0, t1, rx.input_ns());
+    }
+  }
+  return m;
+}
+
 Options parse(std::span<const std::string> argv) {
-  const tools::Args args(argv,
-                         {"source", "count", "csv", "histogram", "out", "domain", "interval-ms",
-                          "relay-rate", "relay-cap", "compose-rate", "server", "timeout"},
-                         {"json"});
+  const tools::Args args(
+      argv,
+      {"source", "count", "csv", "histogram", "out", "domain", "interval-ms", "relay-rate",
+       "relay-cap", "compose-rate", "server", "timeout", "robot", "amrd"},
+      {"json"});
   Options o;
   o.source_name = args.required("source");
   if (o.source_name == "pose") {
@@ -675,6 +890,16 @@ Options parse(std::span<const std::string> argv) {
   if (!fs::exists(o.server)) {
     throw tools::UsageError("--server: " + o.server.string() + " does not exist");
   }
+  const std::string robot = args.get_or("robot", "inline");
+  if (robot != "inline" && robot != "amrd") {
+    throw tools::UsageError("--robot: expected inline or amrd, got \"" + robot + "\"");
+  }
+  o.amrd_robot = robot == "amrd";
+  o.amrd =
+      args.get_or("amrd", (fs::read_symlink("/proc/self/exe").parent_path() / "amrd").string());
+  if (o.amrd_robot && !fs::exists(o.amrd)) {
+    throw tools::UsageError("--amrd: " + o.amrd.string() + " does not exist");
+  }
   return o;
 }
 
@@ -689,7 +914,19 @@ int run_latency(std::span<const std::string> argv) {
   std::string config = "comm: {domain_id: " + std::to_string(o.domain) +
                        ", transport: local}\nrelay_rate_hz: " + std::to_string(o.relay_rate_hz) +
                        "\nrelay_max_rate_hz: " + std::to_string(o.relay_cap_hz) +
-                       "\ncontrol_socket: ctl.sock\nrobots: [" + kTxRobot + "]\n";
+                       "\ncontrol_socket: ctl.sock\nrobots: [" + kTxRobot +
+                       (o.amrd_robot ? std::string(", ") + kRxRobot : std::string()) + "]\n";
+  if (o.amrd_robot) {
+    // amrd starts from the static map: an empty one of the window's size.
+    core::Grid<std::uint8_t> free_map(window_geometry());
+    free_map.fill(costmap::cost_to_pixel(core::kFreeCost));
+    if (auto s = costmap::write_map(dir.path() / "map.yaml", mask_metadata("map.png"), free_map);
+        !s) {
+      std::cerr << "amr latency: " << s.error().message << "\n";
+      return 1;
+    }
+    config += "map: map.yaml\n";
+  }
   if (o.source == Source::grant) {
     std::ofstream(dir.path() / "regions.yaml") << regions_yaml();
     config += "regions: regions.yaml\n";
@@ -716,17 +953,26 @@ int run_latency(std::span<const std::string> argv) {
   Measurement m;
   comm::LatencyStats raw;
   try {
-    Receiver rx(o, comm);
+    std::unique_ptr<Receiver> inline_rx;
+    std::unique_ptr<AmrdSide> amrd_rx;
+    RobotSide* rx = nullptr;
+    if (o.amrd_robot) {
+      amrd_rx = std::make_unique<AmrdSide>(o, comm, dir.path());
+      rx = amrd_rx.get();
+    } else {
+      inline_rx = std::make_unique<Receiver>(o, comm);
+      rx = inline_rx.get();
+    }
     switch (o.source) {
       case Source::pose:
-        m = measure_pose(o, comm, socket, rx);
+        m = measure_pose(o, comm, socket, *rx);
         break;
       case Source::grant:
-        m = measure_grant(o, rx);
+        m = amrd_rx ? measure_grant_amrd(o, socket, *amrd_rx) : measure_grant(o, *inline_rx);
         break;
       case Source::mask:
       case Source::lane:
-        m = measure_mask(o, dir.path(), socket, rx);
+        m = measure_mask(o, dir.path(), socket, *rx);
         break;
     }
     // The floor, in the same run with the server still up: a bare pair, same QoS and size.
@@ -766,8 +1012,11 @@ int run_latency(std::span<const std::string> argv) {
     const auto st = comm::summarize_latency(v);
     return nlohmann::json{{"p50_ms", st.p50_ms}, {"p99_ms", st.p99_ms}, {"max_ms", st.max_ms}};
   };
-  j["stages"] = {{"write_to_listener", stage(m.to_listener_ms)},
-                 {"listener_to_snapshot", stage(m.to_snapshot_ms)}};
+  j["robot"] = o.amrd_robot ? "amrd" : "inline";
+  if (!o.amrd_robot) {  // amrd's listener is not observed from outside
+    j["stages"] = {{"write_to_listener", stage(m.to_listener_ms)},
+                   {"listener_to_snapshot", stage(m.to_snapshot_ms)}};
+  }
   j["received"] = m.samples_ms.size();
   j["lost"] = m.lost;
   j["dds_hops"] = m.dds_hops;

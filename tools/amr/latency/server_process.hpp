@@ -13,24 +13,35 @@
 #include <stdexcept>
 #include <string>
 #include <thread>
+#include <vector>
 
 // Child-process and scratch-folder helpers of `amr latency`.
 namespace amr::tools {
 
 namespace fs = std::filesystem;
 
-/// An amr-traffic-server child process; its output goes to a log file. Stopped (SIGTERM,
-/// then SIGKILL after 5 s) when destroyed: only this child, by its pid.
+/// A child process (amr-traffic-server, amrd); its output goes to a log file. Stopped
+/// (SIGTERM, then SIGKILL after 5 s) when destroyed: only this child, by its pid.
 class ServerProcess {
  public:
-  ServerProcess(const fs::path& exe, const fs::path& config, const fs::path& log) : log_(log) {
+  ServerProcess(const fs::path& exe, const fs::path& config, const fs::path& log)
+      : ServerProcess(exe, std::vector<std::string>{"--config", config.string()}, log) {}
+  ServerProcess(const fs::path& exe, const std::vector<std::string>& args, const fs::path& log)
+      : log_(log) {
+    std::vector<std::string> words{exe.string()};
+    words.insert(words.end(), args.begin(), args.end());
+    std::vector<char*> argv;
+    for (auto& w : words) {
+      argv.push_back(w.data());
+    }
+    argv.push_back(nullptr);
     pid_ = ::fork();
     if (pid_ == 0) {
       if (std::freopen(log.c_str(), "w", stdout) == nullptr ||
           std::freopen(log.c_str(), "a", stderr) == nullptr) {
         ::_exit(126);
       }
-      ::execl(exe.c_str(), exe.c_str(), "--config", config.c_str(), nullptr);
+      ::execv(exe.c_str(), argv.data());
       ::_exit(127);
     }
   }
