@@ -506,15 +506,28 @@ class AmrdSide final : public RobotSide {
     comm::RobotHandlers h;
     h.on_prohibition_mask = [this](const comm::Grid8Sample& m) { mask_stamp_.store(m.stamp_ns); };
     h.on_lane_mask = [this](const comm::Grid16Sample& m) { mask_stamp_.store(m.stamp_ns); };
+    h.on_regions = [this](const comm::RegionsSample& r) {
+      const std::lock_guard lock(client_mutex_);
+      client_.set_regions(r.regions);
+      regions_in_ = true;
+    };
     h.on_ticket_reply = [this](const traffic::TicketReply& r) {
       if (r.robot_id == kRxRobot && r.status == traffic::ReplyStatus::granted &&
           std::find(r.region_ids.begin(), r.region_ids.end(), region_id(0)) != r.region_ids.end()) {
         grant_stamp_.store(r.stamp_ns, std::memory_order_release);
       }
+      std::vector<traffic::Ticket> follow_up;
+      {
+        const std::lock_guard lock(client_mutex_);
+        follow_up = client_.on_reply(r, clock_.now());
+      }
+      send(follow_up);
     };
     if (auto st = observer_->start(h); !st) {
       throw std::runtime_error(st.error().message);
     }
+    // Known to the server as a live robot (it competes for lat_0 in the grant runs).
+    (void)observer_->publish_pose({kObserver, {kParked.x, kParked.y, 0.0}, {}, 0.3, wall_ns()});
     const auto deadline = std::chrono::steady_clock::now() + 40s;
     while (!log_->saw("amrd: ready")) {
       if (!process_->running() || std::chrono::steady_clock::now() > deadline) {
@@ -547,45 +560,48 @@ class AmrdSide final : public RobotSide {
     }
     return -1;
   }
-  /// The first probe line from index `from` on where probe `slot` turns from lethal to free;
-  /// its wall time [ns], or -1 after `timeout`.
-  std::int64_t wait_freed(std::size_t from, int slot, std::chrono::milliseconds timeout) {
-    const auto deadline = std::chrono::steady_clock::now() + timeout;
-    bool lethal_seen = false;
-    for (std::size_t next = from; std::chrono::steady_clock::now() < deadline;) {
-      for (; next < log_->size(); ++next) {
-        const auto line = log_->at(next);
-        const int c = line.costs.at(static_cast<std::size_t>(slot));
-        if (c >= core::kInscribedCost) {
-          lethal_seen = true;
-        } else if (lethal_seen && c >= 0) {
-          return line.wall_ns;
-        }
-      }
-      std::this_thread::sleep_for(200us);
-    }
-    return -1;
-  }
   std::int64_t input_ns() const override { return 0; }  // inside amrd: not observed
   std::int64_t last_mask_stamp() const override { return mask_stamp_.load(); }
   std::size_t probe_lines() const { return log_->size(); }
-  /// " cost@wall_ms ..." of probe `slot` in the lines from `from` on (a lost update's report).
-  std::string probe_costs_since(std::size_t from, int slot) const {
-    std::string out;
-    for (std::size_t i = from; i < log_->size(); ++i) {
-      const auto line = log_->at(i);
-      char word[48];
-      std::snprintf(word, sizeof word, " %d@%.3f", line.costs.at(static_cast<std::size_t>(slot)),
-                    static_cast<double>(line.wall_ns % 100'000'000'000) * 1e-6);
-      out.append(word);
-    }
-    return out;
-  }
   /// The server's stamp [ns, wall] on its newest reply granting lat_0 to amrd (0: none).
   std::int64_t grant_stamp() const { return grant_stamp_.load(std::memory_order_acquire); }
   std::string log_tail() const { return process_->log_tail(); }
 
+  /// The observer as a competing robot for lat_0: reserve / release through its own region
+  /// client (replies on the observer's listener).
+  bool regions_received() const {
+    const std::lock_guard lock(client_mutex_);
+    return regions_in_;
+  }
+  void competitor_reserve() {
+    std::vector<traffic::Ticket> tickets;
+    {
+      const std::lock_guard lock(client_mutex_);
+      tickets = client_.request(region_id(0), clock_.now());
+    }
+    send(tickets);
+  }
+  void competitor_release() {
+    std::vector<traffic::Ticket> tickets;
+    {
+      const std::lock_guard lock(client_mutex_);
+      tickets = client_.release_all(clock_.now());
+    }
+    send(tickets);
+  }
+  traffic::GrantState competitor_state() const {
+    const std::lock_guard lock(client_mutex_);
+    return client_.state(region_id(0));
+  }
+
  private:
+  void send(const std::vector<traffic::Ticket>& tickets) {
+    for (const auto& t : tickets) {
+      if (auto st = observer_->send_ticket(t); !st) {
+        std::cerr << "amr latency: ticket not sent: " << st.error().message << "\n";
+      }
+    }
+  }
   static bool shows(const tools::ProbeLine& line, int lethal, int free) {
     const auto n = static_cast<int>(line.costs.size());
     if (lethal >= n || free >= n) {
@@ -599,9 +615,13 @@ class AmrdSide final : public RobotSide {
   fs::path log_file_;
   std::unique_ptr<tools::ServerProcess> process_;
   std::unique_ptr<tools::ProbeLog> log_;
-  std::unique_ptr<comm::RobotPort> observer_;
   std::atomic<std::int64_t> mask_stamp_{-1};
   std::atomic<std::int64_t> grant_stamp_{0};
+  core::SteadyClock clock_;
+  mutable std::mutex client_mutex_;  ///< main thread (requests) and listener (replies) only
+  traffic::RegionClient client_{{kObserver, 0, core::from_seconds(1.0)}, {}, 1};
+  bool regions_in_ = false;
+  std::unique_ptr<comm::RobotPort> observer_;  // last: its listeners use the members above
 };
 
 /// One sample [ms] from write() (t0) to the snapshot seen (t1), split at the listener.
@@ -775,33 +795,51 @@ Measurement measure_grant(const Options& o, Receiver& rx) {
   return m;
 }
 
-/// Grant updates on amrd: amrd, parked in region lat_0, holds it. Per update an operator
-/// release (`amr ctl release lat_0`, as on a site) takes it away; amrd's region client, its
-/// centre inside, asks again at once (on the listener thread that got the release) and the
-/// server grants it. Measured from the server's stamp on that granting reply to amrd's first
-/// snapshot where lat_0 turns free again. A release and re-grant that both reach the layer
-/// before one composition leave no lethal snapshot to see: counted as lost.
+/// Grant updates on amrd: amrd, parked in region lat_0, holds it. Per update the observer
+/// (a second robot) asks for lat_0 and queues; an operator release (`amr ctl release lat_0`,
+/// as on a site) hands lat_0 to the observer, and amrd's region client, its centre inside,
+/// asks again at once (on the listener thread that got the release) and queues. Once amrd's
+/// snapshot shows lat_0 lethal (not measured) and after the random gap, the observer
+/// releases; the server grants lat_0 to amrd. Measured from the server's stamp on that
+/// granting reply (taken just before conversion and write()) to amrd's first snapshot that
+/// shows lat_0 free.
 Measurement measure_grant_amrd(const Options& o, const fs::path& socket, AmrdSide& rx) {
   const auto warm_deadline = std::chrono::steady_clock::now() + 20s;
-  while (rx.wait_for(1, 0, 250ms) < 0) {  // lat_1 is never held: lethal; lat_0 granted: free
+  while (!rx.regions_received() || rx.wait_for(1, 0, 250ms) < 0) {  // lat_1: lethal, lat_0 held
     if (std::chrono::steady_clock::now() > warm_deadline) {
       throw std::runtime_error("amrd did not get region lat_0 in 20 s; its log:\n" + rx.log_tail());
     }
   }
+  auto wait_competitor = [&](traffic::GrantState want) {
+    const auto deadline = std::chrono::steady_clock::now() + kSampleTimeout;
+    while (rx.competitor_state() != want) {
+      if (std::chrono::steady_clock::now() > deadline) {
+        throw std::runtime_error("the observer's lat_0 ticket did not become " +
+                                 std::string(traffic::to_string(want)) + " in 3 s");
+      }
+      std::this_thread::sleep_for(1ms);
+    }
+  };
   Measurement m;
   m.like = comm::Topic::ticket_reply;
   m.payload_bytes = 96;
   std::mt19937 rng(1);
   for (std::size_t i = 0; i < o.count; ++i) {
-    pause_between(o, rng);
-    const std::size_t from = rx.probe_lines();
-    const auto stamp_before = rx.grant_stamp();
+    rx.competitor_reserve();
+    wait_competitor(traffic::GrantState::queued);
     auto reply = traffic::control_request(socket, "release " + region_id(0), 5000ms);
     if (!reply || reply->rfind("ok", 0) != 0) {
       throw std::runtime_error("amr ctl release failed: " +
                                (reply ? *reply : reply.error().message));
     }
-    const auto t1 = rx.wait_freed(from, 0, kSampleTimeout);
+    wait_competitor(traffic::GrantState::granted);
+    if (rx.wait_for(0, kSlots, kSampleTimeout) < 0) {  // the parking spot: never a region
+      throw std::runtime_error("amrd's snapshot did not show lat_0 lethal in 3 s");
+    }
+    pause_between(o, rng);
+    const auto stamp_before = rx.grant_stamp();
+    rx.competitor_release();
+    const auto t1 = rx.wait_for(1, 0, kSampleTimeout);
     std::int64_t t0 = rx.grant_stamp();
     for (int k = 0; k < 100 && t0 == stamp_before; ++k) {  // the observer may see it later
       std::this_thread::sleep_for(1ms);
@@ -810,14 +848,14 @@ Measurement measure_grant_amrd(const Options& o, const fs::path& socket, AmrdSid
     if (t1 < 0 || t0 == stamp_before || t0 <= 0) {
       ++m.lost;
       std::cerr << "amr latency: update " << i << " lost: "
-                << (t1 < 0 ? "amrd's snapshots never showed lat_0 lethal, then free"
+                << (t1 < 0 ? "amrd's snapshot did not show lat_0 free again in 3 s"
                            : "no granting reply to amrd seen")
-                << " (lat_0 costs seen since the release:" << rx.probe_costs_since(from, 0)
-                << ")\n";
-      (void)rx.wait_for(1, 0, kSampleTimeout);  // resynchronise: held again
+                << "\n";
+      (void)rx.wait_for(1, 0, kSampleTimeout);
     } else {
       record(m, t0, t1, rx.input_ns());
     }
+    wait_competitor(traffic::GrantState::outside);
   }
   return m;
 }
