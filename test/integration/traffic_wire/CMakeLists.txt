@@ -2,7 +2,7 @@
 # server serving real map_server files (bit-exact in another process, live reload).
 # Not THREADED: under TSan the processes halt on reports from inside the uninstrumented
 # libfastrtps (see comm_traffic); ASan + UBSan cover them.
-if(NOT TARGET amr OR NOT TARGET amr-traffic-server)
+if(NOT TARGET amr OR NOT TARGET amr-traffic-server OR NOT TARGET amrd)
   return()
 endif()
 find_package(nlohmann_json 3 REQUIRED)
@@ -12,6 +12,8 @@ amr_add_test(test_integration_latency_cli SOURCES test_latency_cli.cpp
 # Alone: the measured paths are timing paths.
 if(TARGET test_integration_latency_cli)
   set_tests_properties(test_integration_latency_cli PROPERTIES RUN_SERIAL TRUE)
+  add_dependencies(test_integration_latency_cli amrd)  # --robot amrd
+  target_compile_definitions(test_integration_latency_cli PRIVATE AMR_AMRD="$<TARGET_FILE:amrd>")
 endif()
 amr_add_test(test_integration_server_files SOURCES test_server_files.cpp
              LIBS amr_costmap amr_traffic amr_test_support

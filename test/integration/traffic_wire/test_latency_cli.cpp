@@ -165,6 +165,27 @@ TEST(LatencyCli, PosePathWithARelayCapDeliversEveryUpdate) {
   EXPECT_EQ(j.at("relay_max_rate_hz").get<double>(), 20.0);
 }
 
+// --robot amrd: the receiving robot is a real amrd process (emulated wheels, no lidar) and its
+// snapshots are seen through its --costmap-probe lines; the pose crosses the relay, the grant
+// comes after another robot hands the region back.
+TEST(LatencyCli, PoseAndGrantPathsIntoARealAmrd) {
+  const std::string amrd = std::string(" --robot amrd --amrd ") + AMR_AMRD;
+  int status = 0;
+  std::string out = run_measurement(latency_command("pose", 12, 122, "--json" + amrd), status);
+  ASSERT_EQ(status, 0) << out;
+  auto j = nlohmann::json::parse(out);
+  expect_contract(j, "pose", 12);
+  EXPECT_EQ(j.at("robot").get<std::string>(), "amrd");
+  EXPECT_EQ(j.at("dds_hops").get<int>(), 2);
+  EXPECT_FALSE(j.contains("stages")) << "amrd's listener is not observed from outside";
+
+  out = run_measurement(latency_command("grant", 12, 123, "--json" + amrd), status);
+  ASSERT_EQ(status, 0) << out;
+  j = nlohmann::json::parse(out);
+  expect_contract(j, "grant", 12);
+  EXPECT_EQ(j.at("robot").get<std::string>(), "amrd");
+}
+
 TEST(LatencyCli, RejectsBadOptionsWithAUsageError) {
   int status = 0;
   std::string out = run(std::string(AMR_TOOL) + " latency --source warp 2>&1", status);
@@ -182,6 +203,9 @@ TEST(LatencyCli, RejectsBadOptionsWithAUsageError) {
       run(std::string(AMR_TOOL) + " latency --source pose --server /nonexistent/srv 2>&1", status);
   EXPECT_EQ(WEXITSTATUS(status), 2);
   EXPECT_NE(out.find("/nonexistent/srv does not exist"), std::string::npos) << out;
+  out = run(std::string(AMR_TOOL) + " latency --source pose --robot ghost 2>&1", status);
+  EXPECT_EQ(WEXITSTATUS(status), 2);
+  EXPECT_NE(out.find("--robot: expected inline or amrd, got \"ghost\""), std::string::npos) << out;
 }
 
 }  // namespace
