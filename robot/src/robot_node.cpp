@@ -150,7 +150,7 @@ void RobotNode::set_mission(Mission mission) {
 std::string RobotNode::send_tickets(const std::vector<traffic::Ticket>& tickets) {
   std::string problem;
   for (const auto& t : tickets) {
-    if (auto s = port_.send_ticket(t); !s && problem.empty()) {
+    if (auto s = port_.send_ticket(t); !s) {  // the last failure, as status always showed
       problem = "ticket not sent: " + s.error().message;
     }
   }

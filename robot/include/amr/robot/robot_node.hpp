@@ -157,7 +157,7 @@ class RobotNode {
   void note_comm_problem(std::string problem);
   /// client_mutex_ held: the region layer's grant state from the client, when it changed.
   void publish_grants(core::Nanoseconds now);
-  /// client_mutex_ held: sends in order; returns the first failure ("" when all went out).
+  /// client_mutex_ held: sends in order; returns the last failure ("" when all went out).
   std::string send_tickets(const std::vector<traffic::Ticket>& tickets);
   /// Planning thread, client_mutex_ held: send_tickets(), a failure into last_problem_.
   void send(const std::vector<traffic::Ticket>& tickets);
