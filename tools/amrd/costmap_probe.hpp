@@ -17,7 +17,9 @@ namespace amr::tools {
 /// `amr latency --robot amrd` reads these lines to time cost updates on the real robot path.
 /// It is an observer on its own thread: it sleeps on the runner's published() signal (the
 /// costmap thread only bumps a futex word), reads snapshots like the planner does and never
-/// writes anything the robot uses. Its wake-up and read are part of what it measures.
+/// writes anything the robot uses. Its wake-up and read are part of what it measures. It is
+/// the snapshot buffer's second reader next to the planner; with two readers SnapshotBuffer's
+/// four slots always leave the compose thread a free one, so it never holds a composition.
 class CostmapProbe {
  public:
   CostmapProbe(costmap::LayeredCostmap& costmap, const costmap::InputSignal& published,
