@@ -17,6 +17,7 @@ void read_section(MapReader& r, CostmapConfig& c) {
       .field("local_resolution_m", c.local_resolution_m, greater_than(0.0))
       .field("max_compose_rate_hz", c.max_compose_rate_hz, greater_than(0.0))
       .field("tick_rate_hz", c.tick_rate_hz, greater_than(0.0))
+      .field("rt_priority", c.rt_priority, in_range(0, 98))
       .field("track_unknown", c.track_unknown);
   std::set<std::string> seen;
   for (const auto& layer : c.layers) {

@@ -1,5 +1,7 @@
 #include "amr/config/robot_config.hpp"
 
+#include <string>
+
 #include "amr/config/yaml_reader.hpp"
 
 namespace amr::config {
@@ -19,6 +21,11 @@ RobotConfig load_robot_config(const std::filesystem::path& path) {
   read_section(amcl, config.amcl);
   auto costmap = reader.section("costmap");
   read_section(costmap, config.costmap);
+  if (config.costmap.rt_priority > 0 && config.costmap.rt_priority >= config.control.rt_priority) {
+    costmap.report("rt_priority", "expected a priority below control.rt_priority (" +
+                                      std::to_string(config.control.rt_priority) + "), got " +
+                                      std::to_string(config.costmap.rt_priority));
+  }
   auto dwa = reader.section("dwa");
   read_section(dwa, config.dwa);
   auto planning = reader.section("planning");

@@ -15,7 +15,12 @@ void CostmapRunner::start() {
   if (running_.exchange(true)) {
     return;
   }
-  thread_ = std::thread([this] { run(); });
+  thread_ = std::thread([this] {
+    if (thread_start_) {
+      thread_start_();
+    }
+    run();
+  });
 }
 
 void CostmapRunner::stop() {

@@ -27,8 +27,29 @@ void RobotThreads::start() {
       node_.local_costmap(), clock_, options_.compose_max_rate_hz, options_.compose_tick_rate_hz);
   global_costmap_ = std::make_unique<costmap::CostmapRunner>(
       node_.global_costmap(), clock_, options_.compose_max_rate_hz, options_.compose_tick_rate_hz);
-  local_costmap_->start();
-  global_costmap_->start();
+  for (auto [runner, name] : {std::pair{local_costmap_.get(), "costmap"},
+                              std::pair{global_costmap_.get(), "costmap-global"}}) {
+    runner->on_thread_start([this, thread_name = std::string(name)] {
+      hal::set_thread_name(thread_name);
+      std::string refused;
+      if (options_.costmap_rt_priority > 0) {
+        refused = hal::apply_realtime({options_.costmap_rt_priority, -1, false}).refused;
+      }
+      {
+        const std::lock_guard lock(costmap_rt_mutex_);
+        if (!refused.empty() && costmap_rt_refused_.empty()) {
+          costmap_rt_refused_ = thread_name + ": " + refused;
+        }
+        ++costmap_threads_started_;
+      }
+      costmap_rt_done_.notify_all();
+    });
+    runner->start();
+  }
+  {
+    std::unique_lock lock(costmap_rt_mutex_);
+    costmap_rt_done_.wait(lock, [this] { return costmap_threads_started_ == 2; });
+  }
   // From here the listeners write the fleet, region (grants) and mask layers' input ports,
   // which wake the runners: no wait for the planning thread's drain.
   node_.feed_from_listeners(&clock_);
@@ -111,6 +132,11 @@ void RobotThreads::localization_loop() {
 const std::string& RobotThreads::realtime_refused() const noexcept {
   static const std::string kNotStarted;
   return control_ ? control_->realtime_refused() : kNotStarted;
+}
+
+std::string RobotThreads::costmap_realtime_refused() const {
+  const std::lock_guard lock(costmap_rt_mutex_);
+  return costmap_rt_refused_;
 }
 
 control::LoopTimingStats RobotThreads::control_stats() const noexcept {

@@ -106,6 +106,12 @@ DaemonOptions parse_daemon_options(std::span<const std::string> argv) {
     throw UsageError("--rt-priority: expected 0..99 (0 = SCHED_OTHER)");
   }
   o.config.control.rt_priority = static_cast<int>(rt);
+  // robot.yaml keeps costmap.rt_priority below control's; the override must too.
+  if (o.config.costmap.rt_priority > 0 && rt <= o.config.costmap.rt_priority) {
+    throw UsageError("--rt-priority: expected a priority above costmap.rt_priority (" +
+                     std::to_string(o.config.costmap.rt_priority) + ") of " +
+                     o.config_file.string() + ", got " + std::to_string(rt));
+  }
   if (args.flag("no-mlock")) {
     o.config.control.lock_memory = false;
   }

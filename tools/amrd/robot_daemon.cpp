@@ -219,6 +219,7 @@ int run_robot_daemon(const DaemonOptions& o, const std::atomic<bool>& stop,
   to.control_rate_hz = cfg.control.rate_hz;
   to.compose_max_rate_hz = cfg.costmap.max_compose_rate_hz;
   to.compose_tick_rate_hz = cfg.costmap.tick_rate_hz;
+  to.costmap_rt_priority = cfg.costmap.rt_priority;
   to.control_realtime = {cfg.control.rt_priority, cfg.control.cpu_affinity,
                          cfg.control.lock_memory};
   to.before_plan = [&desk](core::Nanoseconds now) { desk.before_plan(now); };
@@ -248,6 +249,9 @@ int run_robot_daemon(const DaemonOptions& o, const std::atomic<bool>& stop,
   threads.start();
   if (!threads.realtime_refused().empty()) {
     daemon_log("control thread: %s", threads.realtime_refused().c_str());
+  }
+  if (const std::string refused = threads.costmap_realtime_refused(); !refused.empty()) {
+    daemon_log("costmap threads: %s", refused.c_str());
   }
   std::unique_ptr<CostmapProbe> probe;
   if (!o.costmap_probe.empty()) {

@@ -35,6 +35,7 @@ TEST(RobotConfig, ShippedFileLoadsAndMatchesTheDefaults) {
   EXPECT_DOUBLE_EQ(shipped.costmap.lane.forward_cos, 0.4);
   EXPECT_EQ(shipped.costmap.lane.cost_against, 254);
   EXPECT_DOUBLE_EQ(shipped.costmap.fleet.fade_s, defaults.costmap.fleet.fade_s);
+  EXPECT_EQ(shipped.costmap.rt_priority, defaults.costmap.rt_priority);
   EXPECT_DOUBLE_EQ(shipped.costmap.fleet.stale_timeout_s, defaults.costmap.fleet.stale_timeout_s);
   EXPECT_EQ(shipped.dwa.vx_samples, 20);
   EXPECT_DOUBLE_EQ(shipped.dwa.critics.path_distance_bias, 32.0);
@@ -78,6 +79,21 @@ TEST(RobotConfig, CrossFieldChecks) {
   EXPECT_THAT(message, HasSubstr("can.right_node_id: expected a node id different"));
   EXPECT_THAT(message, HasSubstr("amcl.min_particles: expected at most max_particles"));
   EXPECT_THAT(message, HasSubstr("costmap.layers: expected each layer at most once"));
+}
+
+TEST(RobotConfig, CostmapRealTimePriorityStaysBelowTheControlLoops) {
+  TempDir dir;
+  EXPECT_EQ(RobotConfig{}.costmap.rt_priority, 0) << "normal scheduling unless asked";
+  const auto ok = load_robot_config(
+      dir.write("ok.yaml", "control: {rt_priority: 80}\ncostmap: {rt_priority: 40}\n"));
+  EXPECT_EQ(ok.costmap.rt_priority, 40);
+  EXPECT_THAT(error_of(dir.write("eq.yaml",
+                                 "control: {rt_priority: 40}\n"
+                                 "costmap: {rt_priority: 40}\n")),
+              HasSubstr("costmap.rt_priority: expected a priority below control.rt_priority "
+                        "(40), got 40"));
+  EXPECT_THAT(error_of(dir.write("range.yaml", "costmap: {rt_priority: 99}\n")),
+              HasSubstr("costmap.rt_priority: expected an integer in [0, 98], got 99"));
 }
 
 TEST(RobotConfig, FleetFadeTimeIsReadAndChecked) {

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <atomic>
+#include <functional>
 #include <thread>
 
 #include "amr/core/clock.hpp"
@@ -28,6 +29,9 @@ class CostmapRunner {
   CostmapRunner(const CostmapRunner&) = delete;
   CostmapRunner& operator=(const CostmapRunner&) = delete;
 
+  /// Before start(): runs first on the runner's own thread (name it, ask for a real-time
+  /// priority: the composition root's policy, which this module does not know).
+  void on_thread_start(std::function<void()> hook) { thread_start_ = std::move(hook); }
   void start();
   /// Joins the thread (safe to call twice).
   void stop();
@@ -50,6 +54,7 @@ class CostmapRunner {
   std::atomic<bool> running_{false};
   std::atomic<std::uint64_t> compositions_{0};
   InputSignal published_;
+  std::function<void()> thread_start_;
   std::thread thread_;
 };
 

@@ -52,6 +52,9 @@ class RobotThreads {
     /// Compositions per second at most (token bucket, CostmapRunner) and without input.
     double compose_max_rate_hz = config::CostmapConfig{}.max_compose_rate_hz;
     double compose_tick_rate_hz = config::CostmapConfig{}.tick_rate_hz;
+    /// The costmap threads' SCHED_FIFO priority where permitted (0 = SCHED_OTHER); amrd
+    /// takes costmap.rt_priority, which the config keeps below control's.
+    int costmap_rt_priority = 0;
     double planning_rate_hz = kRobotThreads[3].rate_hz;
     /// Planning thread, before / after each plan_cycle().
     std::function<void(core::Nanoseconds now)> before_plan;
@@ -88,6 +91,9 @@ class RobotThreads {
 
   /// What the system refused for the control thread ("" when all was granted).
   const std::string& realtime_refused() const noexcept;
+  /// What the system refused for the costmap threads ("" when granted or not asked); final
+  /// once both runners run (start() waits for that).
+  std::string costmap_realtime_refused() const;
   control::LoopTimingStats control_stats() const noexcept;
 
  private:
@@ -99,6 +105,10 @@ class RobotThreads {
   std::unique_ptr<control::PeriodicLoop> control_;
   std::unique_ptr<costmap::CostmapRunner> local_costmap_;
   std::unique_ptr<costmap::CostmapRunner> global_costmap_;
+  mutable std::mutex costmap_rt_mutex_;  // the runners' start hooks vs the reader; once each
+  std::condition_variable costmap_rt_done_;
+  int costmap_threads_started_ = 0;
+  std::string costmap_rt_refused_;
   std::unique_ptr<control::PeriodicLoop> planning_;
   std::thread localization_;
   std::mutex scan_mutex_;  // post_scan() vs the localization thread only
