@@ -78,7 +78,7 @@ costmap:
   local_resolution_m: 0.05
   max_compose_rate_hz: 50.0
   tick_rate_hz: 10.0             # compose without new input (stale fleet poses fade)
-  rt_priority: 0                 # SCHED_FIFO for amrd's costmap threads where permitted;
+  rt_priority: 0                 # SCHED_FIFO for amrd's local costmap thread where permitted;
                                  # 0 = normal scheduling; else below control.rt_priority
   track_unknown: true
   obstacle: { max_obstacle_range_m: 2.5, raytrace_max_range_m: 3.0 }

@@ -1,5 +1,7 @@
 #include "amr/robot/robot_threads.hpp"
 
+#include <tuple>
+
 namespace amr::robot {
 
 RobotThreads::RobotThreads(RobotNode& node, Options options)
@@ -27,12 +29,16 @@ void RobotThreads::start() {
       node_.local_costmap(), clock_, options_.compose_max_rate_hz, options_.compose_tick_rate_hz);
   global_costmap_ = std::make_unique<costmap::CostmapRunner>(
       node_.global_costmap(), clock_, options_.compose_max_rate_hz, options_.compose_tick_rate_hz);
-  for (auto [runner, name] : {std::pair{local_costmap_.get(), "costmap"},
-                              std::pair{global_costmap_.get(), "costmap-global"}}) {
-    runner->on_thread_start([this, thread_name = std::string(name)] {
+  // Only the local costmap (the DWA's) gets the real-time priority: a global composition
+  // covers the whole map (a re-inflation of a large map takes long) and at SCHED_FIFO it
+  // would hold a core against the planning and comm threads.
+  for (auto [runner, name, realtime] :
+       {std::tuple{local_costmap_.get(), "costmap", true},
+        std::tuple{global_costmap_.get(), "costmap-global", false}}) {
+    runner->on_thread_start([this, thread_name = std::string(name), realtime] {
       hal::set_thread_name(thread_name);
       std::string refused;
-      if (options_.costmap_rt_priority > 0) {
+      if (realtime && options_.costmap_rt_priority > 0) {
         refused = hal::apply_realtime({options_.costmap_rt_priority, -1, false}).refused;
       }
       {

@@ -46,7 +46,7 @@ constexpr const char* kUsage =
     "usage: amr latency --source pose|mask|lane|grant [--count N] [--json] [--csv FILE]\n"
     "                   [--histogram FILE.png] [--out DIR] [--domain D] [--interval-ms MS]\n"
     "                   [--relay-rate HZ] [--relay-cap HZ] [--compose-rate HZ] [--server PATH]\n"
-    "                   [--timeout S] [--robot inline|amrd] [--amrd PATH]\n"
+    "                   [--timeout S] [--robot inline|amrd] [--amrd PATH] [--costmap-rt P]\n"
     "\n"
     "Starts a real amr-traffic-server process (local transport profile) and a robot-side\n"
     "participant with a layered costmap, and measures per update the time from the DDS\n"
@@ -87,7 +87,9 @@ constexpr const char* kUsage =
     "                     observed through amrd --costmap-probe; grant: an operator release\n"
     "                     (`amr ctl release`) of the region amrd holds, amrd asks again, and\n"
     "                     the clock runs from the server's granting reply\n"
-    "  --amrd PATH        amrd binary (default: next to this amr binary)\n";
+    "  --amrd PATH        amrd binary (default: next to this amr binary)\n"
+    "  --costmap-rt P     --robot amrd: costmap.rt_priority P (SCHED_FIFO where permitted),\n"
+    "                     the control loop at P + 1 (default 0: both normal scheduling)\n";
 
 constexpr std::chrono::seconds kSampleTimeout{3};
 constexpr const char* kTxRobot = "amr_lat_tx";
@@ -193,6 +195,7 @@ struct Options {
   fs::path server;
   bool amrd_robot = false;  ///< --robot amrd
   fs::path amrd;
+  int costmap_rt = 0;  ///< --costmap-rt (amrd's costmap.rt_priority)
   std::optional<fs::path> csv;
   std::optional<fs::path> histogram;
   bool json = false;
@@ -471,10 +474,11 @@ class AmrdSide final : public RobotSide {
  public:
   AmrdSide(const Options& o, const config::CommConfig& comm, const fs::path& dir)
       : log_file_(dir / "amrd.log") {
-    // The robot.yaml defaults, but: no mlockall (a shared machine) and the compose cap asked.
-    std::ofstream(dir / "robot.yaml")
-        << "control: {lock_memory: false}\n"
-        << "costmap: {max_compose_rate_hz: " << o.compose_rate_hz << "}\n";
+    // The robot.yaml defaults, but: no mlockall (a shared machine), the compose cap asked and
+    // the local costmap thread's real-time priority asked (--costmap-rt; control just above).
+    std::ofstream(dir / "robot.yaml") << "control: {lock_memory: false}\n"
+                                      << "costmap: {max_compose_rate_hz: " << o.compose_rate_hz
+                                      << ", rt_priority: " << o.costmap_rt << "}\n";
     std::string points;
     for (int i = 0; i <= kSlots; ++i) {
       const auto p = probe(i);
@@ -493,7 +497,7 @@ class AmrdSide final : public RobotSide {
             "--domain",        std::to_string(comm.domain_id),
             "--profile",       "local",
             "--pose",          std::to_string(at.x) + "," + std::to_string(at.y) + ",0",
-            "--rt-priority",   "0",
+            "--rt-priority",   std::to_string(o.costmap_rt > 0 ? o.costmap_rt + 1 : 0),
             "--map-timeout-s", "15",
             "--costmap-probe", points},
         log_file_);
@@ -864,7 +868,7 @@ Options parse(std::span<const std::string> argv) {
   const tools::Args args(
       argv,
       {"source", "count", "csv", "histogram", "out", "domain", "interval-ms", "relay-rate",
-       "relay-cap", "compose-rate", "server", "timeout", "robot", "amrd"},
+       "relay-cap", "compose-rate", "server", "timeout", "robot", "amrd", "costmap-rt"},
       {"json"});
   Options o;
   o.source_name = args.required("source");
@@ -935,6 +939,11 @@ Options parse(std::span<const std::string> argv) {
   o.amrd_robot = robot == "amrd";
   o.amrd =
       args.get_or("amrd", (fs::read_symlink("/proc/self/exe").parent_path() / "amrd").string());
+  const long long costmap_rt = args.integer_or("costmap-rt", 0);
+  if (costmap_rt < 0 || costmap_rt > 98) {
+    throw tools::UsageError("--costmap-rt: expected 0..98");
+  }
+  o.costmap_rt = static_cast<int>(costmap_rt);
   if (o.amrd_robot && !fs::exists(o.amrd)) {
     throw tools::UsageError("--amrd: " + o.amrd.string() + " does not exist");
   }
@@ -1051,6 +1060,9 @@ int run_latency(std::span<const std::string> argv) {
     return nlohmann::json{{"p50_ms", st.p50_ms}, {"p99_ms", st.p99_ms}, {"max_ms", st.max_ms}};
   };
   j["robot"] = o.amrd_robot ? "amrd" : "inline";
+  if (o.amrd_robot) {
+    j["costmap_rt_priority"] = o.costmap_rt;
+  }
   if (!o.amrd_robot) {  // amrd's listener is not observed from outside
     j["stages"] = {{"write_to_listener", stage(m.to_listener_ms)},
                    {"listener_to_snapshot", stage(m.to_snapshot_ms)}};

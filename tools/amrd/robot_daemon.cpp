@@ -251,7 +251,7 @@ int run_robot_daemon(const DaemonOptions& o, const std::atomic<bool>& stop,
     daemon_log("control thread: %s", threads.realtime_refused().c_str());
   }
   if (const std::string refused = threads.costmap_realtime_refused(); !refused.empty()) {
-    daemon_log("costmap threads: %s", refused.c_str());
+    daemon_log("costmap thread: %s", refused.c_str());
   }
   std::unique_ptr<CostmapProbe> probe;
   if (!o.costmap_probe.empty()) {

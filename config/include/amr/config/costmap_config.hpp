@@ -23,8 +23,8 @@ struct CostmapConfig {
   double local_resolution_m = 0.05;   ///< [m / cell]
   double max_compose_rate_hz = 50.0;  ///< event-driven composition is capped at this rate
   double tick_rate_hz = 10.0;         ///< composition without input (stale poses, sensors)
-  /// SCHED_FIFO priority of amrd's costmap threads where permitted; 0 = SCHED_OTHER. When set,
-  /// below control.rt_priority: a composition must never delay a control cycle.
+  /// SCHED_FIFO priority of amrd's local costmap thread where permitted; 0 = SCHED_OTHER.
+  /// When set, below control.rt_priority: a composition must never delay a control cycle.
   int rt_priority = 0;
   bool track_unknown = true;  ///< keep 255 for unknown cells instead of free
 

@@ -52,7 +52,7 @@ class RobotThreads {
     /// Compositions per second at most (token bucket, CostmapRunner) and without input.
     double compose_max_rate_hz = config::CostmapConfig{}.max_compose_rate_hz;
     double compose_tick_rate_hz = config::CostmapConfig{}.tick_rate_hz;
-    /// The costmap threads' SCHED_FIFO priority where permitted (0 = SCHED_OTHER); amrd
+    /// The local costmap thread's SCHED_FIFO priority where permitted (0 = SCHED_OTHER); amrd
     /// takes costmap.rt_priority, which the config keeps below control's.
     int costmap_rt_priority = 0;
     double planning_rate_hz = kRobotThreads[3].rate_hz;
@@ -91,8 +91,8 @@ class RobotThreads {
 
   /// What the system refused for the control thread ("" when all was granted).
   const std::string& realtime_refused() const noexcept;
-  /// What the system refused for the costmap threads ("" when granted or not asked); final
-  /// once both runners run (start() waits for that).
+  /// What the system refused for the local costmap thread ("" when granted or not asked);
+  /// final once both runners run (start() waits for that).
   std::string costmap_realtime_refused() const;
   control::LoopTimingStats control_stats() const noexcept;
 
