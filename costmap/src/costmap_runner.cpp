@@ -15,7 +15,12 @@ void CostmapRunner::start() {
   if (running_.exchange(true)) {
     return;
   }
-  thread_ = std::thread([this] { run(); });
+  thread_ = std::thread([this] {
+    if (thread_start_) {
+      thread_start_();
+    }
+    run();
+  });
 }
 
 void CostmapRunner::stop() {
@@ -36,8 +41,11 @@ void CostmapRunner::run() {
   while (running_.load(std::memory_order_acquire)) {
     const std::uint32_t seen = signal.count();
     const core::Nanoseconds start = clock_.now();
-    costmap_.update(start);
+    const bool fresh = costmap_.update(start);
     compositions_.fetch_add(1, std::memory_order_relaxed);
+    if (fresh) {
+      published_.notify();
+    }
     due = std::max(due, start) + min_period_;
     // Sleep until new input or the tick, then respect the rate cap.
     signal.wait(seen, tick_period_);

@@ -1,5 +1,7 @@
 #include "amr/robot/robot_threads.hpp"
 
+#include <tuple>
+
 namespace amr::robot {
 
 RobotThreads::RobotThreads(RobotNode& node, Options options)
@@ -23,12 +25,40 @@ void RobotThreads::start() {
   stop_localization_ = false;
   localization_ = std::thread([this] { localization_loop(); });
 
-  control::PeriodicLoop::Options m;
-  m.name = std::string(kRobotThreads[2].name);
-  m.rate_hz = options_.costmap_rate_hz;
-  costmap_ = std::make_unique<control::PeriodicLoop>(
-      m, [this](core::Nanoseconds now) { node_.compose(now); });
-  costmap_->start();
+  local_costmap_ = std::make_unique<costmap::CostmapRunner>(
+      node_.local_costmap(), clock_, options_.compose_max_rate_hz, options_.compose_tick_rate_hz);
+  global_costmap_ = std::make_unique<costmap::CostmapRunner>(
+      node_.global_costmap(), clock_, options_.compose_max_rate_hz, options_.compose_tick_rate_hz);
+  // Only the local costmap (the DWA's) gets the real-time priority: a global composition
+  // covers the whole map (a re-inflation of a large map takes long) and at SCHED_FIFO it
+  // would hold a core against the planning and comm threads.
+  for (auto [runner, name, realtime] :
+       {std::tuple{local_costmap_.get(), "costmap", true},
+        std::tuple{global_costmap_.get(), "costmap-global", false}}) {
+    runner->on_thread_start([this, thread_name = std::string(name), realtime] {
+      hal::set_thread_name(thread_name);
+      std::string refused;
+      if (realtime && options_.costmap_rt_priority > 0) {
+        refused = hal::apply_realtime({options_.costmap_rt_priority, -1, false}).refused;
+      }
+      {
+        const std::lock_guard lock(costmap_rt_mutex_);
+        if (!refused.empty() && costmap_rt_refused_.empty()) {
+          costmap_rt_refused_ = thread_name + ": " + refused;
+        }
+        ++costmap_threads_started_;
+      }
+      costmap_rt_done_.notify_all();
+    });
+    runner->start();
+  }
+  {
+    std::unique_lock lock(costmap_rt_mutex_);
+    costmap_rt_done_.wait(lock, [this] { return costmap_threads_started_ == 2; });
+  }
+  // From here the listeners write the fleet, region (grants) and mask layers' input ports,
+  // which wake the runners: no wait for the planning thread's drain.
+  node_.feed_from_listeners(&clock_);
 
   control::PeriodicLoop::Options p;
   p.name = std::string(kRobotThreads[3].name);
@@ -49,8 +79,12 @@ void RobotThreads::stop_planning() {
   if (planning_) {
     planning_->stop();
   }
-  if (costmap_) {
-    costmap_->stop();
+  // Before the caller takes over the planning-thread state (shutdown, the region client).
+  node_.feed_from_listeners(nullptr);
+  for (auto* runner : {local_costmap_.get(), global_costmap_.get()}) {
+    if (runner != nullptr) {
+      runner->stop();
+    }
   }
   {
     const std::lock_guard lock(scan_mutex_);
@@ -104,6 +138,11 @@ void RobotThreads::localization_loop() {
 const std::string& RobotThreads::realtime_refused() const noexcept {
   static const std::string kNotStarted;
   return control_ ? control_->realtime_refused() : kNotStarted;
+}
+
+std::string RobotThreads::costmap_realtime_refused() const {
+  const std::lock_guard lock(costmap_rt_mutex_);
+  return costmap_rt_refused_;
 }
 
 control::LoopTimingStats RobotThreads::control_stats() const noexcept {

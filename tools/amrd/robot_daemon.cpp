@@ -14,6 +14,7 @@
 #include "amr/planning/dwa_params_watcher.hpp"
 #include "amr/robot/operator_link.hpp"
 #include "amr/robot/robot_threads.hpp"
+#include "costmap_probe.hpp"
 #include "daemon_log.hpp"
 #include "shutdown.hpp"
 
@@ -219,6 +220,9 @@ int run_robot_daemon(const DaemonOptions& o, const std::atomic<bool>& stop,
   OperatorDesk desk(node, inbox, goals, **daemon_port, wall_offset_ns);
   robot::RobotThreads::Options to;
   to.control_rate_hz = cfg.control.rate_hz;
+  to.compose_max_rate_hz = cfg.costmap.max_compose_rate_hz;
+  to.compose_tick_rate_hz = cfg.costmap.tick_rate_hz;
+  to.costmap_rt_priority = cfg.costmap.rt_priority;
   to.control_realtime = {cfg.control.rt_priority, cfg.control.cpu_affinity,
                          cfg.control.lock_memory};
   to.before_plan = [&desk](core::Nanoseconds now) { desk.before_plan(now); };
@@ -249,6 +253,15 @@ int run_robot_daemon(const DaemonOptions& o, const std::atomic<bool>& stop,
   if (!threads.realtime_refused().empty()) {
     daemon_log("control thread: %s", threads.realtime_refused().c_str());
   }
+  if (const std::string refused = threads.costmap_realtime_refused(); !refused.empty()) {
+    daemon_log("costmap thread: %s", refused.c_str());
+  }
+  std::unique_ptr<CostmapProbe> probe;
+  if (!o.costmap_probe.empty()) {
+    probe = std::make_unique<CostmapProbe>(
+        node.local_costmap(), threads.local_costmap_runner()->published(), o.costmap_probe);
+    probe->start();
+  }
   if (auto s = (*daemon_port)->start(std::move(h), o.lidar == LidarSource::topic); !s) {
     daemon_port->reset();
     threads.stop_planning();
@@ -275,6 +288,9 @@ int run_robot_daemon(const DaemonOptions& o, const std::atomic<bool>& stop,
   }
 
   daemon_log("shutdown: stopping");
+  if (probe) {
+    probe->stop();
+  }
   threads.stop_planning();
   daemon_port->reset();  // after the planning thread (it publishes status), before `threads`
   const auto unconfirmed = release_regions(node, inbox, clock, 2000ms);
