@@ -238,8 +238,7 @@ PlanStatus GlobalPlanner::plan(const PlanRequest& request, GlobalPlan& out) {
 }
 
 std::optional<std::uint32_t> GlobalPlanner::stand_in_goal(const core::Grid<std::uint8_t>& costs,
-                                                          core::Cell goal,
-                                                          core::Vec2 start) const {
+                                                          core::Cell goal, core::Vec2 start) const {
   const core::GridGeometry& geo = costs.geometry();
   const int r = static_cast<int>(std::floor(params_.goal_tolerance_m / geo.resolution_m));
   if (r <= 0) {

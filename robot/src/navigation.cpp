@@ -158,8 +158,9 @@ void RobotNode::run_mission(core::Nanoseconds now, const core::Pose2& pose,
       next_plan_try_ = now + core::from_seconds(1.0);
     } else if (plan_.goal_substituted) {
       next_plan_try_ = now + core::from_seconds(1.0);
-      last_problem_ = "goal (" + std::to_string(step.goal.x) + ", " + std::to_string(step.goal.y) +
-                      ") is occupied: heading for the nearest free cell, planning again each second";
+      last_problem_ =
+          "goal (" + std::to_string(step.goal.x) + ", " + std::to_string(step.goal.y) +
+          ") is occupied: heading for the nearest free cell, planning again each second";
     }
   }
   if (!have_plan_) {

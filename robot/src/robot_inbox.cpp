@@ -12,14 +12,14 @@ comm::RobotHandlers RobotInbox::handlers() {
     latest_map_ = m;
   };
   h.on_prohibition_mask = [this](const comm::Grid8Sample& m) {
-    const std::lock_guard route(route_mutex_[kProhibition]);
+    const std::lock_guard route(route_mutex_[route_prohibition]);
     const bool fed = feed_ != nullptr && feed_->on_prohibition_mask(m);
     const std::lock_guard lock(mutex_);
     pending_.prohibition_mask = m;
     pending_.prohibition_mask_fed = fed;
   };
   h.on_lane_mask = [this](const comm::Grid16Sample& m) {
-    const std::lock_guard route(route_mutex_[kLane]);
+    const std::lock_guard route(route_mutex_[route_lane]);
     const bool fed = feed_ != nullptr && feed_->on_lane_mask(m);
     const std::lock_guard lock(mutex_);
     pending_.lane_mask = m;
@@ -30,7 +30,7 @@ comm::RobotHandlers RobotInbox::handlers() {
     pending_.regions = r;
   };
   h.on_multi_robot = [this](const std::vector<comm::FleetEntry>& fleet) {
-    const std::lock_guard route(route_mutex_[kFleet]);
+    const std::lock_guard route(route_mutex_[route_fleet]);
     if (feed_ != nullptr) {
       feed_->on_multi_robot(fleet);
       return;
@@ -39,7 +39,7 @@ comm::RobotHandlers RobotInbox::handlers() {
     pending_.fleet = fleet;
   };
   h.on_ticket_reply = [this](const traffic::TicketReply& reply) {
-    const std::lock_guard route(route_mutex_[kReply]);
+    const std::lock_guard route(route_mutex_[route_reply]);
     if (feed_ != nullptr) {
       feed_->on_ticket_reply(reply);
       return;
@@ -75,8 +75,8 @@ std::optional<comm::Grid8Sample> RobotInbox::latest_map() const {
 void RobotInbox::attach(InboxFeed* feed) {
   // Every routed handler waits here, so nothing routed is queued or fed meanwhile; only
   // drain() (which takes mutex_ alone) may run.
-  const std::scoped_lock routes(route_mutex_[kFleet], route_mutex_[kReply],
-                                route_mutex_[kProhibition], route_mutex_[kLane]);
+  const std::scoped_lock routes(route_mutex_[route_fleet], route_mutex_[route_reply],
+                                route_mutex_[route_prohibition], route_mutex_[route_lane]);
   feed_ = feed;
   if (feed == nullptr) {
     return;

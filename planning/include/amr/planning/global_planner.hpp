@@ -33,7 +33,7 @@ struct GlobalPlannerParams {
   double region_stop_distance_m = 0.3;  ///< [m] stop point clearance from the inflation region
   /// [m] a blocked goal is replaced by the nearest traversable cell this close (0: no).
   double goal_tolerance_m = 0.0;
-  int max_shortcut_cells = 200;         ///< longest straight segment the smoother tries
+  int max_shortcut_cells = 200;  ///< longest straight segment the smoother tries
   core::LaneRule lane_rule{};
 
   /// The lane rule is the lane filter's (costmap.lane), so both evaluate the same Algorithm 1.
@@ -76,8 +76,8 @@ class GlobalPlanner {
   void rebuild_lane_table(double origin_yaw_rad);
   /// The traversable cell within goal_tolerance_m of `goal` nearest to it, favouring the side
   /// of `start`; none when every such cell is blocked.
-  std::optional<std::uint32_t> stand_in_goal(const core::Grid<std::uint8_t>& costs,
-                                             core::Cell goal, core::Vec2 start) const;
+  std::optional<std::uint32_t> stand_in_goal(const core::Grid<std::uint8_t>& costs, core::Cell goal,
+                                             core::Vec2 start) const;
   void mark_avoided_regions(const PlanRequest& request);
   bool search(const PlanRequest& request, std::uint32_t start, std::uint32_t goal, GlobalPlan& out);
   void smooth_and_emit(const PlanRequest& request, GlobalPlan& out);

@@ -71,12 +71,12 @@ class RobotInbox {
   // One mutex per routed topic: a handler holds its own while it calls the feed, so a large
   // mask being copied into the layers never holds back a fleet pose. attach() takes all four
   // (in this order), then mutex_.
-  enum Route { kFleet, kReply, kProhibition, kLane, kRoutes };
+  enum Route { route_fleet, route_reply, route_prohibition, route_lane, route_count };
 
   mutable std::mutex mutex_;
   InboxBatch pending_;
   std::optional<comm::Grid8Sample> latest_map_;
-  std::mutex route_mutex_[kRoutes];
+  std::mutex route_mutex_[route_count];
   InboxFeed* feed_ = nullptr;  // written under every route mutex, read under one
 };
 
