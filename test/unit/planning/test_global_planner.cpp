@@ -419,8 +419,8 @@ TEST(GlobalPlannerGoalTolerance, ABlockedGoalIsPlannedToTheNearestFreeCellOnTheN
   const core::Pose2 end = plan.poses.back();
   const double d = core::distance(end.position(), request.goal.position());
   EXPECT_LE(d, 1.0);
-  EXPECT_GT(d, 0.3 + 0.35 - 0.05);         // outside the disc and its inscribed band
-  EXPECT_LT(end.x, 8.0);                   // on the side the robot comes from
+  EXPECT_GT(d, 0.3 + 0.35 - 0.05);  // outside the disc and its inscribed band
+  EXPECT_LT(end.x, 8.0);            // on the side the robot comes from
   EXPECT_DOUBLE_EQ(end.yaw, request.goal.yaw);
   const auto cell = costs.geometry().world_to_cell(end.position());
   ASSERT_TRUE(cell);
