@@ -7,7 +7,7 @@
 # the host lost TPDOs and modules); sanitizer builds are several times slower. The code they
 # run is covered under ASan by the unit tests (launch files, goal sequencer, operator port)
 # and by test/hil/amrd (amrd on vcan).
-if(AMR_SANITIZER)
+if(AMR_SANITIZER STREQUAL "asan" OR AMR_SANITIZER STREQUAL "tsan")
   return()
 endif()
 if(NOT TARGET amrd OR NOT TARGET amr)

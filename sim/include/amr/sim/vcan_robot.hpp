@@ -43,7 +43,6 @@ class VcanRobotBody {
   void start_modules(int rt_priority) {
     modules_->start(std::chrono::milliseconds(2), rt_priority);
   }
-  void stop_modules() { modules_->stop(); }
 
   /// The physics thread only: moves the disc by dt_s at the modules' current wheel speeds.
   void advance(double dt_s) noexcept;
