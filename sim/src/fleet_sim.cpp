@@ -157,13 +157,7 @@ core::Result<Metrics> run_fleet_sim(const Scenario& scenario, const World& world
     }
   }
 
-  MetricsRecorder::Inputs mi;
-  mi.scenario = scenario.name;
-  mi.world = &world.world.costs;
-  mi.prohibition = world.prohibition ? &*world.prohibition : nullptr;
-  mi.lanes = world.lanes ? &*world.lanes : nullptr;
-  mi.regions = world.regions;
-  MetricsRecorder recorder(std::move(mi));
+  MetricsRecorder recorder(metrics_inputs(scenario.name, world));
   RunPictures pictures(world, options.out_dir, options.video);
 
   const core::Nanoseconds t0 = clock.now();

@@ -27,4 +27,14 @@ core::Result<World> load_world(const Scenario& scenario) {
   return w;
 }
 
+MetricsRecorder::Inputs metrics_inputs(const std::string& scenario_name, const World& world) {
+  MetricsRecorder::Inputs in;
+  in.scenario = scenario_name;
+  in.world = &world.world.costs;
+  in.prohibition = world.prohibition ? &*world.prohibition : nullptr;
+  in.lanes = world.lanes ? &*world.lanes : nullptr;
+  in.regions = world.regions;
+  return in;
+}
+
 }  // namespace amr::sim

@@ -273,13 +273,7 @@ core::Result<Metrics> run_world_only(const Scenario& scenario, const World& worl
     std::this_thread::sleep_for(100ms);
   }
 
-  MetricsRecorder::Inputs mi;
-  mi.scenario = scenario.name;
-  mi.world = &world.world.costs;
-  mi.prohibition = world.prohibition ? &*world.prohibition : nullptr;
-  mi.lanes = world.lanes ? &*world.lanes : nullptr;
-  mi.regions = world.regions;
-  MetricsRecorder recorder(std::move(mi));
+  MetricsRecorder recorder(metrics_inputs(scenario.name, world));
   RunPictures pictures(world, options.out_dir, options.video && options.pictures);
 
   const SteadyTime t0 = std::chrono::steady_clock::now();

@@ -6,6 +6,7 @@
 #include "amr/core/grid.hpp"
 #include "amr/core/region.hpp"
 #include "amr/costmap/map_io.hpp"
+#include "amr/sim/metrics.hpp"
 #include "amr/sim/scenario.hpp"
 
 namespace amr::sim {
@@ -20,5 +21,8 @@ struct World {
 
 /// Loads the scenario's world, prohibition and lane masks. Errors name the file.
 core::Result<World> load_world(const Scenario& scenario);
+
+/// What the metrics judge a run of `scenario_name` in `world` by (borrows from `world`).
+MetricsRecorder::Inputs metrics_inputs(const std::string& scenario_name, const World& world);
 
 }  // namespace amr::sim
