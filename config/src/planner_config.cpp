@@ -19,6 +19,12 @@ void read_section(MapReader& r, PlannerConfig& c) {
       .field("ticket_request_distance_m", c.ticket_request_distance_m, non_negative)
       .field("stop_tolerance_m", c.stop_tolerance_m, positive)
       .field("goal_tolerance_m", c.goal_tolerance_m, non_negative);
+  r.field("goal_timeout_s", c.goal_timeout_s, non_negative);
+  auto progress = r.section("progress_checker");
+  progress.field("required_movement_radius_m", c.progress_checker.required_movement_radius_m,
+                 positive)
+      .field("movement_time_allowance_s", c.progress_checker.movement_time_allowance_s, positive);
+  progress.finish();
   auto rec = r.section("recovery");
   rec.field("max_tries", c.recovery.max_tries, in_range(0, 100))
       .field("rotate_angle_rad", c.recovery.rotate_angle_rad, non_negative)

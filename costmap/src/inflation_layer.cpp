@@ -135,6 +135,9 @@ CellWindow InflationLayer::refresh_sources(const UpdateContext& ctx, const CellW
     std::fill_n(row_.begin(), n, std::uint8_t{0});
     const CellWindow row{w.x0, y, w.x1, y + 1};
     for (const Layer* layer : ctx.below) {
+      if (!layer->body_obstacle()) {
+        continue;
+      }
       layer->costs().for_each_run(row, [&](int, int x, const std::uint8_t* p, int count) {
         std::uint8_t* dst = row_.data() + (x - w.x0);
         for (int i = 0; i < count; ++i) {
@@ -251,6 +254,9 @@ void InflationLayer::inflate(const UpdateContext& ctx, const CellWindow& window)
   std::fill(sources_.begin(), sources_.begin() + static_cast<std::ptrdiff_t>(s.cell_count()), 0);
   std::fill(out_.begin(), out_.begin() + static_cast<std::ptrdiff_t>(s.cell_count()), 0);
   for (const Layer* layer : ctx.below) {
+    if (!layer->body_obstacle()) {
+      continue;
+    }
     layer->costs().for_each_run(s, [&](int y, int x, const std::uint8_t* p, int n) {
       std::uint8_t* dst = sources_.data() + at(x - s.x0, y - s.y0);
       for (int i = 0; i < n; ++i) {

@@ -11,6 +11,40 @@ LayeredCostmap::LayeredCostmap(CostmapOptions options)
   snapshots_.reset(geometry_);
 }
 
+void LayeredCostmap::order_layers() {
+  // Start-up only. Stable: layers keep their listed order, except that a layer reading the
+  // body obstacles moves behind the last body_obstacle() layer.
+  std::vector<Layer*> sources;
+  std::vector<Layer*> readers;
+  std::vector<Layer*> ordered;
+  std::size_t last_source = 0;
+  for (std::size_t i = 0; i < layers_.size(); ++i) {
+    if (layers_[i]->body_obstacle()) {
+      last_source = i + 1;
+    }
+  }
+  for (std::size_t i = 0; i < layers_.size(); ++i) {
+    Layer* l = layers_[i];
+    if (l->reads_body_obstacles() && i < last_source) {
+      readers.push_back(l);
+      continue;
+    }
+    ordered.push_back(l);
+    if (i + 1 == last_source) {
+      ordered.insert(ordered.end(), readers.begin(), readers.end());
+      readers.clear();
+    }
+  }
+  ordered.insert(ordered.end(), readers.begin(), readers.end());
+  layers_ = std::move(ordered);
+  const std::size_t heading = static_cast<std::size_t>(std::count_if(
+      layers_.begin(), layers_.end(), [](const Layer* l) { return l->heading_dependent(); }));
+  if ((heading > 0) != (heading_layers_ > 0)) {
+    snapshots_.reset(geometry_, heading > 0);
+  }
+  heading_layers_ = heading;
+}
+
 core::Status LayeredCostmap::set_robot_pose(const core::Pose2& pose, double radius_m,
                                             core::Nanoseconds stamp) {
   if (auto s = check_pose(pose, "robot pose"); !s) {
@@ -76,36 +110,58 @@ CellWindow LayeredCostmap::window_since(std::uint64_t version) const noexcept {
   return w;
 }
 
-void LayeredCostmap::compose(core::Grid<std::uint8_t>& out,
-                             const CellWindow& window) const noexcept {
+void LayeredCostmap::compose(CostmapSnapshot& out, const CellWindow& window) const noexcept {
   const CellWindow w = window.clipped(geometry_.width, geometry_.height);
   if (w.empty()) {
     return;
   }
-  std::uint8_t* base = out.data();
+  const bool split = heading_layers_ > 0;
+  // Without a heading-dependent layer the master is built in place; with one, the other
+  // layers go into the heading-free grid first and the master is that plus the lane rule.
+  std::uint8_t* base = split ? out.heading_free_.data() : out.costs_.data();
+  std::uint8_t* master = out.costs_.data();
   const auto stride = static_cast<std::size_t>(geometry_.width);
-  if (layers_.empty()) {
-    for (int y = w.y0; y < w.y1; ++y) {
-      std::memset(base + static_cast<std::size_t>(y) * stride + static_cast<std::size_t>(w.x0), 0,
-                  static_cast<std::size_t>(w.x1 - w.x0));
-    }
-    return;
-  }
-  // Row by row, every layer in turn: the master row stays in L1, so memory traffic is one read
-  // per layer cell and one write per master cell.
+  const auto n_row = static_cast<std::size_t>(w.x1 - w.x0);
+  const auto max_into = [](std::uint8_t* row, const Layer& layer, const CellWindow& r) {
+    layer.costs().for_each_run(r, [row](int, int x, const std::uint8_t* p, int n) {
+      std::uint8_t* d = row + x;
+      for (int i = 0; i < n; ++i) {
+        d[i] = std::max(d[i], p[i]);
+      }
+    });
+  };
+  // Row by row, every layer in turn: the row stays in L1, so memory traffic is one read per
+  // layer cell and one write per master cell.
   for (int y = w.y0; y < w.y1; ++y) {
     const CellWindow row{w.x0, y, w.x1, y + 1};
-    std::uint8_t* dst_row = base + static_cast<std::size_t>(y) * stride;
-    layers_.front()->costs().for_each_run(row, [dst_row](int, int x, const std::uint8_t* p, int n) {
-      std::memcpy(dst_row + x, p, static_cast<std::size_t>(n));
-    });
-    for (std::size_t l = 1; l < layers_.size(); ++l) {
-      layers_[l]->costs().for_each_run(row, [dst_row](int, int x, const std::uint8_t* p, int n) {
-        std::uint8_t* d = dst_row + x;
-        for (int i = 0; i < n; ++i) {
-          d[i] = std::max(d[i], p[i]);
-        }
-      });
+    const std::size_t offset = static_cast<std::size_t>(y) * stride;
+    std::uint8_t* base_row = base + offset;
+    bool first = true;
+    for (const Layer* layer : layers_) {
+      if (layer->heading_dependent()) {
+        continue;
+      }
+      if (first) {
+        first = false;
+        layer->costs().for_each_run(row, [base_row](int, int x, const std::uint8_t* p, int n) {
+          std::memcpy(base_row + x, p, static_cast<std::size_t>(n));
+        });
+      } else {
+        max_into(base_row, *layer, row);
+      }
+    }
+    if (first) {
+      std::memset(base_row + w.x0, 0, n_row);
+    }
+    if (!split) {
+      continue;
+    }
+    std::uint8_t* master_row = master + offset;
+    std::memcpy(master_row + w.x0, base_row + w.x0, n_row);
+    for (const Layer* layer : layers_) {
+      if (layer->heading_dependent()) {
+        max_into(master_row, *layer, row);
+      }
     }
   }
 }
@@ -172,9 +228,12 @@ bool LayeredCostmap::update(core::Nanoseconds now) {
     // are recomposed whole (region and lane layers redraw the whole window on a move anyway,
     // and composition reads each layer cell once).
     slot->costs_.set_origin(geometry_.origin);
+    if (slot->has_heading_free_) {
+      slot->heading_free_.set_origin(geometry_.origin);
+    }
     region = CellWindow::full(geometry_.width, geometry_.height);
   }
-  compose(slot->costs_, region);
+  compose(*slot, region);
   slot->version_ = version_;
   slot->newest_input_ = newest_input_;
   snapshots_.publish();

@@ -23,9 +23,12 @@ void SnapshotHandle::release() noexcept {
   }
 }
 
-void SnapshotBuffer::reset(const core::GridGeometry& geometry) {
+void SnapshotBuffer::reset(const core::GridGeometry& geometry, bool heading_free) {
   for (auto& s : slots_) {
     s.costs_ = core::Grid<std::uint8_t>(geometry, 0);
+    s.heading_free_ =
+        heading_free ? core::Grid<std::uint8_t>(geometry, 0) : core::Grid<std::uint8_t>();
+    s.has_heading_free_ = heading_free;
     s.version_ = 0;
     s.newest_input_ = core::Nanoseconds{0};
   }

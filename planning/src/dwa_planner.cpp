@@ -61,6 +61,8 @@ std::string_view to_string(Rejection reason) noexcept {
       return "end where the path or goal cannot be reached";
     case Rejection::not_moving:
       return "do not move";
+    case Rejection::against_lane:
+      return "travel against a lane";
   }
   return "unknown";
 }
@@ -307,6 +309,15 @@ bool DwaPlanner::score(const DwaInput& input, Sample s, bool near_goal, bool ali
   terms = CriticTerms{};
   core::Cell last{-1, -1};
   core::Cell cell{};
+  const core::Grid<std::uint16_t>* lanes = input.lanes;
+  const core::Cell start_cell{static_cast<int>(std::floor(start.x)),
+                              static_cast<int>(std::floor(start.y))};
+  const int start_centre = geo.in_bounds(start_cell) ? costs.at(start_cell) : 0;
+  const bool start_trapped =
+      geo.in_bounds(start_cell) && start_centre != core::kUnknownCost &&
+      (start_centre >= core::kInscribedCost ||
+       cached_footprint_cost(costs, start_cell) >= core::kLethalCost);
+  const bool moving = std::abs(s.v) > 1e-9;  // any translation travels somewhere
   for (int k = 0; k < steps; ++k) {
     x += step * c;
     y += step * sn;
@@ -325,15 +336,32 @@ bool DwaPlanner::score(const DwaInput& input, Sample s, bool near_goal, bool ali
     if (centre == core::kUnknownCost) {
       return reject(Rejection::unknown);
     }
-    if (centre >= core::kInscribedCost) {
-      return reject(Rejection::collision);
-    }
     const int footprint = cached_footprint_cost(costs, cell);
-    if (footprint >= core::kLethalCost) {
+    // Escape: a robot already too close to something (pushed by a recovery, a robot that came
+    // near) may move within its own footprint as long as it gets no closer; anything else
+    // would reject every trajectory and leave it standing there.
+    const bool escaping = start_trapped && centre <= start_centre && centre < core::kLethalCost &&
+                          geo.resolution_m * std::hypot(x - start.x, y - start.y) <= robot_radius_m_;
+    if (!escaping && (centre >= core::kInscribedCost || footprint >= core::kLethalCost)) {
       return reject(Rejection::collision);
     }
-    terms.obstacle = std::max(terms.obstacle, static_cast<double>(footprint));
+    terms.obstacle = std::max(terms.obstacle, static_cast<double>(std::min(footprint, static_cast<int>(core::kInscribedCost))));
+    if (lanes != nullptr && moving) {
+      const core::Vec2 world = geo.cell_center(cell);
+      const auto lc = lanes->geometry().world_to_cell(world);
+      if (lc) {
+        // Direction of travel of this step: the heading, or its opposite when reversing.
+        const double heading = std::atan2(sn, c) + geo.origin.yaw + (s.v < 0.0 ? core::kPi : 0.0);
+        const std::uint8_t lane_cost = core::lane_pixel_cost(heading, lanes->at(*lc), input.lane_rule);
+        if (lane_cost >= core::kLethalCost) {
+          return reject(Rejection::against_lane);
+        }
+        terms.lane = std::max(terms.lane, static_cast<double>(
+                                              std::min<int>(lane_cost, core::kLethalCost - 1)));
+      }
+    }
   }
+  terms.obstacle = std::max(terms.obstacle, terms.lane);
   const double end_yaw = std::atan2(sn, c) + geo.origin.yaw;
   const double res = geo.resolution_m;
   if (near_goal) {

@@ -16,6 +16,10 @@ std::string_view to_string(NodeState state) noexcept {
       return "dwelling";
     case NodeState::recovering:
       return "recovering";
+    case NodeState::waiting_for_robot:
+      return "waiting_for_robot";
+    case NodeState::waiting_for_route:
+      return "waiting_for_route";
     case NodeState::failed:
       return "failed";
     case NodeState::stopped:

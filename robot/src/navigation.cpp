@@ -68,6 +68,29 @@ bool RobotNode::make_plan(const core::Pose2& from, const core::Pose2& goal) {
       status = planner_.plan(request, plan_);
     }
   }
+  goal_unreachable_ = status == planning::PlanStatus::goal_outside_map;
+  if (status == planning::PlanStatus::no_path || status == planning::PlanStatus::goal_blocked) {
+    // Blocked for now, or for good? Judged on what cannot move: a route that exists on the
+    // static map with keep-outs (and lanes) is only blocked by robots, a held region's
+    // holder or a new obstacle, and the robot waits for it; one that does not exist fails.
+    refresh_static(core::Nanoseconds{0});
+    const costmap::SnapshotHandle fixed = static_.costmap->acquire();
+    if (fixed && fixed->version() > 0) {
+      planning::PlanRequest check = request;
+      check.start = from;
+      check.costs = &fixed->costs();
+      planning::PlanStatus fixed_status = planner_.plan(check, static_plan_);
+      if (fixed_status == planning::PlanStatus::no_path) {
+        if (const auto escape = nearest_traversable(fixed->costs(), from, 0.6)) {
+          check.start = *escape;
+          fixed_status = planner_.plan(check, static_plan_);
+        }
+      }
+      goal_unreachable_ = fixed_status == planning::PlanStatus::no_path ||
+                          fixed_status == planning::PlanStatus::goal_blocked ||
+                          fixed_status == planning::PlanStatus::goal_outside_map;
+    }
+  }
   replan_result_ = status;
   if (status != planning::PlanStatus::ok) {
     // Clear-costmap recovery: lidar marks the robot cannot see again (another robot that
@@ -87,6 +110,69 @@ bool RobotNode::make_plan(const core::Pose2& from, const core::Pose2& goal) {
   return true;
 }
 
+void RobotNode::refresh_static(core::Nanoseconds now) {
+  if (static_dirty_) {
+    static_dirty_ = false;
+    static_.costmap->invalidate_master();
+  }
+  (void)static_.costmap->update(now);
+}
+
+std::string RobotNode::robot_blocking(const core::Pose2& pose) const {
+  // The robot nearest to us whose disc comes within a body width of the path over the next
+  // few metres: the one we wait for.
+  const FleetView view = fleet_view_.read();
+  const double reach = options_.config.planning.recovery.blocked_lookahead_m;
+  const double own =
+      options_.config.costmap.robot_radius_m + options_.config.costmap.footprint_padding_m;
+  std::string best;
+  double best_d = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < view.count; ++i) {
+    const FleetView::Entry& e = view.robots[i];
+    const double d = std::hypot(e.pose.x - pose.x, e.pose.y - pose.y);
+    if (d > reach + e.radius_m || d >= best_d) {
+      continue;
+    }
+    bool near_path = local_path_.empty();
+    for (const core::Pose2& p : local_path_) {
+      if (std::hypot(p.x - e.pose.x, p.y - e.pose.y) <= e.radius_m + own) {
+        near_path = true;
+        break;
+      }
+    }
+    if (near_path) {
+      best_d = d;
+      best.assign(e.id.data());
+    }
+  }
+  return best;
+}
+
+std::optional<double> RobotNode::preferred_heading(const core::Pose2& pose) const {
+  if (have_plan_ && !plan_.poses.empty()) {
+    // The plan about a metre ahead of where the robot is along it.
+    for (std::size_t i = plan_cursor_; i < plan_.poses.size(); ++i) {
+      const core::Pose2& p = plan_.poses[i];
+      if (std::hypot(p.x - pose.x, p.y - pose.y) >= 1.0) {
+        return std::atan2(p.y - pose.y, p.x - pose.x);
+      }
+    }
+    const core::Pose2& last = plan_.poses.back();
+    if (std::hypot(last.x - pose.x, last.y - pose.y) > 0.1) {
+      return std::atan2(last.y - pose.y, last.x - pose.x);
+    }
+  }
+  if (lanes_) {
+    if (const auto c = lanes_->geometry().world_to_cell(pose.position())) {
+      const std::uint16_t pixel = lanes_->at(*c);
+      if (pixel <= core::kMaxLanePixel) {
+        return core::lane_pixel_to_rad(pixel);
+      }
+    }
+  }
+  return std::nullopt;
+}
+
 bool RobotNode::rear_blocked(const core::Grid<std::uint8_t>& costs, const core::Pose2& pose) {
   // The centre line behind the robot over the back-up distance (plus a cell): backing up is
   // blind for the DWA, so the recovery step is cut short before the footprint meets anything.
@@ -98,6 +184,23 @@ bool RobotNode::rear_blocked(const core::Grid<std::uint8_t>& costs, const core::
   }
   return planning::path_blocked(costs, rear_path_, 0, reach + 1.0,
                                 options_.config.planning.lethal_cost);
+}
+
+void RobotNode::fail_step(core::Nanoseconds now, const planning::NavDecision& d) {
+  ++failed_steps_;
+  state_ = NodeState::failed;
+  const MissionStep& step = mission_[step_];
+  last_problem_ = "gave up on the goal (" + std::to_string(step.goal.x) + ", " +
+                  std::to_string(step.goal.y) + "): " + std::string(planning::to_string(d.fail));
+  next_step(now);
+}
+
+NodeState RobotNode::waiting_state(const planning::NavDecision& d, const core::Pose2& pose) {
+  if (d.state != planning::NavState::waiting) {
+    return NodeState::recovering;
+  }
+  waiting_for_ = robot_blocking(pose);
+  return waiting_for_.empty() ? NodeState::waiting_for_route : NodeState::waiting_for_robot;
 }
 
 void RobotNode::next_step(core::Nanoseconds now) {
@@ -143,10 +246,14 @@ void RobotNode::run_mission(core::Nanoseconds now, const core::Pose2& pose,
     step_started_ = true;
     was_held_back_ = false;
     have_plan_ = false;
+    goal_unreachable_ = false;
     next_plan_try_ = now;
+    const double timeout = options_.config.planning.goal_timeout_s;
+    step_deadline_ = timeout > 0.0 ? now + core::from_seconds(timeout) : core::Nanoseconds{0};
     dwa_.reset();
     recovery_.reset();
   }
+  const bool deadline_passed = step_deadline_.count() > 0 && now >= step_deadline_;
   const double time_s = core::to_seconds(now);
   // A plan to a stand-in for a blocked goal (another robot stands on it): plan again every
   // second, so the route reaches the real goal once it is free.
@@ -168,14 +275,15 @@ void RobotNode::run_mission(core::Nanoseconds now, const core::Pose2& pose,
     tick.time_s = time_s;
     tick.pose = pose;
     tick.replan = std::exchange(replan_result_, std::nullopt);
+    tick.goal_unreachable = goal_unreachable_;
+    tick.deadline_passed = deadline_passed;
+    tick.preferred_yaw = preferred_heading(pose);
     const planning::NavDecision d = recovery_.update(tick);
     if (d.state == planning::NavState::failed) {
-      ++failed_steps_;
-      state_ = NodeState::failed;
-      next_step(now);
+      fail_step(now, d);
       return;
     }
-    state_ = d.use_dwa ? NodeState::planning : NodeState::recovering;
+    state_ = d.use_dwa ? NodeState::planning : waiting_state(d, pose);
     command(now, d.use_dwa ? core::Twist2{} : d.cmd);
     return;
   }
@@ -228,41 +336,56 @@ void RobotNode::run_mission(core::Nanoseconds now, const core::Pose2& pose,
     command(now, {});
     return;
   }
+  // The lane rule is applied by the DWA along each rollout's direction (the master prices
+  // every lane cell from the current yaw, which would wall in a robot turned against its lane).
+  const core::Grid<std::uint8_t>& local_costs = snapshot->heading_free_costs();
   planning::DwaInput input;
   input.pose = pose;
   input.velocity = velocity;
-  input.costs = &snapshot->costs();
+  input.costs = &local_costs;
   input.path = local_path_;
+  if (lanes_) {
+    input.lanes = &*lanes_;
+    input.lane_rule = costmap::lane_rule_of(options_.config.costmap);
+  }
   const planning::DwaResult result = dwa_.compute(input);
   last_dwa_ = result.status;
 
   planning::NavTick tick;
   tick.time_s = time_s;
   tick.pose = pose;
-  tick.path_blocked = planning::path_blocked(snapshot->costs(), local_path_, 0,
+  tick.path_blocked = planning::path_blocked(local_costs, local_path_, 0,
                                              options_.config.planning.recovery.blocked_lookahead_m,
                                              options_.config.planning.lethal_cost);
   tick.dwa = result.status;
   tick.replan = std::exchange(replan_result_, std::nullopt);
-  tick.rear_blocked = rear_blocked(snapshot->costs(), pose);
+  tick.rear_blocked = rear_blocked(local_costs, pose);
+  const bool waiting = decision.state != planning::RegionEntryState::clear;
+  // Standing before a region on purpose, or at the stand-in of an occupied goal: not stuck.
+  tick.holding = (waiting && distance(pose, decision.target) < 0.5) ||
+                 (plan_.goal_substituted && result.status == planning::DwaStatus::goal_reached);
+  tick.deadline_passed = deadline_passed;
+  tick.preferred_yaw = preferred_heading(pose);
   const planning::NavDecision d = recovery_.update(tick);
   if (d.state == planning::NavState::failed) {
-    ++failed_steps_;
-    state_ = NodeState::failed;
-    last_problem_ = "gave up on the goal: " + planning::describe(result);
-    next_step(now);
+    fail_step(now, d);
     return;
+  }
+  if (d.stuck) {
+    last_problem_ = "no progress for " +
+                    std::to_string(options_.config.planning.progress_checker
+                                       .movement_time_allowance_s) +
+                    " s: " + planning::describe(result);
   }
   if (d.request_replan) {
     have_plan_ = false;
     next_plan_try_ = now;
   }
   if (!d.use_dwa) {
-    state_ = NodeState::recovering;
+    state_ = waiting_state(d, pose);
     command(now, d.cmd);
     return;
   }
-  const bool waiting = decision.state != planning::RegionEntryState::clear;
   if (result.status == planning::DwaStatus::goal_reached) {
     command(now, result.cmd);
     if (!waiting && plan_.goal_substituted) {

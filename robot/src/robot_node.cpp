@@ -17,6 +17,15 @@ config::CostmapConfig global_layers(config::CostmapConfig c) {
   return c;
 }
 
+// The static route check: what cannot move (map, keep-outs) and its inflation. Robots,
+// sensed obstacles and held regions are temporary and stay out.
+config::CostmapConfig static_layers(config::CostmapConfig c) {
+  std::erase_if(c.layers, [](const std::string& l) {
+    return l != "static" && l != "prohibition" && l != "inflation";
+  });
+  return c;
+}
+
 // The footprint the robot plans with (inscribed radius, DWA) is the padded one.
 config::CostmapConfig local_layers(config::CostmapConfig c, const std::vector<std::string>& l) {
   if (!l.empty()) {
@@ -59,6 +68,9 @@ RobotNode::RobotNode(RobotNodeOptions options, firmware_if::WheelModuleDriver& d
           map.grid.geometry(), false, options_.robot_id)),
       local_(costmap::build_costmap(local_layers(options_.config.costmap, options_.layers),
                                     map.grid.geometry(), true, options_.robot_id)),
+      static_(costmap::build_costmap(
+          static_layers(global_layers(local_layers(options_.config.costmap, options_.layers))),
+          map.grid.geometry(), false, options_.robot_id)),
       client_(std::make_unique<traffic::RegionClient>(
           traffic::RegionClientConfig{options_.robot_id, options_.priority,
                                       core::from_seconds(1.0)},
@@ -69,9 +81,9 @@ RobotNode::RobotNode(RobotNodeOptions options, firmware_if::WheelModuleDriver& d
           options_.config.planning.ticket_request_distance_m,
           options_.config.planning.stop_tolerance_m,
           [this](const std::string& region_id) { pending_region_requests_.push_back(region_id); }),
-      recovery_(options_.config.planning.recovery) {
+      recovery_(options_.config.planning.recovery, options_.config.planning.progress_checker) {
   const core::Nanoseconds stamp{map.stamp_ns};
-  for (auto* built : {&global_, &local_}) {
+  for (auto* built : {&global_, &local_, &static_}) {
     if (built->layers.static_layer != nullptr) {
       (void)built->layers.static_layer->set_map(map.grid, stamp);
     }
@@ -169,9 +181,18 @@ void RobotNode::note_comm_problem(std::string problem) {
 }
 
 void RobotNode::feed_fleet(const std::vector<comm::FleetEntry>& fleet, core::Nanoseconds now) {
+  FleetView view;
   for (const auto& entry : fleet) {
     if (entry.pose.robot_id == options_.robot_id || !entry.alive) {
       continue;  // a lost robot's last pose fades out in the fleet layer
+    }
+    if (view.count < FleetView::kMax) {
+      FleetView::Entry& e = view.robots[view.count++];
+      const std::size_t n = std::min(entry.pose.robot_id.size(), e.id.size() - 1);
+      std::copy_n(entry.pose.robot_id.data(), n, e.id.data());
+      e.pose = entry.pose.pose;
+      e.radius_m = entry.pose.radius_m;
+      e.speed_m_s = std::abs(entry.pose.twist.v);
     }
     costmap::RobotPose p;
     p.id = costmap::RobotId::from(entry.pose.robot_id);
@@ -184,12 +205,13 @@ void RobotNode::feed_fleet(const std::vector<comm::FleetEntry>& fleet, core::Nan
       }
     }
   }
+  fleet_view_.write(view);
 }
 
 std::string RobotNode::feed_prohibition(const core::Grid<std::uint8_t>& mask,
                                         core::Nanoseconds now) {
   std::string problem;
-  for (auto* built : {&global_, &local_}) {
+  for (auto* built : {&global_, &local_, &static_}) {
     if (built->layers.prohibition != nullptr) {
       if (auto s = built->layers.prohibition->set_mask(mask, now); !s) {
         problem = "prohibition mask rejected: " + s.error().message;
@@ -272,7 +294,8 @@ void RobotNode::apply_inbox(core::Nanoseconds now) {
     }
   }
   if (in.map) {
-    for (auto* built : {&global_, &local_}) {
+    static_dirty_ = true;
+    for (auto* built : {&global_, &local_, &static_}) {
       if (built->layers.static_layer != nullptr) {
         if (auto s = built->layers.static_layer->set_map(in.map->grid, now); !s) {
           last_problem_ = "map rejected: " + s.error().message;
@@ -282,6 +305,7 @@ void RobotNode::apply_inbox(core::Nanoseconds now) {
     have_plan_ = false;
   }
   if (in.prohibition_mask) {
+    static_dirty_ = true;
     if (!in.prohibition_mask_fed) {
       if (std::string problem = feed_prohibition(in.prohibition_mask->grid, now);
           !problem.empty()) {
@@ -420,10 +444,14 @@ void RobotNode::plan_cycle(core::Nanoseconds now) {
   s.step = step_;
   s.steps = mission_.size();
   s.mission_done = step_ >= mission_.size();
-  s.waiting_for = state_ == NodeState::waiting_for_region ? waiting_for_ : std::string();
+  s.waiting_for =
+      state_ == NodeState::waiting_for_region || state_ == NodeState::waiting_for_robot
+          ? waiting_for_
+          : std::string();
   s.safety = out.state;
   s.stop_reason = out.reason;
   s.failed_steps = failed_steps_;
+  s.stuck_events = recovery_.stuck_count();
   s.last_problem = last_problem_;
   s.local_planner = std::string(planning::to_string(last_dwa_));
   const std::lock_guard lock(status_mutex_);

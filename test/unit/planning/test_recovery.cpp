@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <vector>
+
 #include "amr/core/cost_values.hpp"
 #include "amr/test_support/alloc_counter.hpp"
 #include "test_costmaps.hpp"
@@ -22,7 +25,8 @@ config::PlannerConfig::Recovery params() {
 
 /// Drives the supervisor's own recovery commands with a unicycle at 10 Hz until it asks for a
 /// replan; returns the decision that asked.
-NavDecision run_step(RecoverySupervisor& s, NavTick& tick, RecoveryStep expected) {
+NavDecision run_step_in(RecoverySupervisor& s, NavTick& tick, RecoveryStep expected,
+                        NavState state) {
   NavDecision d;
   for (int i = 0; i < 400; ++i) {
     tick.time_s += 0.1;
@@ -30,7 +34,7 @@ NavDecision run_step(RecoverySupervisor& s, NavTick& tick, RecoveryStep expected
     if (d.request_replan) {
       return d;
     }
-    EXPECT_EQ(d.state, NavState::recovering);
+    EXPECT_EQ(d.state, state);
     EXPECT_EQ(d.step, expected);
     EXPECT_FALSE(d.use_dwa);
     tick.pose.yaw += d.cmd.w * 0.1;
@@ -38,6 +42,10 @@ NavDecision run_step(RecoverySupervisor& s, NavTick& tick, RecoveryStep expected
   }
   ADD_FAILURE() << "recovery step never finished";
   return d;
+}
+
+NavDecision run_step(RecoverySupervisor& s, NavTick& tick, RecoveryStep expected) {
+  return run_step_in(s, tick, expected, NavState::recovering);
 }
 
 TEST(RecoverySupervisor, BlockedPathReplansAndResumes) {
@@ -61,7 +69,7 @@ TEST(RecoverySupervisor, BlockedPathReplansAndResumes) {
   EXPECT_EQ(d.tries, 0);
 }
 
-TEST(RecoverySupervisor, RotatesBacksUpWaitsThenReportsFailure) {
+TEST(RecoverySupervisor, RotatesBacksUpWaitsThenWaitsInsteadOfGivingUp) {
   RecoverySupervisor s(params());
   NavTick tick;
   tick.dwa = DwaStatus::no_admissible_trajectory;
@@ -86,12 +94,113 @@ TEST(RecoverySupervisor, RotatesBacksUpWaitsThenReportsFailure) {
     }
     tick.replan = PlanStatus::no_path;
   }
+  // Every try used up: the robot does not give up (a blocked route is temporary in a fleet),
+  // it waits, re-planning after each wait, with a back-up every third step.
+  std::vector<RecoveryStep> waits;
+  for (int k = 0; k < 6; ++k) {
+    NavDecision d = s.update(tick);
+    ASSERT_EQ(d.state, NavState::waiting) << k;
+    EXPECT_EQ(d.tries, 3);
+    tick.replan.reset();
+    waits.push_back(d.step);
+    d = run_step_in(s, tick, d.step, NavState::waiting);
+    EXPECT_EQ(d.state, NavState::replanning);
+    tick.replan = PlanStatus::no_path;
+  }
+  EXPECT_EQ(waits, (std::vector<RecoveryStep>{RecoveryStep::wait, RecoveryStep::wait,
+                                               RecoveryStep::back_up, RecoveryStep::wait,
+                                               RecoveryStep::wait, RecoveryStep::rotate}));
+  // A plan that works ends the waiting.
+  tick.replan = PlanStatus::ok;
+  EXPECT_EQ(s.update(tick).state, NavState::following);
+}
+
+TEST(RecoverySupervisor, AnUnreachableGoalFailsAtOnce) {
+  RecoverySupervisor s(params());
+  NavTick tick;
+  tick.path_blocked = true;
+  ASSERT_TRUE(s.update(tick).request_replan);
+  tick.replan = PlanStatus::no_path;
+  tick.goal_unreachable = true;
   const NavDecision d = s.update(tick);
   EXPECT_EQ(d.state, NavState::failed);
+  EXPECT_EQ(d.fail, FailReason::unreachable);
   EXPECT_EQ(d.cmd, core::Twist2{});
+  tick.goal_unreachable = false;
   EXPECT_EQ(s.update(tick).state, NavState::failed);  // stays until reset
   s.reset();
   EXPECT_EQ(s.update(NavTick{}).state, NavState::following);
+}
+
+TEST(RecoverySupervisor, TheDeadlineFailsTheGoalEvenWhileWaiting) {
+  RecoverySupervisor s(params());
+  NavTick tick;
+  tick.path_blocked = true;
+  s.update(tick);
+  tick.replan = PlanStatus::no_path;
+  ASSERT_EQ(s.update(tick).state, NavState::recovering);
+  tick.replan.reset();
+  tick.deadline_passed = true;
+  const NavDecision d = s.update(tick);
+  EXPECT_EQ(d.state, NavState::failed);
+  EXPECT_EQ(d.fail, FailReason::deadline);
+}
+
+TEST(RecoverySupervisor, NoProgressStartsARecoveryStep) {
+  // A robot "driving" at 0.01 rad/s on the spot: the DWA says ok, the path is clear, and it
+  // goes nowhere. After the allowance (10 s) recovery starts.
+  config::PlannerConfig::ProgressChecker progress;
+  progress.required_movement_radius_m = 0.5;
+  progress.movement_time_allowance_s = 10.0;
+  RecoverySupervisor s(params(), progress);
+  NavTick tick;
+  NavDecision d;
+  for (int i = 0; i <= 100; ++i) {
+    tick.time_s = 0.1 * i;
+    tick.pose.yaw += 0.001;
+    d = s.update(tick);
+    ASSERT_EQ(d.state, NavState::following) << tick.time_s;
+  }
+  tick.time_s = 10.2;
+  d = s.update(tick);
+  EXPECT_TRUE(d.stuck);
+  EXPECT_EQ(d.state, NavState::recovering);
+  EXPECT_EQ(s.stuck_count(), 1U);
+}
+
+TEST(RecoverySupervisor, ProgressOrHoldingIsNotStuck) {
+  RecoverySupervisor s(params());
+  NavTick tick;
+  for (int i = 0; i <= 400; ++i) {  // 40 s
+    tick.time_s = 0.1 * i;
+    tick.pose.x += 0.02;  // 0.2 m/s: 0.5 m every 2.5 s
+    ASSERT_EQ(s.update(tick).state, NavState::following) << tick.time_s;
+  }
+  tick.holding = true;  // waiting before a region for 60 s
+  for (int i = 0; i <= 600; ++i) {
+    tick.time_s += 0.1;
+    ASSERT_EQ(s.update(tick).state, NavState::following) << tick.time_s;
+  }
+  EXPECT_EQ(s.stuck_count(), 0U);
+}
+
+TEST(RecoverySupervisor, RotatesTowardsThePreferredHeading) {
+  for (const double preferred : {-0.6, 0.6}) {
+    RecoverySupervisor s(params());
+    NavTick tick;
+    tick.path_blocked = true;
+    s.update(tick);
+    tick.replan = PlanStatus::no_path;
+    tick.preferred_yaw = preferred;
+    NavDecision d = s.update(tick);
+    ASSERT_EQ(d.step, RecoveryStep::rotate);
+    tick.replan.reset();
+    d = s.update(tick);
+    EXPECT_GT(d.cmd.w * preferred, 0.0) << preferred;
+    // It stops once it faces the heading, short of the step's full angle (1.0 rad).
+    d = run_step(s, tick, RecoveryStep::rotate);
+    EXPECT_NEAR(tick.pose.yaw, preferred, 0.06);
+  }
 }
 
 TEST(RecoverySupervisor, AFreshPlanTheDwaCannotFollowCountsAsATry) {

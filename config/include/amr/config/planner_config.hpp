@@ -38,8 +38,25 @@ struct PlannerConfig {
   /// and waits at the stand-in meanwhile. 0: a blocked goal fails the plan.
   double goal_tolerance_m = 1.0;
 
+  /// Per-goal deadline [s]: a goal not reached this long after its step started fails with
+  /// "deadline passed". 0 = none: a route blocked by robots, a held region or a new obstacle
+  /// is temporary, so the robot waits, backs off and re-plans for as long as it takes.
+  double goal_timeout_s = 0.0;
+
+  /// Nav2's SimpleProgressChecker: while following a plan, the robot must move
+  /// `required_movement_radius_m` within `movement_time_allowance_s`, else recovery starts
+  /// (a robot "driving" at 0.01 rad/s is stuck). Not while it waits on purpose (for a region,
+  /// at the stand-in of an occupied goal).
+  struct ProgressChecker {
+    double required_movement_radius_m = 0.5;  ///< [m]
+    double movement_time_allowance_s = 10.0;  ///< [s]
+  } progress_checker;
+
   struct Recovery {
-    int max_tries = 3;               ///< recovery steps (rotate, back up, wait, ...) before failure
+    /// Recovery steps (rotate, back up, wait, ...) tried without a plan the DWA can follow
+    /// before the robot settles into waiting (wait, re-plan; a back-up now and then). The
+    /// goal never fails from this; only an unreachable goal or goal_timeout_s fails it.
+    int max_tries = 3;
     double rotate_angle_rad = 1.57;  ///< in-place rotation of the "rotate" step
     double rotate_speed_rad_s = 0.5;   ///< [rad/s]
     double backup_distance_m = 0.25;   ///< [m] straight back of the "back up" step

@@ -8,7 +8,10 @@
 
 namespace amr::costmap {
 
-/// Nav2's inflation: around every lethal cell of the layers below it, cost(d) = 254 at the
+/// Nav2's inflation: around every lethal cell of the body_obstacle() layers (static,
+/// obstacle, prohibition; LayeredCostmap updates this layer after them whatever the listed
+/// order, so a keep-out is inflated like a wall and the planned footprint never overlaps it),
+/// cost(d) = 254 at the
 /// cell itself, 253 for d <= inscribed radius, else 252 * exp(-cost_scaling_factor *
 /// (d - inscribed)) out to `inflation_radius_m` (d = distance between cell centres [m]).
 ///
@@ -35,6 +38,7 @@ class InflationLayer final : public Layer {
 
   void resize(const core::GridGeometry& window) override;
   void on_scrolled(std::span<const CellWindow> exposed) override;
+  bool reads_body_obstacles() const noexcept override { return true; }
   void update_bounds(const UpdateContext& ctx, CellWindow& bounds) override;
   void update_costs(const UpdateContext& ctx, const CellWindow& window) override;
 

@@ -30,6 +30,7 @@ class LaneLayer final : public Layer {
   /// The yaw [rad] the current costs were computed for (NaN before the first computation).
   double computed_yaw() const noexcept { return computed_yaw_; }
 
+  bool heading_dependent() const noexcept override { return true; }
   void update_bounds(const UpdateContext& ctx, CellWindow& bounds) override;
   void update_costs(const UpdateContext& ctx, const CellWindow& window) override;
 

@@ -39,6 +39,19 @@ class Layer {
   Layer& operator=(const Layer&) = delete;
 
   const std::string& name() const noexcept { return name_; }
+  /// True for a layer whose costs depend on this robot's heading (the lane filter): it is in
+  /// the master, but not in the snapshot's heading-free grid, because a local planner scores
+  /// it along each trajectory's own direction of travel instead of the current yaw.
+  virtual bool heading_dependent() const noexcept { return false; }
+  /// True for a layer whose lethal cells are obstacles to the robot's body (static map,
+  /// sensed obstacles, keep-out): the inflation layer grows exactly these, wherever they are
+  /// listed. Lanes (direction rules for the centre), the fleet layer (inflates its own
+  /// discs) and regions (already grown by their margin) are not inflated.
+  virtual bool body_obstacle() const noexcept { return false; }
+  /// True for a layer that derives its costs from the body obstacles (inflation):
+  /// LayeredCostmap updates it after every body_obstacle() layer, whatever the listed order,
+  /// so a keep-out listed after `inflation` is inflated all the same.
+  virtual bool reads_body_obstacles() const noexcept { return false; }
   const LayerGrid& costs() const noexcept { return grid_; }
   /// Stamp of the newest input the layer's costs contain (0 before any input).
   core::Nanoseconds newest_input() const noexcept { return newest_input_; }

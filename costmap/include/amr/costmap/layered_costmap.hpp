@@ -22,8 +22,15 @@ struct CostmapOptions {
   std::string robot_id;  ///< this robot: the fleet layer never draws it
 };
 
-/// The master costmap: enabled layers in order, combined by maximum over the union of their
-/// changed bounds, published as immutable snapshots (SnapshotBuffer).
+/// The master costmap: enabled layers, combined by maximum over the union of their changed
+/// bounds, published as immutable snapshots (SnapshotBuffer). The maximum does not depend on
+/// the order; the one order that matters (inflation grows the body obstacles) is kept by
+/// updating every reads_body_obstacles() layer after all body_obstacle() layers.
+///
+/// When a heading_dependent() layer (the lane filter) is enabled, each snapshot also carries
+/// the maximum of the other layers (heading_free_costs()): the master stays exactly the
+/// paper's composition for the current yaw, and a local planner that scores the lane rule
+/// along each trajectory's own direction reads the heading-free grid instead.
 ///
 /// update() is the compose step (one thread). It is part of the real-time path: after warm-up
 /// it allocates nothing and takes no lock, also while a rolling window moves (the layers
@@ -44,9 +51,13 @@ class LayeredCostmap {
     layer->attach_signal(&signal_);
     owned_.push_back(std::move(layer));
     layers_.push_back(&handle);
+    order_layers();
     return handle;
   }
+  /// The layers in update order (as added, except that inflation follows its sources).
   std::span<Layer* const> layers() const noexcept { return layers_; }
+  /// True when a heading_dependent() layer is enabled (snapshots carry a heading-free grid).
+  bool has_heading_layer() const noexcept { return heading_layers_ > 0; }
 
   /// Input port (one writer thread): this robot's pose (drives the lane filter's yaw, the
   /// rolling window, the prohibition escape). A non-finite pose is rejected; the last good one
@@ -82,9 +93,10 @@ class LayeredCostmap {
     std::uint64_t version = 0;
     CellWindow window{};
   };
+  void order_layers();
   bool follow_robot(const RobotPose& robot, std::array<CellWindow, 2>& exposed);
   CellWindow window_since(std::uint64_t version) const noexcept;
-  void compose(core::Grid<std::uint8_t>& out, const CellWindow& window) const noexcept;
+  void compose(CostmapSnapshot& out, const CellWindow& window) const noexcept;
 
   CostmapOptions options_;
   core::GridGeometry geometry_;
@@ -92,6 +104,7 @@ class LayeredCostmap {
   long long lattice_y_ = 0;
   std::vector<std::unique_ptr<Layer>> owned_;
   std::vector<Layer*> layers_;
+  std::size_t heading_layers_ = 0;
   core::SeqLock<SelfPose> robot_;
   InputSignal signal_;
   SnapshotBuffer snapshots_;

@@ -29,6 +29,7 @@ class ObstacleLayer final : public Layer {
     notify();
   }
 
+  bool body_obstacle() const noexcept override { return true; }
   void update_bounds(const UpdateContext& ctx, CellWindow& bounds) override;
   void update_costs(const UpdateContext& ctx, const CellWindow& window) override;
 

@@ -33,6 +33,7 @@ class ProhibitionLayer final : public Layer {
   core::Status set_mask(core::Grid<std::uint8_t> mask, core::Nanoseconds stamp);
 
   void resize(const core::GridGeometry& window) override;
+  bool body_obstacle() const noexcept override { return true; }
   void update_bounds(const UpdateContext& ctx, CellWindow& bounds) override;
   void update_costs(const UpdateContext& ctx, const CellWindow& window) override;
 

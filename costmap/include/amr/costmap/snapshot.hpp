@@ -14,6 +14,12 @@ class CostmapSnapshot {
  public:
   /// The master costs (the planner reads exactly this), in the master's geometry.
   const core::Grid<std::uint8_t>& costs() const noexcept { return costs_; }
+  /// The maximum of every layer except the heading-dependent ones (the lane filter): what a
+  /// planner that applies the lane rule along each trajectory's direction reads. The master
+  /// itself when no such layer is enabled.
+  const core::Grid<std::uint8_t>& heading_free_costs() const noexcept {
+    return has_heading_free_ ? heading_free_ : costs_;
+  }
   /// 1 for the first composition, +1 for each later one; 0 = nothing published yet.
   std::uint64_t version() const noexcept { return version_; }
   /// Stamp of the newest input (pose, scan, mask, grant, ...) contained in these costs.
@@ -23,6 +29,8 @@ class CostmapSnapshot {
   friend class SnapshotBuffer;
   friend class LayeredCostmap;
   core::Grid<std::uint8_t> costs_;
+  core::Grid<std::uint8_t> heading_free_;
+  bool has_heading_free_ = false;
   std::uint64_t version_ = 0;
   core::Nanoseconds newest_input_{0};
 };
@@ -63,8 +71,9 @@ class SnapshotBuffer {
  public:
   static constexpr std::uint32_t kSlots = 4;
 
-  /// Start-up: every slot gets a grid of `geometry` (allocates).
-  void reset(const core::GridGeometry& geometry);
+  /// Start-up: every slot gets a grid of `geometry` (allocates), and a heading-free grid
+  /// too when `heading_free`.
+  void reset(const core::GridGeometry& geometry, bool heading_free = false);
 
   /// Reader side, any thread: the newest snapshot (version 0 before the first publish).
   SnapshotHandle acquire() noexcept;

@@ -18,6 +18,7 @@ class StaticLayer final : public Layer {
   /// that does not match it; the previous map stays in force.
   core::Status set_map(core::Grid<std::uint8_t> costs, core::Nanoseconds stamp);
 
+  bool body_obstacle() const noexcept override { return true; }
   void update_bounds(const UpdateContext& ctx, CellWindow& bounds) override;
   void update_costs(const UpdateContext& ctx, const CellWindow& window) override;
 

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "amr/config/dwa_config.hpp"
+#include "amr/core/lane_rule.hpp"
 #include "amr/core/grid.hpp"
 #include "amr/core/pose.hpp"
 #include "amr/planning/dwa_window.hpp"
@@ -32,8 +33,9 @@ enum class Rejection {
   unknown,      ///< the centre crosses unknown space
   unreachable,  ///< its end cannot reach the path / goal through free space
   not_moving,   ///< slower than trans_stopped_velocity and min_speed_theta
+  against_lane,  ///< its centre travels against a lane (DwaInput::lanes)
 };
-inline constexpr std::size_t kRejectionCount = 5;
+inline constexpr std::size_t kRejectionCount = 6;
 
 std::string_view to_string(DwaStatus status) noexcept;
 std::string_view to_string(Rejection reason) noexcept;
@@ -48,6 +50,7 @@ struct CriticTerms {
   double oscillation = 0.0;     ///< 1 when it reverses the recent direction of motion
   double prefer_forward = 0.0;  ///< 1 when driving backwards
   double rotate_to_goal = 0.0;  ///< [rad] yaw error at the end, near the goal only
+  double lane = 0.0;            ///< highest lane cost along the trajectory (with DwaInput::lanes)
 };
 
 struct DwaInput {
@@ -55,6 +58,14 @@ struct DwaInput {
   core::Twist2 velocity{};                          ///< current (measured) velocity
   const core::Grid<std::uint8_t>* costs = nullptr;  ///< local costmap window
   std::span<const core::Pose2> path{};  ///< global plan in the costmap frame; back() = goal
+  /// Optional lane mask (directions, any geometry in the same frame). `costs` is then the
+  /// heading-free grid (CostmapSnapshot::heading_free_costs): each trajectory's centre cells
+  /// are priced by `lane_rule` along that trajectory's own direction of travel (backwards
+  /// when reversing). A turn on the spot travels nowhere and pays nothing, so a robot turned
+  /// against its lane (after a recovery, at a corner) can always turn back, where pricing
+  /// from its current yaw made its own cell lethal; travelling against a lane rejects.
+  const core::Grid<std::uint16_t>* lanes = nullptr;
+  core::LaneRule lane_rule{};
 };
 
 struct DwaResult {

@@ -25,7 +25,9 @@ enum class NodeState {
   waiting_for_region,  ///< holding before a region until its ticket is granted
   dwelling,            ///< a dwell step
   recovering,          ///< a recovery step (rotate, back up, wait)
-  failed,              ///< the goal could not be reached; the step was abandoned
+  waiting_for_robot,   ///< the way is blocked by another robot (waiting_for: its id)
+  waiting_for_route,   ///< the route is blocked (an obstacle, robots out of sight): waiting
+  failed,              ///< the goal is unreachable or its deadline passed; step abandoned
   stopped,             ///< the control loop holds the wheels (e-stop, fault, boot)
 };
 

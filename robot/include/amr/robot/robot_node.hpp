@@ -1,5 +1,6 @@
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <limits>
 #include <memory>
@@ -54,10 +55,11 @@ struct RobotStatus {
   std::size_t step = 0;  ///< index of the mission step being executed
   std::size_t steps = 0;
   bool mission_done = false;
-  std::string waiting_for;  ///< region id while waiting_for_region
+  std::string waiting_for;  ///< region id (waiting_for_region) or robot id (waiting_for_robot)
   control::SafetyState safety = control::SafetyState::booting;
   control::StopReason stop_reason = control::StopReason::none;
   std::size_t failed_steps = 0;
+  std::uint64_t stuck_events = 0;  ///< times the progress checker found no progress
   std::string last_problem;   ///< the newest planning / comm problem, for the operator
   std::string local_planner;  ///< the DWA's last status ("ok", "goal_reached", ...)
 };
@@ -146,6 +148,19 @@ class RobotNode {
     core::Pose2 map_from_odom{};
     bool valid = false;
   };
+  /// The other robots as the fleet feed saw them last (fixed size: a SeqLock value), for the
+  /// planning thread's "who blocks me" and yielding decisions.
+  struct FleetView {
+    static constexpr std::size_t kMax = 32;
+    struct Entry {
+      std::array<char, 32> id{};
+      core::Pose2 pose{};
+      double radius_m = 0.0;
+      double speed_m_s = 0.0;
+    };
+    std::array<Entry, kMax> robots{};
+    std::size_t count = 0;
+  };
 
   void apply_inbox(core::Nanoseconds now);
   // Shared by apply_inbox() (planning thread) and ListenerFeed (comm thread); each input port
@@ -165,9 +180,20 @@ class RobotNode {
   void update_grants(core::Nanoseconds now);
   void run_mission(core::Nanoseconds now, const core::Pose2& pose, const core::Twist2& velocity);
   bool make_plan(const core::Pose2& from, const core::Pose2& goal);
+  /// Planning thread: the static route check's costmap (map, keep-outs, inflation) after a
+  /// map or keep-out change.
+  void refresh_static(core::Nanoseconds now);
+  /// The nearest other robot whose disc is within `reach_m` of the path ahead (none: "").
+  std::string robot_blocking(const core::Pose2& pose) const;
+  /// The heading a recovery rotation should face: the plan ahead, else the lane underfoot.
+  std::optional<double> preferred_heading(const core::Pose2& pose) const;
   std::optional<core::Pose2> nearest_traversable(const core::Grid<std::uint8_t>& costs,
                                                  const core::Pose2& from, double reach_m) const;
   void next_step(core::Nanoseconds now);
+  /// The recovery supervisor failed the goal: count it, say why, go to the next step.
+  void fail_step(core::Nanoseconds now, const planning::NavDecision& d);
+  /// The node state for a recovery decision: a recovery step, or waiting (for whom).
+  NodeState waiting_state(const planning::NavDecision& d, const core::Pose2& pose);
   bool rear_blocked(const core::Grid<std::uint8_t>& costs, const core::Pose2& pose);
   void command(core::Nanoseconds now, const core::Twist2& twist);
 
@@ -179,6 +205,12 @@ class RobotNode {
   std::unique_ptr<localization::Amcl> amcl_;
   costmap::BuiltCostmap global_;
   costmap::BuiltCostmap local_;
+  // Planning thread only (it is also this costmap's compose thread): the static map with
+  // keep-outs and inflation, without robots or sensed obstacles. A goal the planner cannot
+  // reach on it is unreachable; one it can reach is only blocked for now.
+  costmap::BuiltCostmap static_;
+  bool static_dirty_ = true;
+  core::SeqLock<FleetView> fleet_view_;
   // The region client is shared by the planning thread (pose updates, requests, region
   // state) and, with a listener feed, the /ticket_reply listener: a grant reaches the region
   // layer on the listener thread instead of waiting up to a planning period for the drain.
@@ -213,6 +245,7 @@ class RobotNode {
   bool step_started_ = false;
   core::Nanoseconds dwell_until_{0};
   planning::GlobalPlan plan_;
+  planning::GlobalPlan static_plan_;  ///< the static route check's plan (not followed)
   bool have_plan_ = false;
   std::size_t plan_cursor_ = 0;
   bool was_held_back_ = false;  ///< the entry guard held the robot before a region last cycle
@@ -226,6 +259,8 @@ class RobotNode {
   std::vector<std::string> pending_region_requests_;
   std::optional<planning::PlanStatus> replan_result_;
   core::Nanoseconds next_plan_try_{0};
+  core::Nanoseconds step_deadline_{0};  ///< 0: none (planning.goal_timeout_s)
+  bool goal_unreachable_ = false;       ///< the last plan failed on the static costmap too
   core::Nanoseconds last_pose_publish_{std::numeric_limits<std::int64_t>::min()};
   NodeState state_ = NodeState::idle;
   std::string waiting_for_;
