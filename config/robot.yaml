@@ -70,6 +70,9 @@ amcl:                           # names and defaults as nav2_amcl
   odom_jump_max_a: 1.0             # [rad]
 
 costmap:
+  # Order-free: the master is the maximum of the layers, and inflation always grows the body
+  # obstacles (static, obstacle, prohibition). The lane filter is in the master; the DWA
+  # applies its rule along each trajectory's own direction instead.
   layers: [static, obstacle, inflation, prohibition, lane, fleet, region]
   robot_radius_m: 0.3
   footprint_padding_m: 0.05      # planned-with and announced footprint = radius + this
@@ -137,6 +140,12 @@ planning:                       # global planner (names as ROS global_planner), 
   ticket_request_distance_m: 1.0
   stop_tolerance_m: 0.15
   goal_tolerance_m: 1.0         # a blocked goal (a robot on it): plan to a free cell this close
+  goal_timeout_s: 0.0           # per-goal deadline; 0 = none: a blocked route is waited out
+  progress_checker:             # Nav2 SimpleProgressChecker: no progress -> recovery
+    required_movement_radius_m: 0.5
+    movement_time_allowance_s: 10.0
+  # max_tries: recovery steps before the robot settles into waiting (wait, re-plan, back up
+  # now and then); a goal fails only when unreachable on the static map or past its deadline.
   recovery: { max_tries: 3, rotate_angle_rad: 1.57, rotate_speed_rad_s: 0.5,
               backup_distance_m: 0.25, backup_speed_m_s: 0.1, wait_s: 3.0,
               blocked_lookahead_m: 3.0 }

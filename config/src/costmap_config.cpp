@@ -25,6 +25,14 @@ void read_section(MapReader& r, CostmapConfig& c) {
       r.report("layers", "expected each layer at most once, got '" + layer + "' twice");
     }
   }
+  // Inflation grows the body obstacles (static, obstacle, prohibition) wherever they are
+  // listed; listed without any of them it inflates nothing, which is never what was meant.
+  if (seen.count("inflation") > 0 && seen.count("static") == 0 && seen.count("obstacle") == 0 &&
+      seen.count("prohibition") == 0) {
+    r.report("layers",
+             "expected 'static', 'obstacle' or 'prohibition' with 'inflation' (it inflates only "
+             "those), got none of them");
+  }
 
   auto obstacle = r.section("obstacle");
   obstacle.field("max_obstacle_range_m", c.obstacle.max_obstacle_range_m, greater_than(0.0))

@@ -42,6 +42,51 @@ TEST(RobotConfig, ShippedFileLoadsAndMatchesTheDefaults) {
   EXPECT_EQ(shipped.comm.transport, "local");
 }
 
+TEST(RobotConfig, TheShippedFileIsTheOneSourceOfDefaults) {
+  // config/robot.yaml says its values are the defaults: every key must equal the compiled-in
+  // value, or a scenario or robot without a file silently runs another configuration.
+  const RobotConfig shipped = load_robot_config(test_support::source_dir() / "config/robot.yaml");
+  const RobotConfig defaults;
+  EXPECT_TRUE(shipped.can == defaults.can) << "can:";
+  EXPECT_TRUE(shipped.wheels == defaults.wheels) << "wheels:";
+  EXPECT_TRUE(shipped.control == defaults.control) << "control:";
+  EXPECT_TRUE(shipped.amcl == defaults.amcl) << "amcl:";
+  EXPECT_EQ(shipped.amcl.laser_model_type, defaults.amcl.laser_model_type);
+  EXPECT_TRUE(shipped.costmap == defaults.costmap) << "costmap:";
+  EXPECT_TRUE(shipped.dwa == defaults.dwa) << "dwa:";
+  EXPECT_TRUE(shipped.planning == defaults.planning) << "planning:";
+  EXPECT_TRUE(shipped.comm == defaults.comm) << "comm:";
+  EXPECT_TRUE(shipped == defaults);
+  // The comparison sees a changed default: it is not vacuous.
+  RobotConfig changed = defaults;
+  changed.planning.progress_checker.movement_time_allowance_s += 1.0;
+  EXPECT_FALSE(changed == defaults);
+}
+
+TEST(RobotConfig, InflationWithoutAnythingToInflateIsAnError) {
+  TempDir dir;
+  const auto file = dir.write("robot.yaml", "costmap:\n  layers: [fleet, inflation, region]\n");
+  EXPECT_THAT(error_of(file), HasSubstr("costmap.layers: expected 'static', 'obstacle' or "
+                                        "'prohibition' with 'inflation'"));
+  // Any order of the layers is fine: inflation grows the body obstacles wherever listed.
+  const auto ok = dir.write("ok.yaml", "costmap:\n  layers: [inflation, prohibition, static]\n");
+  EXPECT_EQ(error_of(ok), "");
+}
+
+TEST(RobotConfig, ProgressCheckerAndGoalDeadlineAreReadAndChecked) {
+  TempDir dir;
+  const auto config = load_robot_config(dir.write(
+      "robot.yaml",
+      "planning:\n  goal_timeout_s: 120\n  progress_checker: {required_movement_radius_m: 0.3, "
+      "movement_time_allowance_s: 6}\n"));
+  EXPECT_DOUBLE_EQ(config.planning.goal_timeout_s, 120.0);
+  EXPECT_DOUBLE_EQ(config.planning.progress_checker.required_movement_radius_m, 0.3);
+  EXPECT_DOUBLE_EQ(config.planning.progress_checker.movement_time_allowance_s, 6.0);
+  const auto bad = dir.write(
+      "bad.yaml", "planning:\n  progress_checker: {movement_time_allowance_s: 0}\n");
+  EXPECT_THAT(error_of(bad), HasSubstr("planning.progress_checker.movement_time_allowance_s"));
+}
+
 TEST(RobotConfig, EmptyFileGivesDefaults) {
   TempDir dir;
   const auto config = load_robot_config(dir.write("robot.yaml", ""));

@@ -28,8 +28,9 @@ struct AmclConfig {
   double laser_max_range = 100.0;          ///< [m]; -1 = use the scan's
   double laser_min_range = -1.0;           ///< [m]; -1 = use the scan's
   int max_beams = 60;
-  std::string laser_model_type =
-      "likelihood_field";  ///< likelihood_field | likelihood_field_prob | beam
+  /// likelihood_field | likelihood_field_prob | beam. The product model: nav2's flat
+  /// `likelihood_field` cannot pull a spread cloud back (docs/localization.md).
+  std::string laser_model_type = "likelihood_field_prob";
   int resample_interval = 1;
   double recovery_alpha_slow = 0.0;
   double recovery_alpha_fast = 0.0;
@@ -39,6 +40,7 @@ struct AmclConfig {
   // (a driver restart, a reset of the odom frame) is treated as a reset, not as motion.
   double odom_jump_max_d = 1.0;  ///< [m]
   double odom_jump_max_a = 1.0;  ///< [rad]
+  bool operator==(const AmclConfig&) const = default;
 };
 
 void read_section(MapReader& reader, AmclConfig& config);

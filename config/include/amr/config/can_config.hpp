@@ -22,6 +22,7 @@ struct CanConfig {
   std::uint32_t profile_deceleration = 3000;  ///< 0x6084, same unit
   /// 0x6007 abort connection option: 0 none, 1 fault, 2 disable voltage, 3 quick stop.
   std::int16_t abort_connection_option = 3;
+  bool operator==(const CanConfig&) const = default;
 };
 
 void read_section(MapReader& reader, CanConfig& config);

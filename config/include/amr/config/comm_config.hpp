@@ -16,6 +16,7 @@ struct CommConfig {
   std::string discovery_server;         ///< "host:port" of a Fast DDS discovery server, or empty
   bool secure = false;                  ///< DDS Security (see the secure-fleet issue)
   std::string keystore;                 ///< keystore directory when secure
+  bool operator==(const CommConfig&) const = default;
 };
 
 void read_section(MapReader& reader, CommConfig& config);

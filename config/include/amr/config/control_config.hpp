@@ -20,6 +20,7 @@ struct ControlConfig {
   double acc_lim_theta = 3.0;    ///< [rad/s^2]
   double decel_lim_theta = 4.0;  ///< [rad/s^2], magnitude
   double jerk_lim_x = 0.0;       ///< [m/s^3]; 0 = no jerk limit
+  bool operator==(const ControlConfig&) const = default;
 };
 
 void read_section(MapReader& reader, ControlConfig& config);

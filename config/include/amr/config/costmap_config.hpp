@@ -31,15 +31,18 @@ struct CostmapConfig {
   struct Obstacle {
     double max_obstacle_range_m = 2.5;  ///< hits farther away are not marked
     double raytrace_max_range_m = 3.0;  ///< beams clear free space up to this range
+    bool operator==(const Obstacle&) const = default;
   } obstacle;
 
   struct Inflation {
     double inflation_radius_m = 0.55;
     double cost_scaling_factor = 3.0;
+    bool operator==(const Inflation&) const = default;
   } inflation;
 
   struct Prohibition {
     int cost = 254;  ///< 254 forbids; lower lets a robot cross to escape ("non-maximum level")
+    bool operator==(const Prohibition&) const = default;
   } prohibition;
 
   struct Lane {
@@ -49,6 +52,7 @@ struct CostmapConfig {
     int cost_across = 128;
     int cost_against = 254;
     double yaw_step_rad = 0.05;  ///< recompute when the yaw changed by more than this
+    bool operator==(const Lane&) const = default;
   } lane;
 
   struct Fleet {
@@ -56,7 +60,9 @@ struct CostmapConfig {
     double fade_s = 1.0;              ///< [s] costs decrease to 0 over this, then removed
     double inflation_radius_m = 0.6;  ///< bell-shaped cost around each robot's disc
     double cost_scaling_factor = 5.0;
+    bool operator==(const Fleet&) const = default;
   } fleet;
+  bool operator==(const CostmapConfig&) const = default;
 };
 
 void read_section(MapReader& reader, CostmapConfig& config);

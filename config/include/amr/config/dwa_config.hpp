@@ -50,7 +50,9 @@ struct DwaConfig {
     double oscillation_scale = 1.0;
     double prefer_forward_scale = 5.0;
     double rotate_to_goal_scale = 32.0;
+    bool operator==(const Critics&) const = default;
   } critics;
+  bool operator==(const DwaConfig&) const = default;
 };
 
 /// Reads the `dwa` keys (robot.yaml's section, or a whole config/dwa.yaml). Cross-field

@@ -50,6 +50,7 @@ struct PlannerConfig {
   struct ProgressChecker {
     double required_movement_radius_m = 0.5;  ///< [m]
     double movement_time_allowance_s = 10.0;  ///< [s]
+    bool operator==(const ProgressChecker&) const = default;
   } progress_checker;
 
   struct Recovery {
@@ -63,7 +64,9 @@ struct PlannerConfig {
     double backup_speed_m_s = 0.1;     ///< [m/s]
     double wait_s = 3.0;               ///< [s] of the "wait" step
     double blocked_lookahead_m = 3.0;  ///< path ahead checked for newly blocked cells [m]
+    bool operator==(const Recovery&) const = default;
   } recovery;
+  bool operator==(const PlannerConfig&) const = default;
 };
 
 void read_section(MapReader& reader, PlannerConfig& config);

@@ -26,6 +26,7 @@ struct RobotConfig {
   DwaConfig dwa;
   PlannerConfig planning;  ///< robot.yaml `planning:` (global planner, regions, recovery)
   CommConfig comm;
+  bool operator==(const RobotConfig&) const = default;
 };
 
 /// Loads and validates a robot file. Throws ConfigError listing every problem found.

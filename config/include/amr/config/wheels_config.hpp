@@ -17,6 +17,7 @@ struct WheelsConfig {
   double max_wheel_speed_rad_s = 20.0;  ///< wheel speed limit [rad/s]; commands keep curvature
   bool left_inverted = false;           ///< mirror-mounted module: positive motor turns backwards
   bool right_inverted = true;
+  bool operator==(const WheelsConfig&) const = default;
 };
 
 void read_section(MapReader& reader, WheelsConfig& config);
