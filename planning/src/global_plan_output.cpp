@@ -138,6 +138,62 @@ void GlobalPlanner::emit_grid_path(const PlanRequest& request, GlobalPlan& out) 
   out.poses.front().y = request.start.y;
 }
 
+void GlobalPlanner::side_wait_spot(const PlanRequest& request, const core::Region& region,
+                                   const GlobalPlan& plan, RegionStop& stop) const {
+  // Beside the path before the stop point: perpendicular offsets of one body width and a
+  // little more, on either side, walking back along the path up to 3 m. The spot and the
+  // straight way to it from the path must be traversable, and it must keep the stop
+  // clearance from this region and stay out of every other region's inflation region.
+  const core::Grid<std::uint8_t>& costs = *request.costs;
+  const double res = costs.resolution_m();
+  const double clearance = region.margin_m + params_.region_stop_distance_m;
+  const auto traversable = [&](core::Vec2 p) {
+    const auto c = costs.value_at(p);
+    return c && *c < params_.lethal_cost && *c != core::kUnknownCost;
+  };
+  const auto free_way = [&](core::Vec2 a, core::Vec2 b) {
+    const int n = std::max(1, static_cast<int>(std::ceil(core::distance(a, b) / (0.5 * res))));
+    for (int i = 0; i <= n; ++i) {
+      if (!traversable(a + (static_cast<double>(i) / n) * (b - a))) {
+        return false;
+      }
+    }
+    return true;
+  };
+  const auto outside_regions = [&](core::Vec2 p) {
+    if (region.hull.signed_distance(p) < clearance) {
+      return false;
+    }
+    for (const RegionView& other : request.regions) {
+      if (other.region != nullptr && other.region != &region &&
+          other.region->in_inflation_region(p)) {
+        return false;
+      }
+    }
+    return true;
+  };
+  double walked = 0.0;
+  for (std::size_t k = stop.stop_index + 1; k-- > 0 && walked <= 3.0;) {
+    if (k + 1 < plan.poses.size() && k < stop.stop_index) {
+      walked += core::distance(plan.poses[k].position(), plan.poses[k + 1].position());
+    }
+    const core::Pose2& on_axis = plan.poses[k];
+    const core::Vec2 normal{-std::sin(on_axis.yaw), std::cos(on_axis.yaw)};
+    for (double extra = 0.0; extra <= 0.6 + 1e-9; extra += 0.1) {
+      for (const double side : {1.0, -1.0}) {
+        const core::Vec2 spot = on_axis.position() + side * (params_.wait_offset_m + extra) * normal;
+        if (outside_regions(spot) && free_way(on_axis.position(), spot)) {
+          const core::Vec2 entry = plan.poses[stop.entry_index].position();
+          stop.stop_pose = {spot.x, spot.y, std::atan2(entry.y - spot.y, entry.x - spot.x)};
+          stop.stop_index = k;
+          stop.at_wait_point = true;
+          return;
+        }
+      }
+    }
+  }
+}
+
 void GlobalPlanner::find_region_stops(const PlanRequest& request, GlobalPlan& out) const {
   if (params_.region_policy != RegionPolicy::stop) {
     return;
@@ -192,6 +248,9 @@ void GlobalPlanner::find_region_stops(const PlanRequest& request, GlobalPlan& ou
         stop.stop_pose = {w.x, w.y, std::atan2(entry_point.y - w.y, entry_point.x - w.x)};
         stop.at_wait_point = true;
       }
+    }
+    if (!stop.at_wait_point && params_.wait_offset_m > 0.0) {
+      side_wait_spot(request, region, out, stop);
     }
     out.region_stops.push_back(stop);
   }

@@ -41,7 +41,12 @@ double padded_radius(const config::RobotConfig& c) {
 }
 
 planning::GlobalPlannerParams planner_params(const config::RobotConfig& c) {
-  return planning::GlobalPlannerParams::from_config(c.planning, costmap::lane_rule_of(c.costmap));
+  planning::GlobalPlannerParams p =
+      planning::GlobalPlannerParams::from_config(c.planning, costmap::lane_rule_of(c.costmap));
+  // Without wait points a robot waits one body width beside its path, not in the region's
+  // mouth where the robot leaving the region has to pass.
+  p.wait_offset_m = 2.0 * (c.costmap.robot_radius_m + c.costmap.footprint_padding_m);
+  return p;
 }
 
 Eigen::Matrix3d initial_covariance(const RobotNodeOptions& o) {

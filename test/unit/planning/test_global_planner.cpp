@@ -321,6 +321,42 @@ TEST(GlobalPlanner, RegionStopUsesTheNearestWaitPoint) {
   EXPECT_DOUBLE_EQ(plan.region_stops[0].stop_pose.y, 2.8);
 }
 
+TEST(GlobalPlanner, WithoutWaitPointsTheRobotWaitsBesideItsPathNotInTheMouth) {
+  // A 6 m wide hall before a corridor region: the stop target moves a body width off the
+  // path's axis, so the robot coming out of the region along that axis finds it free.
+  auto costs = free_costmap(200, 120, 0.05);  // 10 m x 6 m
+  test::add_box(costs, 4.0, 0.0, 6.0, 2.4);   // corridor walls: the region is y 2.5..3.5
+  test::add_box(costs, 4.0, 3.6, 6.0, 6.0);
+  const core::Region region = make_region(4.0, 2.5, 6.0, 3.5, 0.4);
+  const std::vector<RegionView> views{{&region, false}};
+  GlobalPlannerParams params;
+  params.wait_offset_m = 0.7;
+  GlobalPlanner planner(params);
+  GlobalPlan plan;
+  PlanRequest request{{0.5, 3.0, 0.0}, {9.5, 3.0, 0.0}, &costs, nullptr, views};
+  ASSERT_EQ(planner.plan(request, plan), PlanStatus::ok);
+  ASSERT_EQ(plan.region_stops.size(), 1U);
+  const RegionStop& stop = plan.region_stops.front();
+  EXPECT_TRUE(stop.at_wait_point);  // off the path: re-plans from there once granted
+  const core::Vec2 spot = stop.stop_pose.position();
+  EXPECT_GE(std::abs(spot.y - 3.0), 0.7 - 1e-9) << spot.x << ", " << spot.y;
+  EXPECT_GE(region.hull.signed_distance(spot), region.margin_m + params.region_stop_distance_m);
+  EXPECT_LT(*costs.value_at(spot), params.lethal_cost);
+  // Facing the entry.
+  const core::Vec2 entry = plan.poses[stop.entry_index].position();
+  EXPECT_NEAR(stop.stop_pose.yaw, std::atan2(entry.y - spot.y, entry.x - spot.x), 1e-9);
+
+  // Walls on both sides of the approach too: no room beside the path, it stops on the axis.
+  auto narrow = free_costmap(200, 120, 0.05);
+  test::add_box(narrow, 0.0, 0.0, 6.0, 2.4);
+  test::add_box(narrow, 0.0, 3.6, 6.0, 6.0);
+  request.costs = &narrow;
+  ASSERT_EQ(planner.plan(request, plan), PlanStatus::ok);
+  ASSERT_EQ(plan.region_stops.size(), 1U);
+  EXPECT_FALSE(plan.region_stops.front().at_wait_point);
+  EXPECT_NEAR(plan.region_stops.front().stop_pose.y, 3.0, 0.06);
+}
+
 TEST(GlobalPlanner, AvoidPolicyPlansRoundAnUnheldRegion) {
   auto costs = free_costmap(200, 100, 0.05);  // 10 m x 5 m
   const core::Region region = make_region(4.0, 0.0, 6.0, 2.5, 0.5);

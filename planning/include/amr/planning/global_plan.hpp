@@ -44,7 +44,9 @@ struct RegionStop {
   std::size_t exit_index = 0;    ///< first path pose after it (poses.size() when the goal is in)
   std::size_t stop_index = 0;    ///< last path pose at least the stop distance outside
   core::Pose2 stop_pose{};       ///< the wait target: poses[stop_index] or a wait point [m, rad]
-  bool at_wait_point = false;    ///< stop_pose is one of the region's configured wait points
+  /// stop_pose is off the path: one of the region's wait points, or a spot beside the path
+  /// (GlobalPlannerParams::wait_offset_m); the robot re-plans from there once granted.
+  bool at_wait_point = false;
 };
 
 /// A global plan in the costmap's world frame.

@@ -34,6 +34,10 @@ struct GlobalPlannerParams {
   /// [m] a blocked goal is replaced by the nearest traversable cell this close (0: no).
   double goal_tolerance_m = 0.0;
   int max_shortcut_cells = 200;  ///< longest straight segment the smoother tries
+  /// [m] A region without usable wait points: the stop target moves at least this far off the
+  /// path's axis (one body width), to a traversable spot beside it, so a waiting robot leaves
+  /// the region's mouth free for the robot coming out. 0: stop on the axis.
+  double wait_offset_m = 0.0;
   core::LaneRule lane_rule{};
 
   /// The lane rule is the lane filter's (costmap.lane), so both evaluate the same Algorithm 1.
@@ -82,6 +86,8 @@ class GlobalPlanner {
   bool search(const PlanRequest& request, std::uint32_t start, std::uint32_t goal, GlobalPlan& out);
   void smooth_and_emit(const PlanRequest& request, GlobalPlan& out);
   void emit_grid_path(const PlanRequest& request, GlobalPlan& out);
+  void side_wait_spot(const PlanRequest& request, const core::Region& region,
+                      const GlobalPlan& plan, RegionStop& stop) const;
   void find_region_stops(const PlanRequest& request, GlobalPlan& out) const;
 
   // Cost helpers (see GlobalPlannerParams). kBlocked marks a cell that cannot be entered.
