@@ -236,6 +236,19 @@ core::Result<Metrics> run_fleet_sim(const Scenario& scenario, const World& world
           s.estimate = st.localized ? std::optional<core::Pose2>(r.node->pose()) : std::nullopt;
           s.plan_done = st.mission_done && st.failed_steps == 0;
           s.dwelling = st.state == robot::NodeState::dwelling;
+          s.mission_over = st.mission_done;
+          s.abandoned = st.failed_steps;
+          s.waiting_for_region = st.waiting_for;
+          s.activity = std::string(robot::to_string(st.state));
+          if (!st.waiting_for.empty()) {
+            s.activity += " " + st.waiting_for;
+          }
+          if (st.state == robot::NodeState::driving && st.local_planner != "ok") {
+            s.activity += " [dwa: " + st.local_planner + "]";
+          }
+          if (!st.last_problem.empty()) {
+            s.activity += " (" + st.last_problem + ")";
+          }
           all_done = all_done && st.mission_done;
         }
         recorder.record(sim_s(now), 0.01, samples);

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <sstream>
 
 #include "amr/core/cost_values.hpp"
 #include "amr/core/lane_rule.hpp"
@@ -14,6 +15,21 @@ namespace {
 
 constexpr double kMovingSpeed = 0.05;     // [m/s] DESIGN.md: "while moving (|v| > 0.05 m/s)"
 constexpr double kAgainstLaneCos = -0.4;  // DESIGN.md: cos(heading - lane) <= -0.4
+// [m] a step displacement below this has no usable direction (sensor-free truth, so tiny).
+constexpr double kMinMotionM = 1e-5;
+constexpr double kWaitCellM = 1.0;
+constexpr std::size_t kMaxWaitPlaces = 8;  // the report names the longest waits only  // [m] cells that name a place where robots stood still
+
+std::string place_of(core::Vec2 p) {
+  const auto centre = [](double v) {
+    return (std::floor(v / kWaitCellM) + 0.5) * kWaitCellM;
+  };
+  std::ostringstream o;
+  o.setf(std::ios::fixed);
+  o.precision(1);
+  o << centre(p.x) << "," << centre(p.y);
+  return o.str();
+}
 
 }  // namespace
 
@@ -80,18 +96,29 @@ void MetricsRecorder::record(double sim_time_s, double dt_s,
   for (const auto& r : robots) {
     auto& m = metrics_.robots[r.id];
     const core::Vec2 p = r.pose.position();
+    // Direction of motion: the true displacement over the step; the heading (flipped when
+    // reversing) only when the robot did not move measurably.
+    double motion_dir = r.speed_m_s >= 0.0 ? r.pose.yaw : r.pose.yaw + M_PI;
     if (const auto it = last_pose_.find(r.id); it != last_pose_.end()) {
+      const core::Vec2 d = p - it->second.position();
       m.path_length_m += core::distance(it->second.position(), p);
+      if (d.x * d.x + d.y * d.y > kMinMotionM * kMinMotionM) {
+        motion_dir = std::atan2(d.y, d.x);
+      }
     }
     last_pose_[r.id] = r.pose;
     const bool moving = std::abs(r.speed_m_s) > kMovingSpeed;
+    m.abandoned = r.abandoned;
     if (r.plan_done && !m.reached) {
       m.reached = true;
       m.time_s = sim_time_s;
     }
-    if (!r.plan_done && !r.dwelling && !moving) {
+    const bool waiting = !r.plan_done && !r.mission_over && !r.dwelling && !moving;
+    if (waiting) {
       m.wait_s += dt_s;
     }
+    track_wait(r, waiting, dt_s);
+    track_progress(r, sim_time_s);
     if (in_.prohibition != nullptr) {
       const auto v = in_.prohibition->value_at(p);
       if (v && *v == core::kLethalCost) {
@@ -101,8 +128,7 @@ void MetricsRecorder::record(double sim_time_s, double dt_s,
     if (in_.lanes != nullptr && moving) {
       const auto lane = in_.lanes->value_at(p);
       if (lane && *lane <= core::kMaxLanePixel) {
-        const double heading = r.speed_m_s >= 0.0 ? r.pose.yaw : r.pose.yaw + M_PI;
-        if (std::cos(heading - core::lane_pixel_to_rad(*lane)) <= kAgainstLaneCos) {
+        if (std::cos(motion_dir - core::lane_pixel_to_rad(*lane)) <= kAgainstLaneCos) {
           m.lane_violation_s += dt_s;
         }
       }
@@ -139,6 +165,9 @@ void MetricsRecorder::record(double sim_time_s, double dt_s,
     }
     auto& rm = metrics_.regions[region.id];
     rm.max_occupancy = std::max(rm.max_occupancy, occupancy);
+    if (occupancy >= 2) {
+      ++metrics_.region_violations;
+    }
   }
   // Robot pairs: separation and contact events.
   for (std::size_t i = 0; i < robots.size(); ++i) {
@@ -159,8 +188,74 @@ void MetricsRecorder::record(double sim_time_s, double dt_s,
   }
 }
 
+void MetricsRecorder::track_wait(const RobotSample& r, bool waiting, double dt_s) {
+  if (!waiting) {
+    return;
+  }
+  const std::string place = r.waiting_for_region.empty()
+                                ? place_of(r.pose.position())
+                                : "region " + r.waiting_for_region;
+  WaitPlace& w = wait_places_[place];
+  w.place = place;
+  w.wait_s += dt_s;
+  if (std::find(w.robots.begin(), w.robots.end(), r.id) == w.robots.end()) {
+    w.robots.push_back(r.id);
+  }
+}
+
+void MetricsRecorder::track_progress(const RobotSample& r, double sim_time_s) {
+  Progress& pr = progress_[r.id];
+  const core::Vec2 p = r.pose.position();
+  const bool active = !r.plan_done && !r.mission_over && !r.dwelling;
+  const auto close_episode = [&] {
+    if (pr.episode >= 0) {
+      auto& e = metrics_.stuck[static_cast<std::size_t>(pr.episode)];
+      e.duration_s = sim_time_s - e.start_s;
+      e.recovered = true;
+      pr.episode = -1;
+    }
+  };
+  if (!active) {
+    close_episode();
+    pr.active = false;
+    return;
+  }
+  if (!pr.active || core::distance(p, pr.anchor) > kStuckRadiusM) {
+    close_episode();
+    pr.active = true;
+    pr.anchor = p;
+    pr.anchor_s = sim_time_s;
+    pr.anchor_activity = r.activity;
+    return;
+  }
+  if (pr.episode < 0 && sim_time_s - pr.anchor_s >= kStuckWindowS - 1e-9) {
+    StuckEpisode e;
+    e.robot = r.id;
+    e.start_s = pr.anchor_s;
+    e.where = pr.anchor;
+    e.activity = r.activity.empty() ? pr.anchor_activity : r.activity;
+    pr.episode = static_cast<int>(metrics_.stuck.size());
+    metrics_.stuck.push_back(std::move(e));
+    ++metrics_.robots[r.id].stuck_episodes;
+  }
+}
+
 Metrics MetricsRecorder::finish(double wall_time_s, bool time_limit_hit) {
   metrics_.wall_time_s = wall_time_s;
+  for (auto& e : metrics_.stuck) {
+    if (!e.recovered && progress_[e.robot].episode >= 0) {
+      e.duration_s = metrics_.sim_time_s - e.start_s;
+    }
+  }
+  metrics_.waits.clear();
+  for (const auto& [place, w] : wait_places_) {
+    metrics_.waits.push_back(w);
+  }
+  std::stable_sort(metrics_.waits.begin(), metrics_.waits.end(),
+                   [](const WaitPlace& a, const WaitPlace& b) { return a.wait_s > b.wait_s; });
+  if (metrics_.waits.size() > kMaxWaitPlaces) {
+    metrics_.waits.resize(kMaxWaitPlaces);
+  }
   bool all_reached = !metrics_.robots.empty();
   for (auto& [id, m] : metrics_.robots) {
     all_reached = all_reached && m.reached;
@@ -193,11 +288,29 @@ std::string to_json(const Metrics& m) {
                        {"lane_violation_s", r.lane_violation_s},
                        {"wait_s", r.wait_s},
                        {"loc_rmse_m", r.loc_rmse_m},
-                       {"min_clearance_m", r.min_clearance_m}};
+                       {"min_clearance_m", r.min_clearance_m},
+                       {"abandoned", r.abandoned},
+                       {"stuck_episodes", r.stuck_episodes}};
   }
   j["regions"] = nlohmann::ordered_json::object();
   for (const auto& [id, r] : m.regions) {
     j["regions"][id] = {{"max_occupancy", r.max_occupancy}, {"entries", r.entries}};
+  }
+  // Beyond DESIGN.md's list: the fleet suite's figures (docs/fleet-suite.md).
+  j["region_violations"] = m.region_violations;
+  j["stuck"] = nlohmann::ordered_json::array();
+  for (const auto& e : m.stuck) {
+    j["stuck"].push_back({{"robot", e.robot},
+                          {"start_s", e.start_s},
+                          {"duration_s", e.duration_s},
+                          {"x", e.where.x},
+                          {"y", e.where.y},
+                          {"activity", e.activity},
+                          {"recovered", e.recovered}});
+  }
+  j["waits"] = nlohmann::ordered_json::array();
+  for (const auto& w : m.waits) {
+    j["waits"].push_back({{"place", w.place}, {"wait_s", w.wait_s}, {"robots", w.robots}});
   }
   return j.dump(2) + "\n";
 }

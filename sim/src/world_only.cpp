@@ -327,6 +327,8 @@ core::Result<Metrics> run_world_only(const Scenario& scenario, const World& worl
       s.speed_m_s = body.velocity.v;
       s.radius_m = r.body->radius_m();
       s.plan_done = r.sequencer->done() && r.sequencer->failed_steps() == 0;
+      s.mission_over = r.sequencer->done();
+      s.abandoned = r.sequencer->failed_steps();
       s.dwelling = r.sequencer->dwelling();
       all_done = all_done && r.sequencer->done();
     }
