@@ -19,7 +19,7 @@ namespace {
 
 constexpr const char* kUsage =
     "usage: amr sim --scenario FILE --out DIR [--comm inproc|dds] [--speed X]\n"
-    "               [--params dwa.yaml] [--domain N] [--no-video] [--quiet]\n"
+    "               [--params dwa.yaml] [--domain N] [--no-video] [--no-pictures] [--quiet]\n"
     "       amr sim --world-only --scenario FILE --out DIR [--can ROBOT=IF,...] [--domain N]\n"
     "               [--robot-overlay FILE] [--ready-timeout S] [--hold] [--no-video]\n"
     "               [--quiet]\n"
@@ -29,6 +29,7 @@ constexpr const char* kUsage =
     "  run.avi. --comm inproc (default): lockstep and deterministic. --comm dds: real Fast DDS\n"
     "  participants (local profile, domain --domain, default 77), paced at --speed x real time.\n"
     "  --params: a dwa.yaml that replaces every robot's dwa: section (tuning).\n"
+    "  --no-pictures: metrics.json only (no final.png, no costmap pictures).\n"
     "  --world-only: only the world; the robots are amrd processes and the traffic server an\n"
     "  amr-traffic-server process (real time, Fast DDS, local profile). Writes their files to\n"
     "  DIR/launch (commands.txt has the command lines) and prints the commands; emulates each\n"
@@ -206,9 +207,12 @@ int run_sim(std::span<const std::string> argv) {
   const tools::Args args(argv,
                          {"scenario", "out", "comm", "speed", "params", "domain", "can",
                           "ready-timeout", "robot-overlay"},
-                         {"no-video", "quiet", "world-only", "hold"});
+                         {"no-video", "no-pictures", "quiet", "world-only", "hold"});
   const bool world_only = args.flag("world-only");
   if (world_only) {
+    if (args.flag("no-pictures")) {
+      throw tools::UsageError("--no-pictures: not with --world-only");
+    }
     for (const char* opt : {"comm", "speed", "params"}) {
       if (args.get(opt)) {
         throw tools::UsageError(std::string("--") + opt +
@@ -280,7 +284,8 @@ int run_sim(std::span<const std::string> argv) {
   if (const auto p = args.get("params")) {
     options.dwa_params = *p;
   }
-  options.video = !args.flag("no-video");
+  options.video = !args.flag("no-video") && !args.flag("no-pictures");
+  options.pictures = !args.flag("no-pictures");
   if (!args.flag("quiet")) {
     options.progress = [](const std::string& line) { std::cerr << line << "\n"; };
   }
