@@ -200,10 +200,127 @@ NodeState RobotNode::waiting_state(const planning::NavDecision& d, const core::P
     return NodeState::recovering;
   }
   waiting_for_ = robot_blocking(pose);
+  if (!waiting_for_.empty() && !yield_) {
+    // Mutual blocking (the other robot stands still too, e.g. head-on in an aisle): one of
+    // the two must make way, or both wait for ever. The one that yields is decided by a rule
+    // both robots evaluate the same way.
+    const FleetView view = fleet_view_.read();
+    for (std::size_t i = 0; i < view.count; ++i) {
+      const FleetView::Entry& e = view.robots[i];
+      if (waiting_for_ == e.id.data() && e.speed_m_s < 0.05 &&
+          yields_to(options_.robot_id, waiting_for_)) {
+        yield_requested_ = true;
+      }
+    }
+  }
   return waiting_for_.empty() ? NodeState::waiting_for_route : NodeState::waiting_for_robot;
 }
 
+bool RobotNode::yields_to(const std::string& me, const std::string& other) noexcept {
+  // /multi_robot carries no priorities, so the robots agree on the id order: the larger id
+  // makes way.
+  return me > other;
+}
+
+void RobotNode::start_yield(core::Nanoseconds now, const core::Pose2& pose) {
+  yield_requested_ = false;
+  const FleetView view = fleet_view_.read();
+  const FleetView::Entry* other = nullptr;
+  for (std::size_t i = 0; i < view.count; ++i) {
+    if (waiting_for_ == view.robots[i].id.data()) {
+      other = &view.robots[i];
+    }
+  }
+  const costmap::SnapshotHandle snapshot = global_.costmap->acquire();
+  if (other == nullptr || !snapshot || snapshot->version() == 0) {
+    return;
+  }
+  if (const auto spot = passing_place(snapshot->costs(), pose, *other)) {
+    Yield y;
+    y.spot = *spot;
+    y.other = waiting_for_;
+    y.other_pose = other->pose;
+    y.since = now;
+    yield_ = y;
+    have_plan_ = false;
+    next_plan_try_ = now;
+    recovery_.reset();
+    last_problem_ = "making way for " + y.other + ": passing place (" + std::to_string(spot->x) +
+                    ", " + std::to_string(spot->y) + ")";
+  }
+}
+
+bool RobotNode::yield_over(core::Nanoseconds now) const {
+  const FleetView view = fleet_view_.read();
+  for (std::size_t i = 0; i < view.count; ++i) {
+    const FleetView::Entry& e = view.robots[i];
+    if (yield_->other == e.id.data()) {
+      // It moved on (a metre from where it stood), or waited as long as a wait step cycle.
+      return distance(e.pose, yield_->other_pose) >= 1.0 ||
+             now - yield_->since > core::from_seconds(60.0);
+    }
+  }
+  return true;  // gone from /multi_robot
+}
+
+std::optional<core::Pose2> RobotNode::passing_place(const core::Grid<std::uint8_t>& costs,
+                                                    const core::Pose2& pose,
+                                                    const FleetView::Entry& other) {
+  // Breadth-first over traversable cells from the robot (the other robot's disc is lethal in
+  // the global costmap, so the search runs away from it): the nearest comfortably free cell
+  // a body width off the line through both robots (the aisle's axis) and clear of every
+  // region. Bounded to 6 m; planning thread, allocates only the first time.
+  const core::GridGeometry& g = costs.geometry();
+  const auto start = g.world_to_cell(pose.position());
+  if (!start) {
+    return std::nullopt;
+  }
+  const double own =
+      options_.config.costmap.robot_radius_m + options_.config.costmap.footprint_padding_m;
+  const double off_axis = own + other.radius_m + 0.3;
+  const core::Vec2 a = other.pose.position();
+  const core::Vec2 b = pose.position();
+  const double len = std::max(1e-6, core::distance(a, b));
+  // The other robot will come along the line between the two, or along its own heading.
+  const core::Vec2 dir{(b.x - a.x) / len, (b.y - a.y) / len};
+  const core::Vec2 heading{std::cos(other.pose.yaw), std::sin(other.pose.yaw)};
+  const auto reach = static_cast<int>(6.0 / g.resolution_m);
+  yield_seen_.assign(costs.size(), 0);
+  yield_queue_.clear();
+  yield_queue_.push_back(static_cast<std::uint32_t>(g.index(*start)));
+  yield_seen_[g.index(*start)] = 1;
+  for (std::size_t head = 0; head < yield_queue_.size(); ++head) {
+    const core::Cell c = g.cell_of_index(yield_queue_[head]);
+    const core::Vec2 p = g.cell_center(c);
+    const core::Vec2 rel{p.x - a.x, p.y - a.y};
+    const double across = std::min(std::abs(rel.x * dir.y - rel.y * dir.x),
+                                   std::abs(rel.x * heading.y - rel.y * heading.x));
+    bool in_region = false;
+    for (const auto& r : regions_) {
+      in_region = in_region || r.in_inflation_region(p);
+    }
+    if (across >= off_axis && core::distance(p, a) >= 1.0 && costs.at(c) == core::kFreeCost && !in_region) {
+      return core::Pose2{p.x, p.y, pose.yaw};
+    }
+    for (const core::Cell n : {core::Cell{c.x + 1, c.y}, core::Cell{c.x - 1, c.y},
+                               core::Cell{c.x, c.y + 1}, core::Cell{c.x, c.y - 1}}) {
+      if (!g.in_bounds(n) || std::abs(n.x - start->x) > reach || std::abs(n.y - start->y) > reach) {
+        continue;
+      }
+      const std::size_t i = g.index(n);
+      if (yield_seen_[i] != 0 || costs[i] >= options_.config.planning.lethal_cost) {
+        continue;
+      }
+      yield_seen_[i] = 1;
+      yield_queue_.push_back(static_cast<std::uint32_t>(i));
+    }
+  }
+  return std::nullopt;
+}
+
 void RobotNode::next_step(core::Nanoseconds now) {
+  yield_.reset();
+  yield_requested_ = false;
   ++step_;
   step_started_ = false;
   have_plan_ = false;
@@ -260,8 +377,17 @@ void RobotNode::run_mission(core::Nanoseconds now, const core::Pose2& pose,
   if (have_plan_ && plan_.goal_substituted && now >= next_plan_try_) {
     have_plan_ = false;
   }
+  if (yield_requested_ && !yield_) {
+    start_yield(now, pose);
+  }
+  if (yield_ && yield_->arrived && yield_over(now)) {
+    yield_.reset();  // the other robot has gone by: back to the real goal
+    have_plan_ = false;
+    next_plan_try_ = now;
+    recovery_.reset();
+  }
   if (!have_plan_ && now >= next_plan_try_) {
-    if (!make_plan(pose, step.goal)) {
+    if (!make_plan(pose, yield_ ? yield_->spot : step.goal)) {
       next_plan_try_ = now + core::from_seconds(1.0);
     } else if (plan_.goal_substituted) {
       next_plan_try_ = now + core::from_seconds(1.0);
@@ -361,9 +487,11 @@ void RobotNode::run_mission(core::Nanoseconds now, const core::Pose2& pose,
   tick.replan = std::exchange(replan_result_, std::nullopt);
   tick.rear_blocked = rear_blocked(local_costs, pose);
   const bool waiting = decision.state != planning::RegionEntryState::clear;
-  // Standing before a region on purpose, or at the stand-in of an occupied goal: not stuck.
+  // Standing before a region on purpose, at the stand-in of an occupied goal or in a passing
+  // place: not stuck.
   tick.holding = (waiting && distance(pose, decision.target) < 0.5) ||
-                 (plan_.goal_substituted && result.status == planning::DwaStatus::goal_reached);
+                 (plan_.goal_substituted && result.status == planning::DwaStatus::goal_reached) ||
+                 (yield_ && yield_->arrived);
   tick.deadline_passed = deadline_passed;
   tick.preferred_yaw = preferred_heading(pose);
   const planning::NavDecision d = recovery_.update(tick);
@@ -388,6 +516,12 @@ void RobotNode::run_mission(core::Nanoseconds now, const core::Pose2& pose,
   }
   if (result.status == planning::DwaStatus::goal_reached) {
     command(now, result.cmd);
+    if (yield_) {
+      yield_->arrived = true;  // in the passing place: hold until the other robot is by
+      state_ = NodeState::waiting_for_robot;
+      waiting_for_ = yield_->other;
+      return;
+    }
     if (!waiting && plan_.goal_substituted) {
       state_ = NodeState::planning;  // at the stand-in: the goal is still occupied
       return;

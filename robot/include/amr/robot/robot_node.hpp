@@ -192,8 +192,17 @@ class RobotNode {
   void next_step(core::Nanoseconds now);
   /// The recovery supervisor failed the goal: count it, say why, go to the next step.
   void fail_step(core::Nanoseconds now, const planning::NavDecision& d);
-  /// The node state for a recovery decision: a recovery step, or waiting (for whom).
+  /// The node state for a recovery decision: a recovery step, or waiting (for whom); asks to
+  /// make way when the robot it waits for stands still too and this robot is the one to yield.
   NodeState waiting_state(const planning::NavDecision& d, const core::Pose2& pose);
+  /// True when `me` makes way for `other` in a mutual block (both evaluate the same rule).
+  static bool yields_to(const std::string& me, const std::string& other) noexcept;
+  /// Finds a passing place and plans there instead of the goal.
+  void start_yield(core::Nanoseconds now, const core::Pose2& pose);
+  /// In the passing place: the other robot has gone by (or waited too long for it).
+  bool yield_over(core::Nanoseconds now) const;
+  std::optional<core::Pose2> passing_place(const core::Grid<std::uint8_t>& costs,
+                                           const core::Pose2& pose, const FleetView::Entry& other);
   bool rear_blocked(const core::Grid<std::uint8_t>& costs, const core::Pose2& pose);
   void command(core::Nanoseconds now, const core::Twist2& twist);
 
@@ -261,6 +270,18 @@ class RobotNode {
   core::Nanoseconds next_plan_try_{0};
   core::Nanoseconds step_deadline_{0};  ///< 0: none (planning.goal_timeout_s)
   bool goal_unreachable_ = false;       ///< the last plan failed on the static costmap too
+  /// Making way for another robot in a mutual block: drive to a passing place, hold there.
+  struct Yield {
+    core::Pose2 spot{};
+    std::string other;
+    core::Pose2 other_pose{};  ///< where it stood when this robot started to make way
+    core::Nanoseconds since{0};
+    bool arrived = false;
+  };
+  std::optional<Yield> yield_;
+  bool yield_requested_ = false;
+  std::vector<std::uint8_t> yield_seen_;    ///< passing-place search scratch
+  std::vector<std::uint32_t> yield_queue_;
   core::Nanoseconds last_pose_publish_{std::numeric_limits<std::int64_t>::min()};
   NodeState state_ = NodeState::idle;
   std::string waiting_for_;
