@@ -150,6 +150,19 @@ int DwaPlanner::footprint_cost(const core::Grid<std::uint8_t>& costs, core::Cell
   return worst;
 }
 
+int DwaPlanner::ring_lethal_count(const core::Grid<std::uint8_t>& costs,
+                                  core::Cell c) const noexcept {
+  const core::GridGeometry& geo = costs.geometry();
+  int n = 0;
+  for (const core::Cell off : ring_) {
+    const core::Cell p{c.x + off.x, c.y + off.y};
+    if (geo.in_bounds(p) && costs.at(p) == core::kLethalCost) {
+      ++n;
+    }
+  }
+  return n;
+}
+
 int DwaPlanner::cached_footprint_cost(const core::Grid<std::uint8_t>& costs,
                                       core::Cell c) const noexcept {
   const std::size_t i = costs.geometry().index(c);
@@ -313,10 +326,7 @@ bool DwaPlanner::score(const DwaInput& input, Sample s, bool near_goal, bool ali
   const core::Cell start_cell{static_cast<int>(std::floor(start.x)),
                               static_cast<int>(std::floor(start.y))};
   const int start_centre = geo.in_bounds(start_cell) ? costs.at(start_cell) : 0;
-  const bool start_trapped =
-      geo.in_bounds(start_cell) && start_centre != core::kUnknownCost &&
-      (start_centre >= core::kInscribedCost ||
-       cached_footprint_cost(costs, start_cell) >= core::kLethalCost);
+  const bool start_trapped = trapped_;
   const bool moving = std::abs(s.v) > 1e-9;  // any translation travels somewhere
   for (int k = 0; k < steps; ++k) {
     x += step * c;
@@ -340,8 +350,13 @@ bool DwaPlanner::score(const DwaInput& input, Sample s, bool near_goal, bool ali
     // Escape: a robot already too close to something (pushed by a recovery, a robot that came
     // near) may move within its own footprint as long as it gets no closer; anything else
     // would reject every trajectory and leave it standing there.
-    const bool escaping = start_trapped && centre <= start_centre && centre < core::kLethalCost &&
-                          geo.resolution_m * std::hypot(x - start.x, y - start.y) <= robot_radius_m_;
+    // Costs saturate near obstacles (inscribed band, a fleet disc's plateau), so "no closer"
+    // is judged by the lethal cells under the footprint's ring: never more than at the start.
+    const bool escaping =
+        start_trapped && centre <= start_centre && centre < core::kLethalCost &&
+        geo.resolution_m * std::hypot(x - start.x, y - start.y) <= robot_radius_m_ &&
+        (x - start.x) * away_.x + (y - start.y) * away_.y >= 0.0 &&
+        ring_lethal_count(costs, cell) <= trapped_lethal_;
     if (!escaping && (centre >= core::kInscribedCost || footprint >= core::kLethalCost)) {
       return reject(Rejection::collision);
     }
@@ -420,6 +435,27 @@ DwaResult DwaPlanner::compute(const DwaInput& input) {
   if (++cycle_ == 0) {  // wrapped: forget every stamp
     std::fill(footprint_stamp_.begin(), footprint_stamp_.end(), 0U);
     cycle_ = 1;
+  }
+
+  // Too close to something already? Then moves away from it (the lethal cells under the
+  // footprint's ring) are let through within the robot's own footprint (see score()).
+  trapped_ = false;
+  away_ = {0.0, 0.0};
+  if (const auto c0 = geo.world_to_cell(input.pose.position())) {
+    const int centre = costs.at(*c0);
+    if (centre != core::kUnknownCost &&
+        (centre >= core::kInscribedCost || footprint_cost(costs, *c0) >= core::kLethalCost)) {
+      for (const core::Cell off : ring_) {
+        const core::Cell q{c0->x + off.x, c0->y + off.y};
+        if (geo.in_bounds(q) && costs.at(q) >= core::kLethalCost &&
+            costs.at(q) != core::kUnknownCost) {
+          away_.x -= off.x;
+          away_.y -= off.y;
+        }
+      }
+      trapped_ = away_.x != 0.0 || away_.y != 0.0;
+      trapped_lethal_ = ring_lethal_count(costs, *c0);
+    }
   }
 
   // Prune the plan: from the pose nearest the robot to the last pose still in the window.

@@ -182,8 +182,39 @@ bool RobotNode::rear_blocked(const core::Grid<std::uint8_t>& costs, const core::
     rear_path_.push_back(
         {pose.x - d * std::cos(pose.yaw), pose.y - d * std::sin(pose.yaw), pose.yaw});
   }
-  return planning::path_blocked(costs, rear_path_, 0, reach + 1.0,
-                                options_.config.planning.lethal_cost);
+  if (planning::path_blocked(costs, rear_path_, 0, reach + 1.0,
+                             options_.config.planning.lethal_cost)) {
+    return true;
+  }
+  // The centre line alone lets the body back into another robot: a fleet disc's ramp stays
+  // below the inscribed cost right up to its edge. Check the body's disc at each sample.
+  const core::GridGeometry& g = costs.geometry();
+  const double radius =
+      options_.config.costmap.robot_radius_m + options_.config.costmap.footprint_padding_m;
+  const int r = static_cast<int>(std::ceil(radius / g.resolution_m));
+  for (const core::Pose2& p : rear_path_) {
+    const auto c = g.world_to_cell(p.position());
+    if (!c) {
+      return true;
+    }
+    for (int dy = -r; dy <= r; ++dy) {
+      for (int dx = -r; dx <= r; ++dx) {
+        const core::Cell q{c->x + dx, c->y + dy};
+        if (dx * dx + dy * dy > r * r || !g.in_bounds(q)) {
+          continue;
+        }
+        // Ahead of the robot's current body does not matter when backing up.
+        const core::Vec2 w = g.cell_center(q);
+        if ((w.x - pose.x) * std::cos(pose.yaw) + (w.y - pose.y) * std::sin(pose.yaw) > 0.0) {
+          continue;
+        }
+        if (costs.at(q) == core::kLethalCost) {
+          return true;
+        }
+      }
+    }
+  }
+  return false;
 }
 
 void RobotNode::fail_step(core::Nanoseconds now, const planning::NavDecision& d) {

@@ -135,6 +135,7 @@ class DwaPlanner {
   void wavefront(const core::Grid<std::uint8_t>& costs, std::vector<std::uint16_t>& dist,
                  std::size_t seeds);
   int footprint_cost(const core::Grid<std::uint8_t>& costs, core::Cell c) const noexcept;
+  int ring_lethal_count(const core::Grid<std::uint8_t>& costs, core::Cell c) const noexcept;
   /// footprint_cost, memoised per cell for the current cycle (trajectories share cells).
   int cached_footprint_cost(const core::Grid<std::uint8_t>& costs, core::Cell c) const noexcept;
   /// Simulates and scores one sample; false (and the reason counted) when it is rejected.
@@ -159,6 +160,10 @@ class DwaPlanner {
   int w_sign_ = 0;
   core::Pose2 flip_pose_{};
   bool flip_active_ = false;
+  // Escape from an inscribed start: set per cycle by compute().
+  bool trapped_ = false;
+  core::Vec2 away_{};  ///< [cells] away from the lethal cells under the footprint's ring
+  int trapped_lethal_ = 0;  ///< lethal cells under the ring at the start
   // Goal latch (dwa_local_planner's latch_xy_goal_tolerance).
   bool latched_ = false;
   core::Pose2 latched_goal_{};
