@@ -40,12 +40,14 @@ control:
   decel_lim_theta: 4.0
   jerk_lim_x: 0.0               # 0 = no jerk limit
 
-amcl:                           # names and defaults as nav2_amcl
-  alpha1: 0.2
-  alpha2: 0.2
-  alpha3: 0.2
-  alpha4: 0.2
-  alpha5: 0.2
+amcl:                           # nav2_amcl names; defaults for a wheel-odometry diff drive in
+                                # a warehouse (docs/localization.md "Defaults"); identical to
+                                # the compiled-in defaults (config::AmclConfig)
+  alpha1: 0.05                  # rotation noise from rotation (nav2: 0.2)
+  alpha2: 0.02                  # rotation noise from translation (nav2: 0.2)
+  alpha3: 0.02                  # translation noise from translation (nav2: 0.2)
+  alpha4: 0.02                  # translation noise from rotation (nav2: 0.2)
+  alpha5: 0.2                   # omni only
   min_particles: 500
   max_particles: 2000
   pf_err: 0.05
@@ -55,19 +57,30 @@ amcl:                           # names and defaults as nav2_amcl
   z_short: 0.05
   z_max: 0.05
   lambda_short: 0.1
-  sigma_hit: 0.2
+  sigma_hit: 0.1                # [m] (nav2: 0.2)
   laser_likelihood_max_dist: 2.0
   laser_max_range: 100.0
   laser_min_range: -1.0
   max_beams: 60
-  laser_model_type: likelihood_field_prob   # nav2 name; product of beams (docs/localization.md)
+  laser_model_type: likelihood_field_prob   # product of the beams (nav2 default: likelihood_field)
+  do_beamskip: true             # drop beams on unmapped obstacles (nav2 default: false)
+  beam_skip_distance: 0.5       # [m]
+  beam_skip_threshold: 0.3
+  beam_skip_error_threshold: 0.9
   resample_interval: 1
-  recovery_alpha_slow: 0.0
+  recovery_alpha_slow: 0.0      # no random injection: it finds symmetric twins
   recovery_alpha_fast: 0.0
   update_min_d: 0.25
   update_min_a: 0.2
-  odom_jump_max_d: 1.0             # not in nav2_amcl: a bigger odometry step is a reset [m]
-  odom_jump_max_a: 1.0             # [rad]
+  odom_jump_max_d: 1.0          # not in nav2_amcl: a bigger odometry step is a reset [m]
+  odom_jump_max_a: 1.0          # [rad]
+  fleet_exclusion_margin: 0.1   # [m] not in nav2: other robots' discs grown by this
+  health_max_std_xy: 0.15       # [m] "uncertain" above this position standard deviation
+  health_max_std_yaw: 0.1       # [rad]
+  health_min_explained_fraction: 0.5  # beams the map explains at the estimate, at least
+  health_explained_distance: 0.15     # [m] "explained": ends this close to a mapped obstacle
+  health_min_cluster_weight: 0.5      # share of the best hypothesis, at least
+  health_clear_updates: 3       # good updates in a row before "uncertain" clears
 
 costmap:
   layers: [static, obstacle, inflation, prohibition, lane, fleet, region]

@@ -28,13 +28,24 @@ void read_section(MapReader& r, AmclConfig& c) {
       .field("max_beams", c.max_beams, at_least(2))
       .field("laser_model_type", c.laser_model_type,
              one_of({"likelihood_field", "likelihood_field_prob", "beam"}))
+      .field("do_beamskip", c.do_beamskip)
+      .field("beam_skip_distance", c.beam_skip_distance, greater_than(0.0))
+      .field("beam_skip_threshold", c.beam_skip_threshold, probability)
+      .field("beam_skip_error_threshold", c.beam_skip_error_threshold, probability)
       .field("resample_interval", c.resample_interval, at_least(1))
       .field("recovery_alpha_slow", c.recovery_alpha_slow, probability)
       .field("recovery_alpha_fast", c.recovery_alpha_fast, probability)
       .field("update_min_d", c.update_min_d, non_negative)
       .field("update_min_a", c.update_min_a, non_negative)
       .field("odom_jump_max_d", c.odom_jump_max_d, greater_than(0.0))
-      .field("odom_jump_max_a", c.odom_jump_max_a, greater_than(0.0));
+      .field("odom_jump_max_a", c.odom_jump_max_a, greater_than(0.0))
+      .field("fleet_exclusion_margin", c.fleet_exclusion_margin, non_negative)
+      .field("health_max_std_xy", c.health_max_std_xy, greater_than(0.0))
+      .field("health_max_std_yaw", c.health_max_std_yaw, greater_than(0.0))
+      .field("health_min_explained_fraction", c.health_min_explained_fraction, probability)
+      .field("health_explained_distance", c.health_explained_distance, greater_than(0.0))
+      .field("health_min_cluster_weight", c.health_min_cluster_weight, probability)
+      .field("health_clear_updates", c.health_clear_updates, at_least(1));
   if (c.min_particles > c.max_particles) {
     r.report("min_particles", "expected at most max_particles (" + std::to_string(c.max_particles) +
                                   "), got " + std::to_string(c.min_particles));

@@ -35,9 +35,17 @@ const OccupancyGrid& checked_map(const OccupancyGrid& map) {
 }
 
 LikelihoodFieldParams likelihood_params(const config::AmclConfig& c) {
-  return {c.laser_model_type == "likelihood_field_prob" ? LikelihoodCombination::product
-                                                        : LikelihoodCombination::nav2_cube_sum,
-          c.z_hit, c.z_rand, c.sigma_hit, c.laser_likelihood_max_dist};
+  LikelihoodFieldParams p;
+  p.combination = c.laser_model_type == "likelihood_field_prob"
+                      ? LikelihoodCombination::product
+                      : LikelihoodCombination::nav2_cube_sum;
+  p.z_hit = c.z_hit;
+  p.z_rand = c.z_rand;
+  p.sigma_hit_m = c.sigma_hit;
+  p.likelihood_max_dist_m = c.laser_likelihood_max_dist;
+  p.beam_skip = {c.do_beamskip, c.beam_skip_distance, c.beam_skip_threshold,
+                 c.beam_skip_error_threshold};
+  return p;
 }
 
 bool finite_scan_geometry(const LaserScan& scan) noexcept {
@@ -93,6 +101,10 @@ Amcl::Amcl(const config::AmclConfig& config, const OccupancyGrid& map, std::uint
         "amcl.laser_model_type: expected likelihood_field, likelihood_field_prob or beam, got '" +
         config.laser_model_type + "'");
   }
+  if (config.do_beamskip && config.laser_model_type == "likelihood_field_prob") {
+    likelihood_.reserve_beam_skip(max_particles_,
+                                  static_cast<std::size_t>(std::max(config.max_beams, 2)));
+  }
   for (std::size_t i = 0; i < map.size(); ++i) {
     if (is_free(map[i])) {
       free_cells_.push_back(static_cast<std::uint32_t>(i));
@@ -112,7 +124,10 @@ void Amcl::restart(std::size_t count) {
   resample_count_ = 0;
   w_slow_ = 0.0;
   w_fast_ = 0.0;
+  health_ = LocalizationHealth{};
+  good_streak_ = 0;
   compute_estimate();
+  update_health(false, 0, 0);
 }
 
 core::Status Amcl::set_initial_pose(const core::Pose2& pose, const Eigen::Matrix3d& covariance) {
@@ -166,6 +181,16 @@ core::Pose2 Amcl::random_free_pose() noexcept {
 }
 
 UpdateResult Amcl::update(const core::Pose2& odom_pose, const LaserScan& scan) {
+  return update(odom_pose, scan, {});
+}
+
+void Amcl::apply_motion(const core::Pose2& from, const core::Pose2& to) noexcept {
+  motion_.apply(from, to, {particles_.data(), count_}, rng_);
+  predicted_ = core::compose(predicted_, core::relative(from, to));
+}
+
+UpdateResult Amcl::update(const core::Pose2& odom_pose, const LaserScan& scan,
+                          std::span<const RobotDisc> others) {
   if (!initialized_) {
     return {UpdateStatus::not_initialized};
   }
@@ -175,7 +200,6 @@ UpdateResult Amcl::update(const core::Pose2& odom_pose, const LaserScan& scan) {
   if (!finite_scan_geometry(scan)) {
     return {UpdateStatus::rejected_scan};
   }
-  const std::span<Particle> live(particles_.data(), count_);
   bool jumped = false;
   if (!have_odom_) {
     odom_anchor_ = odom_pose;
@@ -188,7 +212,7 @@ UpdateResult Amcl::update(const core::Pose2& odom_pose, const LaserScan& scan) {
     if (step_d > config_.odom_jump_max_d || step_a > config_.odom_jump_max_a) {
       // A reset of the odom frame, not motion: keep what odometry said up to the jump, then
       // re-anchor at the new frame; the scan below re-weighs the unchanged hypotheses.
-      motion_.apply(odom_anchor_, odom_last_seen_, live, rng_);
+      apply_motion(odom_anchor_, odom_last_seen_);
       odom_anchor_ = odom_pose;
       force_update_ = true;
       jumped = true;
@@ -202,16 +226,20 @@ UpdateResult Amcl::update(const core::Pose2& odom_pose, const LaserScan& scan) {
     return {UpdateStatus::skipped};
   }
   if (moved_d > 0.0 || moved_a > 0.0) {
-    motion_.apply(odom_anchor_, odom_pose, live, rng_);
+    apply_motion(odom_anchor_, odom_pose);
   }
   odom_anchor_ = odom_pose;
 
   const RangeWindow window = range_window(scan, config_.laser_min_range, config_.laser_max_range);
-  const std::size_t beams = selection_.select(scan, window, beam_model_.has_value());
+  std::size_t beams = selection_.select(scan, window, beam_model_.has_value());
+  const std::size_t excluded = exclude_fleet_beams(selection_, predicted_, scan.sensor_pose,
+                                                   others, config_.fleet_exclusion_margin);
+  beams -= excluded;
   const bool any_hit = std::any_of(selection_.beams().begin(), selection_.beams().end(),
                                    [](const Beam& b) { return !b.max_range; });
   if (beams == 0 || !any_hit) {
     compute_estimate();  // the particles moved with odometry
+    update_health(false, excluded, 0);
     return {UpdateStatus::no_valid_beams};
   }
   force_update_ = false;
@@ -229,7 +257,56 @@ UpdateResult Amcl::update(const core::Pose2& odom_pose, const LaserScan& scan) {
     resample();
   }
   compute_estimate();
+  ++health_.sensor_updates;
+  update_health(true, excluded, weights.beams_skipped);
   return {jumped ? UpdateStatus::odometry_jump : UpdateStatus::updated};
+}
+
+void Amcl::update_health(bool scan_weighed, std::size_t excluded, std::size_t skipped) noexcept {
+  LocalizationHealth& h = health_;
+  h.cov_xx = estimate_.covariance(0, 0);
+  h.cov_yy = estimate_.covariance(1, 1);
+  h.cov_yaw = estimate_.covariance(2, 2);
+  h.cluster_weight = estimate_.cluster_weight;
+  h.beams_excluded_fleet = excluded;
+  h.beams_skipped = skipped;
+  if (scan_weighed) {
+    const core::Pose2& e = estimate_.pose;
+    const double c = std::cos(e.yaw);
+    const double s = std::sin(e.yaw);
+    std::size_t weighed = 0;
+    std::size_t explained = 0;
+    for (const Beam& b : selection_.beams()) {
+      if (b.max_range) {
+        continue;
+      }
+      ++weighed;
+      const core::Vec2 end{e.x + c * b.end_x_m - s * b.end_y_m, e.y + s * b.end_x_m + c * b.end_y_m};
+      explained += likelihood_.distance_at(end) <= config_.health_explained_distance ? 1U : 0U;
+    }
+    h.beams_weighed = weighed;
+    h.explained_fraction =
+        weighed > 0 ? static_cast<double>(explained) / static_cast<double>(weighed) : 0.0;
+  } else if (h.sensor_updates > 0) {
+    h.beams_weighed = 0;  // a scan came but nothing in it could be weighed
+    h.explained_fraction = 0.0;
+  }
+  const double std_xy = std::sqrt(std::max({h.cov_xx, h.cov_yy, 0.0}));
+  const double std_yaw = std::sqrt(std::max(h.cov_yaw, 0.0));
+  bool good = estimate_.valid && std_xy <= config_.health_max_std_xy &&
+              std_yaw <= config_.health_max_std_yaw &&
+              h.cluster_weight >= config_.health_min_cluster_weight;
+  if (h.sensor_updates > 0) {
+    good = good && h.explained_fraction >= config_.health_min_explained_fraction;
+  }
+  if (!good) {
+    good_streak_ = 0;
+    h.uncertain = true;
+  } else if (h.sensor_updates == 0) {
+    h.uncertain = false;  // a confident initial pose: trusted until a scan says otherwise
+  } else if (++good_streak_ >= config_.health_clear_updates) {
+    h.uncertain = false;
+  }
 }
 
 SensorWeights Amcl::weigh(const LaserScan& scan, double range_max_m) {
@@ -371,6 +448,7 @@ void Amcl::compute_estimate() noexcept {
     cov += p.weight * (d * d.transpose());
   }
   estimate_.pose = mean;
+  predicted_ = mean;
   estimate_.covariance = cov / b.weight;
   estimate_.particle_count = static_cast<int>(count_);
   estimate_.cluster_count = static_cast<int>(clusters);

@@ -103,38 +103,78 @@ LikelihoodFieldModel::LikelihoodFieldModel(const OccupancyGrid& map, LikelihoodF
   // a corner touching an occupied cell is on an obstacle surface, and the distance between
   // two lattice points is exactly the distance to the nearest occupied square. A beam end
   // point reads the bilinear blend of its cell's four corners.
+  //
+  // Inside a wall or unknown space the distance is the depth below the surface that borders
+  // free space: no beam can end there (it would have stopped at the face). nav2 scores such
+  // end points at distance 0, the best score, so a particle that looks through a wall or
+  // stands in one is rewarded; after a recovery rotation that pulled an estimate 1.9 m into
+  // solid wall.
   const int w = geometry_.width;
   const int h = geometry_.height;
   const int vw = w + 1;
   const int vh = h + 1;
-  std::vector<std::uint8_t> seeds(static_cast<std::size_t>(vw) * static_cast<std::size_t>(vh), 0);
+  const std::size_t corners = static_cast<std::size_t>(vw) * static_cast<std::size_t>(vh);
+  std::vector<std::uint8_t> obstacle_seeds(corners, 0);
+  std::vector<std::uint8_t> free_seeds(corners, 0);
+  free_cells_.assign(map.size(), 0);
   for (int cy = 0; cy < h; ++cy) {
     for (int cx = 0; cx < w; ++cx) {
-      if (!is_occupied(map.at({cx, cy}))) {
+      const std::uint8_t v = map.at({cx, cy});
+      const bool occupied = is_occupied(v);
+      const bool free = is_free(v);
+      free_cells_[static_cast<std::size_t>(cy) * static_cast<std::size_t>(w) +
+                  static_cast<std::size_t>(cx)] = free ? 1 : 0;
+      if (!occupied && !free) {
         continue;
       }
       for (int dy = 0; dy <= 1; ++dy) {
         for (int dx = 0; dx <= 1; ++dx) {
-          seeds[static_cast<std::size_t>(cy + dy) * static_cast<std::size_t>(vw) +
-                static_cast<std::size_t>(cx + dx)] = 1;
+          const std::size_t k = static_cast<std::size_t>(cy + dy) * static_cast<std::size_t>(vw) +
+                                static_cast<std::size_t>(cx + dx);
+          (occupied ? obstacle_seeds : free_seeds)[k] = 1;
         }
       }
     }
   }
-  const std::vector<float> distance = detail::distance_transform(
-      seeds, vw, vh, geometry_.resolution_m, params.likelihood_max_dist_m);
+  const std::vector<float> to_obstacle = detail::distance_transform(
+      obstacle_seeds, vw, vh, geometry_.resolution_m, params.likelihood_max_dist_m);
+  const std::vector<float> to_free = detail::distance_transform(
+      free_seeds, vw, vh, geometry_.resolution_m, params.likelihood_max_dist_m);
   const double denom = 2.0 * params.sigma_hit_m * params.sigma_hit_m;
   const auto term = [&](double d) {
     return static_cast<float>(params.z_hit * std::exp(-(d * d) / denom));
   };
-  corner_hit_term_.resize(distance.size());
-  for (std::size_t i = 0; i < distance.size(); ++i) {
-    corner_hit_term_[i] = term(distance[i]);
+  corner_distance_.resize(corners);
+  corner_hit_term_.resize(corners);
+  for (std::size_t i = 0; i < corners; ++i) {
+    // One of the two is 0 except deep in unknown space next to no wall: take the larger
+    // (free side: distance to the wall; solid side: depth below the free surface).
+    corner_distance_[i] = std::max(to_obstacle[i], to_free[i]);
+    corner_hit_term_[i] = term(corner_distance_[i]);
   }
   outside_hit_term_ = term(params.likelihood_max_dist_m);
   if (params.combination == LikelihoodCombination::product) {
     log_table_.resize(corner_hit_term_.size());
   }
+}
+
+float LikelihoodFieldModel::distance_at(core::Vec2 world) const noexcept {
+  const core::Vec2 p = geometry_.world_to_grid(world);
+  const auto w = static_cast<double>(geometry_.width);
+  const auto h = static_cast<double>(geometry_.height);
+  if (!(p.x >= 0.0 && p.y >= 0.0 && p.x < w && p.y < h)) {
+    return static_cast<float>(params_.likelihood_max_dist_m);
+  }
+  return lookup(corner_distance_, static_cast<float>(p.x), static_cast<float>(p.y));
+}
+
+bool LikelihoodFieldModel::is_free_at(core::Vec2 world) const noexcept {
+  const core::Vec2 p = geometry_.world_to_grid(world);
+  if (!(p.x >= 0.0 && p.y >= 0.0 && p.x < geometry_.width && p.y < geometry_.height)) {
+    return false;
+  }
+  return free_cells_[static_cast<std::size_t>(p.y) * static_cast<std::size_t>(geometry_.width) +
+                     static_cast<std::size_t>(p.x)] != 0;
 }
 
 float LikelihoodFieldModel::hit_term_at(core::Vec2 world) const noexcept {
@@ -158,10 +198,26 @@ void LikelihoodFieldModel::prepare_log_table(double rand_term) noexcept {
   log_table_rand_term_ = rand_term;
 }
 
+void LikelihoodFieldModel::reserve_beam_skip(std::size_t max_particles, std::size_t max_beams) {
+  skip_values_.assign(max_particles * max_beams, 0.0F);
+  skip_near_.assign(max_beams, 0);
+  skip_used_.assign(max_beams, 0);
+  skip_stride_ = max_beams;
+}
+
+std::size_t LikelihoodFieldModel::count_free(std::span<const Particle> particles) const noexcept {
+  std::size_t n = 0;
+  for (const Particle& p : particles) {
+    n += is_free_at(p.pose.position()) ? 1U : 0U;
+  }
+  return n;
+}
+
 template <bool IsProduct>
 SensorWeights LikelihoodFieldModel::weigh_all(std::span<Particle> particles,
                                               std::span<const Beam> beams, double rand_term,
-                                              std::span<double> scratch) const noexcept {
+                                              std::span<double> scratch,
+                                              bool free_only) noexcept {
   const core::GridGeometry& g = geometry_;
   const double inv_res = 1.0 / g.resolution_m;
   const auto w = static_cast<float>(g.width);
@@ -176,9 +232,24 @@ SensorWeights LikelihoodFieldModel::weigh_all(std::span<Particle> particles,
   for (const Beam& b : beams) {
     hits += b.max_range ? 0U : 1U;
   }
+  // Beam skipping (nav2's do_beamskip, product model only): first every beam's log(pz) per
+  // particle, counting the particles that see the beam end near a mapped obstacle; beams
+  // that too few particles explain hit something unmapped and are left out of the product.
+  const bool skip = IsProduct && params_.beam_skip.enabled && !skip_values_.empty() &&
+                    particles.size() * beams.size() <= skip_values_.size() &&
+                    beams.size() <= skip_stride_;
+  const auto near_log = static_cast<float>(
+      std::log(params_.z_hit * std::exp(-(params_.beam_skip.distance_m *
+                                           params_.beam_skip.distance_m) /
+                                         (2.0 * params_.sigma_hit_m * params_.sigma_hit_m)) +
+               rand_term));
+  if (skip) {
+    std::fill_n(skip_near_.begin(), beams.size(), 0U);
+  }
   double total = 0.0;
   double fit = 0.0;
   double max_log = -std::numeric_limits<double>::infinity();
+  std::size_t weighed = 0;
   for (std::size_t i = 0; i < particles.size(); ++i) {
     Particle& particle = particles[i];
     // The particle in grid coordinates (cell units): each beam is then 4 mul + 4 add and a
@@ -187,6 +258,19 @@ SensorWeights LikelihoodFieldModel::weigh_all(std::span<Particle> particles,
     const double ry = particle.pose.y - g.origin.y;
     const double gx = (oc * rx + os * ry) * inv_res;
     const double gy = (-os * rx + oc * ry) * inv_res;
+    if (free_only && !(gx >= 0.0 && gy >= 0.0 && gx < g.width && gy < g.height &&
+                       free_cells_[static_cast<std::size_t>(gy) *
+                                       static_cast<std::size_t>(g.width) +
+                                   static_cast<std::size_t>(gx)] != 0)) {
+      // A robot cannot stand in a wall or in unknown space: weighted out.
+      if constexpr (IsProduct) {
+        scratch[i] = -std::numeric_limits<double>::infinity();
+      } else {
+        particle.weight = 0.0;
+      }
+      continue;
+    }
+    ++weighed;
     const double yaw = particle.pose.yaw - g.origin.yaw;
     // Single precision per beam: grid positions stay exact to 1e-3 cell on 8000-cell maps,
     // and it trims the conversions around the float table.
@@ -195,7 +279,9 @@ SensorWeights LikelihoodFieldModel::weigh_all(std::span<Particle> particles,
     const auto fgx = static_cast<float>(gx);
     const auto fgy = static_cast<float>(gy);
     float p = IsProduct ? 0.0F : 1.0F;
-    for (const Beam& b : beams) {
+    float* values = skip ? skip_values_.data() + i * beams.size() : nullptr;
+    for (std::size_t j = 0; j < beams.size(); ++j) {
+      const Beam& b = beams[j];
       if (b.max_range) {
         continue;
       }
@@ -207,6 +293,10 @@ SensorWeights LikelihoodFieldModel::weigh_all(std::span<Particle> particles,
       const float v = inside ? lookup(table, ex, ey) : outside;
       if constexpr (IsProduct) {
         p += v;  // log(pz), blended
+        if (skip) {
+          values[j] = v;
+          skip_near_[j] += v > near_log ? 1U : 0U;
+        }
       } else {
         const float pz = v + rand_f;
         p += pz * pz * pz;
@@ -214,32 +304,71 @@ SensorWeights LikelihoodFieldModel::weigh_all(std::span<Particle> particles,
     }
     if constexpr (IsProduct) {
       scratch[i] = p;  // log-likelihood; exponentiated below relative to the best
-      max_log = std::max(max_log, static_cast<double>(p));
     } else {
       particle.weight *= p;
       total += particle.weight;
       fit = std::max(fit, static_cast<double>(p));
     }
   }
+  std::size_t used = hits;
   if constexpr (IsProduct) {
+    if (skip && weighed > 0) {
+      const double need = params_.beam_skip.threshold * static_cast<double>(weighed);
+      used = 0;
+      for (std::size_t j = 0; j < beams.size(); ++j) {
+        skip_used_[j] = !beams[j].max_range && static_cast<double>(skip_near_[j]) > need ? 1 : 0;
+        used += skip_used_[j];
+      }
+      const std::size_t skipped = hits - used;
+      // Most beams unexplained: the cloud is off, not the world (nav2's error condition);
+      // weigh every beam so the filter can find its way back.
+      if (static_cast<double>(skipped) >=
+          params_.beam_skip.error_threshold * static_cast<double>(hits)) {
+        used = hits;
+      } else {
+        for (std::size_t i = 0; i < particles.size(); ++i) {
+          if (!(scratch[i] > -std::numeric_limits<double>::infinity())) {
+            continue;
+          }
+          const float* values = skip_values_.data() + i * beams.size();
+          float p = 0.0F;
+          for (std::size_t j = 0; j < beams.size(); ++j) {
+            p += skip_used_[j] != 0 ? values[j] : 0.0F;
+          }
+          scratch[i] = p;
+        }
+      }
+    }
+    for (std::size_t i = 0; i < particles.size(); ++i) {
+      max_log = std::max(max_log, scratch[i]);
+    }
     for (std::size_t i = 0; i < particles.size(); ++i) {
       particles[i].weight *= std::exp(scratch[i] - max_log);
       total += particles[i].weight;
     }
-    fit = std::exp(max_log / static_cast<double>(std::max<std::size_t>(hits, 1)));
+    fit = std::exp(max_log / static_cast<double>(std::max<std::size_t>(used, 1)));
   }
-  return {total, fit};
+  SensorWeights out;
+  out.total = total;
+  out.best_fit = fit;
+  out.beams_used = used;
+  out.beams_skipped = hits - used;
+  out.particles_weighed = weighed;
+  return out;
 }
 
 SensorWeights LikelihoodFieldModel::weigh(std::span<Particle> particles,
                                           std::span<const Beam> beams, double range_max_m,
                                           std::span<double> scratch) noexcept {
   const double rand_term = range_max_m > 0.0 ? params_.z_rand / range_max_m : 0.0;
+  // When no particle stands in free space at all (a map edit, a bad initial pose) the
+  // free-space test would zero every weight: then weigh them all and let the scans decide.
+  const bool free_only = params_.free_space_only && count_free(particles) > 0;
   if (params_.combination == LikelihoodCombination::product && scratch.size() >= particles.size()) {
     prepare_log_table(rand_term);  // once per range_max, so no log() per beam
-    return weigh_all<true>(particles, beams, rand_term, scratch);
+    return weigh_all<true>(particles, beams, rand_term, scratch, free_only);
   }
-  return weigh_all<false>(particles, beams, rand_term, scratch);
+  return weigh_all<false>(particles, beams, rand_term, scratch, free_only);
 }
 
 }  // namespace amr::localization

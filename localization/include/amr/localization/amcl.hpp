@@ -11,8 +11,10 @@
 #include "amr/core/result.hpp"
 #include "amr/localization/beam_model.hpp"
 #include "amr/localization/beam_selection.hpp"
+#include "amr/localization/fleet_exclusion.hpp"
 #include "amr/localization/laser_scan.hpp"
 #include "amr/localization/likelihood_field.hpp"
+#include "amr/localization/localization_health.hpp"
 #include "amr/localization/map_convention.hpp"
 #include "amr/localization/motion_model.hpp"
 #include "amr/localization/particle.hpp"
@@ -83,8 +85,15 @@ class Amcl {
   /// odometry jumps) never corrupts the particles; the status says what happened.
   /// Real-time safe: no allocation.
   UpdateResult update(const core::Pose2& odom_pose, const LaserScan& scan);
+  /// The same, fleet-aware: `others` are the other robots' discs (map frame) at the scan's
+  /// time. Beams whose ray passes through one (grown by fleet_exclusion_margin) are dropped
+  /// before weighting (health().beams_excluded_fleet counts them). Real-time safe.
+  UpdateResult update(const core::Pose2& odom_pose, const LaserScan& scan,
+                      std::span<const RobotDisc> others);
 
   const PoseEstimate& estimate() const noexcept { return estimate_; }
+  /// The health signal after the last update (or restart).
+  const LocalizationHealth& health() const noexcept { return health_; }
   std::span<const Particle> particles() const noexcept { return {particles_.data(), count_}; }
   bool initialized() const noexcept { return initialized_; }
   const config::AmclConfig& config() const noexcept { return config_; }
@@ -99,6 +108,9 @@ class Amcl {
   void resample() noexcept;
   core::Pose2 random_free_pose() noexcept;
   void compute_estimate() noexcept;
+  void apply_motion(const core::Pose2& from, const core::Pose2& to) noexcept;
+  /// After compute_estimate(): covariance, explained beams (when `scan_weighed`), the flag.
+  void update_health(bool scan_weighed, std::size_t excluded, std::size_t skipped) noexcept;
 
   config::AmclConfig config_;
   std::size_t min_particles_ = 0;
@@ -131,6 +143,9 @@ class Amcl {
   double w_slow_ = 0.0;
   double w_fast_ = 0.0;
   PoseEstimate estimate_{};
+  core::Pose2 predicted_{};  ///< estimate_ moved by the odometry since (fleet exclusion)
+  LocalizationHealth health_{};
+  int good_streak_ = 0;  ///< updates in a row that met every health threshold
 };
 
 }  // namespace amr::localization

@@ -39,6 +39,21 @@ class BeamSelection {
 
   std::span<const Beam> beams() const noexcept { return {beams_.data(), count_}; }
 
+  /// Removes the kept beams for which `drop(beam)` is true, keeping the order; returns how
+  /// many went. No allocation.
+  template <class Drop>
+  std::size_t erase_if(Drop&& drop) noexcept {
+    std::size_t kept = 0;
+    for (std::size_t i = 0; i < count_; ++i) {
+      if (!drop(static_cast<const Beam&>(beams_[i]))) {
+        beams_[kept++] = beams_[i];
+      }
+    }
+    const std::size_t removed = count_ - kept;
+    count_ = kept;
+    return removed;
+  }
+
  private:
   std::vector<Beam> beams_;
   std::size_t count_ = 0;

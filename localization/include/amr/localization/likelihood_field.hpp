@@ -36,6 +36,20 @@ struct SensorWeights {
   /// for the product), which w_slow / w_fast average. The best rather than the mean (nav2):
   /// injected random particles do not drag it down, so injection cannot feed on itself.
   double best_fit = 0.0;
+  std::size_t beams_used = 0;         ///< beams with a return that went into the weights
+  std::size_t beams_skipped = 0;      ///< left out by beam skipping (unmapped obstacles)
+  std::size_t particles_weighed = 0;  ///< in free space (the rest were weighted out)
+};
+
+/// nav2_amcl's beam skipping for the product model (its names): a beam is used only when
+/// more than `threshold` of the particles see its end point within `distance_m` of a mapped
+/// obstacle; when `error_threshold` or more of the beams would be skipped, all are used (the
+/// cloud is off, not the world).
+struct BeamSkipParams {
+  bool enabled = false;          ///< do_beamskip
+  double distance_m = 0.5;       ///< [m] beam_skip_distance
+  double threshold = 0.3;        ///< [0..1] beam_skip_threshold
+  double error_threshold = 0.9;  ///< [0..1] beam_skip_error_threshold
 };
 
 struct LikelihoodFieldParams {
@@ -44,6 +58,10 @@ struct LikelihoodFieldParams {
   double z_rand = 0.5;
   double sigma_hit_m = 0.2;            ///< [m]
   double likelihood_max_dist_m = 2.0;  ///< [m] distance field clamp (and value off the map)
+  BeamSkipParams beam_skip{};
+  /// Particles whose centre lies in an occupied or unknown cell (or off the map) get weight
+  /// 0: a robot cannot stand there. Not in nav2.
+  bool free_space_only = true;
 };
 
 /// nav2_amcl's LikelihoodFieldModel: a beam end point at distance d from the nearest obstacle
@@ -57,15 +75,26 @@ class LikelihoodFieldModel {
   /// Builds the distance field (allocates; start-up only).
   LikelihoodFieldModel(const OccupancyGrid& map, LikelihoodFieldParams params);
 
+  /// Sizes the beam-skipping buffers (particles x beams values; start-up only, allocates).
+  /// Without it, or for more particles or beams than reserved, beams are never skipped.
+  void reserve_beam_skip(std::size_t max_particles, std::size_t max_beams);
+
   /// Multiplies every particle's weight by its scan likelihood. Max-range beams are ignored.
   /// The product combination keeps log-likelihoods in `scratch` (>= particles.size(); it
   /// falls back to the cube sum without) and scales them by the best particle's, so 60 beams
-  /// of small pz cannot underflow. Real-time safe: no allocation.
+  /// of small pz cannot underflow. Particles outside free space get weight 0 (unless none is
+  /// inside: then all are weighed). Real-time safe: no allocation.
   SensorWeights weigh(std::span<Particle> particles, std::span<const Beam> beams,
                       double range_max_m, std::span<double> scratch = {}) noexcept;
 
   /// The hit term z_hit exp(-d^2 / 2 sigma^2) a beam ending at `world` [m] scores.
   float hit_term_at(core::Vec2 world) const noexcept;
+  /// [m] the distance d the model uses at `world`: to the nearest obstacle face in free space,
+  /// the depth below the free surface inside walls and unknown space; clamped at
+  /// likelihood_max_dist (also off the map).
+  float distance_at(core::Vec2 world) const noexcept;
+  /// True when `world` lies in a free cell of the map (is_free()).
+  bool is_free_at(core::Vec2 world) const noexcept;
   const LikelihoodFieldParams& params() const noexcept { return params_; }
 
  private:
@@ -85,14 +114,21 @@ class LikelihoodFieldModel {
 
   LikelihoodFieldParams params_;
   core::GridGeometry geometry_;
-  std::vector<float> corner_hit_term_;  ///< (width + 1) x (height + 1) cell corners, row-major
+  std::vector<float> corner_distance_;  ///< [m] (width + 1) x (height + 1) corners, row-major
+  std::vector<float> corner_hit_term_;  ///< the hit term of corner_distance_
+  std::vector<std::uint8_t> free_cells_;  ///< per cell: 1 = is_free()
   float outside_hit_term_ = 0.0F;
   /// Product combination: log(hit term + z_rand / range_max) per corner, rebuilt (in place)
   /// only when range_max changes.
   void prepare_log_table(double rand_term) noexcept;
+  std::size_t count_free(std::span<const Particle> particles) const noexcept;
   template <bool IsProduct>
   SensorWeights weigh_all(std::span<Particle> particles, std::span<const Beam> beams,
-                          double rand_term, std::span<double> scratch) const noexcept;
+                          double rand_term, std::span<double> scratch, bool free_only) noexcept;
+  std::vector<float> skip_values_;       ///< beam skipping: log(pz) per particle and beam
+  std::vector<std::uint32_t> skip_near_;  ///< per beam: particles that explain it
+  std::vector<std::uint8_t> skip_used_;   ///< per beam: 1 = weighed
+  std::size_t skip_stride_ = 0;
   std::vector<float> log_table_;
   double log_table_outside_ = 0.0;
   double log_table_rand_term_ = -1.0;
