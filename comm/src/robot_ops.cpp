@@ -82,6 +82,11 @@ msg::RobotStatus to_msg(const RobotStatusSample& s) {
   m.goal_seq(s.goal_seq);
   m.goal_result(s.goal_result);
   m.goal_reason(s.goal_reason);
+  m.loc_uncertain(s.loc_uncertain);
+  m.loc_std_xy_m(s.loc_std_xy_m);
+  m.loc_std_yaw_rad(s.loc_std_yaw_rad);
+  m.loc_explained(s.loc_explained);
+  m.loc_beams_excluded_fleet(s.loc_beams_excluded_fleet);
   return m;
 }
 
@@ -105,6 +110,11 @@ RobotStatusSample from_msg(const msg::RobotStatus& m) {
   s.goal_seq = m.goal_seq();
   s.goal_result = m.goal_result();
   s.goal_reason = m.goal_reason();
+  s.loc_uncertain = m.loc_uncertain();
+  s.loc_std_xy_m = m.loc_std_xy_m();
+  s.loc_std_yaw_rad = m.loc_std_yaw_rad();
+  s.loc_explained = m.loc_explained();
+  s.loc_beams_excluded_fleet = m.loc_beams_excluded_fleet();
   return s;
 }
 
@@ -398,6 +408,13 @@ core::Status check_status(const RobotStatusSample& s) {
   }
   if (!core::is_finite(s.pose) || !core::is_finite(s.velocity)) {
     return invalid("status: non-finite pose or velocity from " + s.robot_id);
+  }
+  if (!std::isfinite(s.loc_std_xy_m) || !std::isfinite(s.loc_std_yaw_rad) ||
+      !(s.loc_explained >= 0.0 && s.loc_explained <= 1.0)) {
+    return invalid(
+        "status.loc_std_xy_m / loc_std_yaw_rad / loc_explained: expected finite "
+        "numbers, loc_explained in [0, 1], from " +
+        s.robot_id);
   }
   return {};
 }

@@ -232,8 +232,8 @@ UpdateResult Amcl::update(const core::Pose2& odom_pose, const LaserScan& scan,
 
   const RangeWindow window = range_window(scan, config_.laser_min_range, config_.laser_max_range);
   std::size_t beams = selection_.select(scan, window, beam_model_.has_value());
-  const std::size_t excluded = exclude_fleet_beams(selection_, predicted_, scan.sensor_pose,
-                                                   others, config_.fleet_exclusion_margin);
+  const std::size_t excluded = exclude_fleet_beams(selection_, predicted_, scan.sensor_pose, others,
+                                                   config_.fleet_exclusion_margin);
   beams -= excluded;
   const bool any_hit = std::any_of(selection_.beams().begin(), selection_.beams().end(),
                                    [](const Beam& b) { return !b.max_range; });
@@ -281,7 +281,8 @@ void Amcl::update_health(bool scan_weighed, std::size_t excluded, std::size_t sk
         continue;
       }
       ++weighed;
-      const core::Vec2 end{e.x + c * b.end_x_m - s * b.end_y_m, e.y + s * b.end_x_m + c * b.end_y_m};
+      const core::Vec2 end{e.x + c * b.end_x_m - s * b.end_y_m,
+                           e.y + s * b.end_x_m + c * b.end_y_m};
       explained += likelihood_.distance_at(end) <= config_.health_explained_distance ? 1U : 0U;
     }
     h.beams_weighed = weighed;
@@ -314,6 +315,10 @@ SensorWeights Amcl::weigh(const LaserScan& scan, double range_max_m) {
   if (beam_model_) {
     return beam_model_->weigh(live, selection_.beams(), range_max_m, scan.sensor_pose);
   }
+  // Beam skipping needs a cloud that agrees on which beams the map explains; a spread one
+  // (after global localization, a wrong initial pose) would skip the very beams that could
+  // pull it together, so while the health says "uncertain" every beam counts.
+  likelihood_.set_beam_skip_active(!health_.uncertain);
   return likelihood_.weigh(live, selection_.beams(), range_max_m, cumulative_);
 }
 

@@ -147,9 +147,9 @@ LikelihoodFieldModel::LikelihoodFieldModel(const OccupancyGrid& map, LikelihoodF
   corner_distance_.resize(corners);
   corner_hit_term_.resize(corners);
   for (std::size_t i = 0; i < corners; ++i) {
-    // One of the two is 0 except deep in unknown space next to no wall: take the larger
-    // (free side: distance to the wall; solid side: depth below the free surface).
-    corner_distance_[i] = std::max(to_obstacle[i], to_free[i]);
+    // A corner touching a free cell: the distance to the nearest wall face (0 on the face).
+    // Any other corner lies inside a wall or unknown space: its depth below the free surface.
+    corner_distance_[i] = to_free[i] > 0.0F ? to_free[i] : to_obstacle[i];
     corner_hit_term_[i] = term(corner_distance_[i]);
   }
   outside_hit_term_ = term(params.likelihood_max_dist_m);
@@ -216,8 +216,7 @@ std::size_t LikelihoodFieldModel::count_free(std::span<const Particle> particles
 template <bool IsProduct>
 SensorWeights LikelihoodFieldModel::weigh_all(std::span<Particle> particles,
                                               std::span<const Beam> beams, double rand_term,
-                                              std::span<double> scratch,
-                                              bool free_only) noexcept {
+                                              std::span<double> scratch, bool free_only) noexcept {
   const core::GridGeometry& g = geometry_;
   const double inv_res = 1.0 / g.resolution_m;
   const auto w = static_cast<float>(g.width);
@@ -235,14 +234,13 @@ SensorWeights LikelihoodFieldModel::weigh_all(std::span<Particle> particles,
   // Beam skipping (nav2's do_beamskip, product model only): first every beam's log(pz) per
   // particle, counting the particles that see the beam end near a mapped obstacle; beams
   // that too few particles explain hit something unmapped and are left out of the product.
-  const bool skip = IsProduct && params_.beam_skip.enabled && !skip_values_.empty() &&
-                    particles.size() * beams.size() <= skip_values_.size() &&
-                    beams.size() <= skip_stride_;
-  const auto near_log = static_cast<float>(
-      std::log(params_.z_hit * std::exp(-(params_.beam_skip.distance_m *
-                                           params_.beam_skip.distance_m) /
-                                         (2.0 * params_.sigma_hit_m * params_.sigma_hit_m)) +
-               rand_term));
+  const bool skip =
+      IsProduct && params_.beam_skip.enabled && beam_skip_active_ && !skip_values_.empty() &&
+      particles.size() * beams.size() <= skip_values_.size() && beams.size() <= skip_stride_;
+  const auto near_log = static_cast<float>(std::log(
+      params_.z_hit * std::exp(-(params_.beam_skip.distance_m * params_.beam_skip.distance_m) /
+                               (2.0 * params_.sigma_hit_m * params_.sigma_hit_m)) +
+      rand_term));
   if (skip) {
     std::fill_n(skip_near_.begin(), beams.size(), 0U);
   }
@@ -258,10 +256,10 @@ SensorWeights LikelihoodFieldModel::weigh_all(std::span<Particle> particles,
     const double ry = particle.pose.y - g.origin.y;
     const double gx = (oc * rx + os * ry) * inv_res;
     const double gy = (-os * rx + oc * ry) * inv_res;
-    if (free_only && !(gx >= 0.0 && gy >= 0.0 && gx < g.width && gy < g.height &&
-                       free_cells_[static_cast<std::size_t>(gy) *
-                                       static_cast<std::size_t>(g.width) +
-                                   static_cast<std::size_t>(gx)] != 0)) {
+    if (free_only &&
+        !(gx >= 0.0 && gy >= 0.0 && gx < g.width && gy < g.height &&
+          free_cells_[static_cast<std::size_t>(gy) * static_cast<std::size_t>(g.width) +
+                      static_cast<std::size_t>(gx)] != 0)) {
       // A robot cannot stand in a wall or in unknown space: weighted out.
       if constexpr (IsProduct) {
         scratch[i] = -std::numeric_limits<double>::infinity();

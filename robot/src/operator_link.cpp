@@ -1,5 +1,6 @@
 #include "amr/robot/operator_link.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -104,6 +105,12 @@ comm::RobotStatusSample make_status(const std::string& robot_id, const RobotStat
   m.stop_reason = std::string(control::to_string(s.stop_reason));
   m.faults = faults_of(control);
   m.last_problem = s.last_problem;
+  const localization::LocalizationHealth& h = s.localization;
+  m.loc_uncertain = h.uncertain;
+  m.loc_std_xy_m = std::sqrt(std::max({h.cov_xx, h.cov_yy, 0.0}));
+  m.loc_std_yaw_rad = std::sqrt(std::max(h.cov_yaw, 0.0));
+  m.loc_explained = std::clamp(h.explained_fraction, 0.0, 1.0);
+  m.loc_beams_excluded_fleet = static_cast<std::uint32_t>(h.beams_excluded_fleet);
   if (last_goal) {
     m.goal_seq = last_goal->seq;
     m.goal_result = last_goal->accepted ? "accepted" : "rejected";

@@ -77,6 +77,7 @@ RobotNode::RobotNode(RobotNodeOptions options, firmware_if::WheelModuleDriver& d
     }
   }
   (void)amcl_->set_initial_pose(options_.initial_pose, initial_covariance(options_));
+  health_.write(amcl_->health());
   // Odometry starts at the origin: the map frame is the start pose until AMCL corrects it.
   estimate_.write({options_.initial_pose, true});
   planner_.reserve(map.grid.size());
@@ -98,7 +99,20 @@ core::Pose2 RobotNode::pose() const noexcept {
 
 void RobotNode::on_scan(const localization::LaserScan& scan, core::Nanoseconds now) {
   const core::Pose2 odom = controller_.outputs().odometry.pose;
-  const auto result = amcl_->update(odom, scan);
+  // The other robots where they were when the scan was taken: each sent pose moved on by its
+  // speed over the time since its stamp (both stamps on the clock publish_pose uses),
+  // limited to half a second so a stale or skewed stamp cannot throw a disc across the map.
+  const FleetDiscs fleet = fleet_discs_.read();
+  const std::int64_t scan_stamp_ns = now.count() + options_.stamp_offset_ns;
+  for (std::size_t i = 0; i < fleet.count; ++i) {
+    const FleetDisc& f = fleet.robots[i];
+    const double dt = std::clamp(static_cast<double>(scan_stamp_ns - f.stamp_ns) * 1e-9, -0.5, 0.5);
+    disc_buffer_[i] = {{f.pose.x + f.v_mps * std::cos(f.pose.yaw) * dt,
+                        f.pose.y + f.v_mps * std::sin(f.pose.yaw) * dt},
+                       f.radius_m};
+  }
+  const auto result = amcl_->update(odom, scan, {disc_buffer_.data(), fleet.count});
+  health_.write(amcl_->health());
   Estimate e = estimate_.read();
   if (result.updated() && amcl_->estimate().valid) {
     e.map_from_odom = core::compose(amcl_->estimate().pose, core::inverse(odom));
@@ -169,6 +183,32 @@ void RobotNode::note_comm_problem(std::string problem) {
 }
 
 void RobotNode::feed_fleet(const std::vector<comm::FleetEntry>& fleet, core::Nanoseconds now) {
+  // For AMCL: the nearest kMaxFleetDiscs live robots (beams further away than the nearest 32
+  // robots are blocked by those anyway).
+  FleetDiscs discs;
+  const core::Vec2 me = pose().position();
+  const auto far = [&](const FleetDisc& d) { return core::distance(d.pose.position(), me); };
+  for (const auto& entry : fleet) {
+    if (entry.pose.robot_id == options_.robot_id || !entry.alive) {
+      continue;
+    }
+    const FleetDisc d{entry.pose.pose, entry.pose.twist.v, entry.pose.radius_m,
+                      entry.pose.stamp_ns};
+    if (!core::is_finite(d.pose) || !std::isfinite(d.v_mps) || !std::isfinite(d.radius_m)) {
+      continue;
+    }
+    if (discs.count < kMaxFleetDiscs) {
+      discs.robots[discs.count++] = d;
+      continue;
+    }
+    auto* farthest =
+        std::max_element(discs.robots.begin(), discs.robots.end(),
+                         [&](const FleetDisc& a, const FleetDisc& b) { return far(a) < far(b); });
+    if (far(d) < far(*farthest)) {
+      *farthest = d;
+    }
+  }
+  fleet_discs_.write(discs);
   for (const auto& entry : fleet) {
     if (entry.pose.robot_id == options_.robot_id || !entry.alive) {
       continue;  // a lost robot's last pose fades out in the fleet layer
@@ -426,6 +466,7 @@ void RobotNode::plan_cycle(core::Nanoseconds now) {
   s.failed_steps = failed_steps_;
   s.last_problem = last_problem_;
   s.local_planner = std::string(planning::to_string(last_dwa_));
+  s.localization = health_.read();
   const std::lock_guard lock(status_mutex_);
   published_status_ = std::move(s);
 }

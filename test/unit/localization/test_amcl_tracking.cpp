@@ -33,9 +33,10 @@ Error error_of(const PoseEstimate& e, const core::Pose2& truth) {
 
 /// nav2's "likelihood_field" (1 + sum pz^3) is flat: it needs a motion model tuned to this
 /// robot's odometry (good to ~1-2 %) and a sigma_hit near the lidar's noise to track to a few
-/// centimetres. Everything else is nav2's default.
+/// centimetres. Everything else is the default.
 config::AmclConfig cube_sum_config() {
   config::AmclConfig c;
+  c.laser_model_type = "likelihood_field";
   c.alpha1 = 0.01;
   c.alpha2 = 0.01;
   c.alpha3 = 0.01;
@@ -44,8 +45,8 @@ config::AmclConfig cube_sum_config() {
   return c;
 }
 
-/// "likelihood_field_prob" (the product of the beams' pz, what config/robot.yaml ships):
-/// nav2's defaults throughout, alpha 0.2 included.
+/// "likelihood_field_prob" (the product of the beams' pz): the compiled-in defaults, which
+/// config/robot.yaml ships too.
 config::AmclConfig product_config() {
   config::AmclConfig c;
   c.laser_model_type = "likelihood_field_prob";

@@ -28,12 +28,8 @@ struct Run {
 
 /// Drives the scene's route once. With `fleet_aware` AMCL gets the other robots' discs at each
 /// scan's time (what the robot node hands it from /multi_robot).
-Run drive(const testing::Scene& scene, const config::AmclConfig& c0, std::uint64_t seed,
+Run drive(const testing::Scene& scene, const config::AmclConfig& c, std::uint64_t seed,
           bool fleet_aware) {
-  config::AmclConfig c = c0;
-  if (const char* a = std::getenv("TMP_ALPHAS")) {
-    std::sscanf(a, "%lf,%lf,%lf,%lf,%lf", &c.alpha1, &c.alpha2, &c.alpha3, &c.alpha4, &c.sigma_hit);
-  }
   Amcl amcl(c, scene.map, seed);
   testing::SceneLidar lidar(scene, seed + 1);
   testing::Odometry odom({1.0, 2.0, 0.5}, seed + 2);
@@ -99,8 +95,8 @@ Summary drive_seeds(const testing::Scene& scene, const config::AmclConfig& c, bo
   std::printf(
       "%-14s %zu robots, %s: RMSE mean %.4f m, max %.4f m, worst error %.4f m, "
       "%d updates, %zu beams excluded (fleet), %d uncertain\n",
-      scene.name, scene.others.size(), fleet_aware ? "fleet-aware" : "fleet-blind",
-      s.rmse_mean_m, s.rmse_max_m, s.worst_m, s.updates, s.excluded, s.uncertain);
+      scene.name, scene.others.size(), fleet_aware ? "fleet-aware" : "fleet-blind", s.rmse_mean_m,
+      s.rmse_max_m, s.worst_m, s.updates, s.excluded, s.uncertain);
   return s;
 }
 
@@ -132,17 +128,20 @@ TEST_P(WarehouseTracking, HoldsFiveCentimetresRmsAndNeverJumps) {
 INSTANTIATE_TEST_SUITE_P(Scenes, WarehouseTracking,
                          ::testing::Values("corridor", "rack_hall", "crowded_aisle"));
 
-TEST(WarehouseTracking, TheCrowdedAisleNeedsTheFleetAwareUpdate) {
-  // The same aisle without the other robots' poses: beams on their discs count as map
-  // evidence and the estimate is pulled off; with them it holds (the test above).
-  const testing::Scene s = testing::make_crowded_aisle();
+TEST(WarehouseTracking, TheCorridorNeedsTheFleetAwareUpdate) {
+  // Two robots parked in door recesses turn the recesses into flat wall, and a fleet-blind
+  // filter matches the next recess instead: it slides along the corridor. Beam skipping off,
+  // to see the fleet-aware update alone.
+  const testing::Scene s = testing::make_corridor();
   config::AmclConfig c;
-  c.do_beamskip = false;  // beam skipping would hide part of the damage
+  c.do_beamskip = false;
   const Summary blind = drive_seeds(s, c, false);
   const Summary aware = drive_seeds(s, c, true);
   EXPECT_EQ(blind.excluded, 0U);
   EXPECT_GT(aware.excluded, 0U);
-  EXPECT_LT(aware.rmse_mean_m, blind.rmse_mean_m);
+  EXPECT_GT(blind.worst_m, 0.15);  // the slide the fleet-aware update prevents
+  EXPECT_LE(aware.worst_m, 0.15);
+  EXPECT_LT(aware.rmse_mean_m, 0.5 * blind.rmse_mean_m);
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 #include "amr/core/cost_values.hpp"
 #include "amr/robot/operator_link.hpp"
@@ -80,6 +81,28 @@ TEST(StatusText, CarriesTheNodeStatusAndTheLastGoal) {
   const auto none = make_status("amr_a", s, {}, std::nullopt, 0);
   EXPECT_EQ(none.goal_seq, 0U);
   EXPECT_EQ(none.goal_result, "");
+}
+
+TEST(StatusText, CarriesTheLocalizationHealth) {
+  RobotStatus s;
+  s.localization.cov_xx = 0.04;  // std 0.2 m
+  s.localization.cov_yy = 0.01;
+  s.localization.cov_yaw = 0.0025;
+  s.localization.explained_fraction = 0.4;
+  s.localization.beams_excluded_fleet = 17;
+  s.localization.uncertain = true;
+  const auto m = make_status("amr_a", s, {}, std::nullopt, 0);
+  EXPECT_TRUE(m.loc_uncertain);
+  EXPECT_DOUBLE_EQ(m.loc_std_xy_m, 0.2);
+  EXPECT_DOUBLE_EQ(m.loc_std_yaw_rad, 0.05);
+  EXPECT_DOUBLE_EQ(m.loc_explained, 0.4);
+  EXPECT_EQ(m.loc_beams_excluded_fleet, 17U);
+  EXPECT_TRUE(comm::check_status(m));
+  s.localization.uncertain = false;
+  EXPECT_FALSE(make_status("amr_a", s, {}, std::nullopt, 0).loc_uncertain);
+  auto bad = m;
+  bad.loc_std_xy_m = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_FALSE(comm::check_status(bad));
 }
 
 TEST(ScanConversion, KeepsGeometryAndRanges) {

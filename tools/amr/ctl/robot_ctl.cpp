@@ -88,6 +88,10 @@ std::string format_status(const comm::RobotStatusSample& s) {
                 s.waiting_for.empty() ? "-" : s.waiting_for.c_str(), s.safety.c_str(),
                 s.faults.empty() ? "-" : s.faults.c_str());
   std::string out = buf;
+  std::snprintf(buf, sizeof buf, "  loc=%s std_xy=%.3f std_yaw=%.3f explained=%.2f fleet_beams=%u",
+                s.loc_uncertain ? "uncertain" : "ok", s.loc_std_xy_m, s.loc_std_yaw_rad,
+                s.loc_explained, s.loc_beams_excluded_fleet);
+  out += buf;
   if (s.goal_seq != 0) {
     out += "  goal=" + std::to_string(s.goal_seq) + " " + s.goal_result;
     if (!s.goal_reason.empty()) {

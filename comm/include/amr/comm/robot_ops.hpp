@@ -38,9 +38,14 @@ struct RobotStatusSample {
   std::string stop_reason;  ///< control::StopReason name
   std::string faults;       ///< wheel-module faults, "" when none
   std::string last_problem;
-  std::uint64_t goal_seq = 0;  ///< the last goal received, 0 = none
-  std::string goal_result;     ///< "accepted" | "rejected" | ""
-  std::string goal_reason;     ///< why rejected
+  std::uint64_t goal_seq = 0;    ///< the last goal received, 0 = none
+  std::string goal_result;       ///< "accepted" | "rejected" | ""
+  std::string goal_reason;       ///< why rejected
+  bool loc_uncertain = true;     ///< localization health: "uncertain"
+  double loc_std_xy_m = 0.0;     ///< [m]
+  double loc_std_yaw_rad = 0.0;  ///< [rad]
+  double loc_explained = 0.0;    ///< [0..1]
+  std::uint32_t loc_beams_excluded_fleet = 0;
 };
 
 /// One lidar sweep (`/<robot>/scan`), sensor_msgs/LaserScan layout.

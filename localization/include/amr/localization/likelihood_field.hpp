@@ -78,6 +78,8 @@ class LikelihoodFieldModel {
   /// Sizes the beam-skipping buffers (particles x beams values; start-up only, allocates).
   /// Without it, or for more particles or beams than reserved, beams are never skipped.
   void reserve_beam_skip(std::size_t max_particles, std::size_t max_beams);
+  /// Turns beam skipping off (and on again, when enabled in the params) between updates.
+  void set_beam_skip_active(bool active) noexcept { beam_skip_active_ = active; }
 
   /// Multiplies every particle's weight by its scan likelihood. Max-range beams are ignored.
   /// The product combination keeps log-likelihoods in `scratch` (>= particles.size(); it
@@ -114,8 +116,8 @@ class LikelihoodFieldModel {
 
   LikelihoodFieldParams params_;
   core::GridGeometry geometry_;
-  std::vector<float> corner_distance_;  ///< [m] (width + 1) x (height + 1) corners, row-major
-  std::vector<float> corner_hit_term_;  ///< the hit term of corner_distance_
+  std::vector<float> corner_distance_;    ///< [m] (width + 1) x (height + 1) corners, row-major
+  std::vector<float> corner_hit_term_;    ///< the hit term of corner_distance_
   std::vector<std::uint8_t> free_cells_;  ///< per cell: 1 = is_free()
   float outside_hit_term_ = 0.0F;
   /// Product combination: log(hit term + z_rand / range_max) per corner, rebuilt (in place)
@@ -125,10 +127,11 @@ class LikelihoodFieldModel {
   template <bool IsProduct>
   SensorWeights weigh_all(std::span<Particle> particles, std::span<const Beam> beams,
                           double rand_term, std::span<double> scratch, bool free_only) noexcept;
-  std::vector<float> skip_values_;       ///< beam skipping: log(pz) per particle and beam
+  std::vector<float> skip_values_;        ///< beam skipping: log(pz) per particle and beam
   std::vector<std::uint32_t> skip_near_;  ///< per beam: particles that explain it
   std::vector<std::uint8_t> skip_used_;   ///< per beam: 1 = weighed
   std::size_t skip_stride_ = 0;
+  bool beam_skip_active_ = true;
   std::vector<float> log_table_;
   double log_table_outside_ = 0.0;
   double log_table_rand_term_ = -1.0;

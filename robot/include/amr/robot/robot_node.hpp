@@ -1,5 +1,6 @@
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <limits>
 #include <memory>
@@ -16,6 +17,7 @@
 #include "amr/firmware_if/wheel_module_driver.hpp"
 #include "amr/localization/amcl.hpp"
 #include "amr/localization/laser_scan.hpp"
+#include "amr/localization/localization_health.hpp"
 #include "amr/planning/dwa_params_watcher.hpp"
 #include "amr/planning/dwa_planner.hpp"
 #include "amr/planning/global_planner.hpp"
@@ -60,6 +62,7 @@ struct RobotStatus {
   std::size_t failed_steps = 0;
   std::string last_problem;   ///< the newest planning / comm problem, for the operator
   std::string local_planner;  ///< the DWA's last status ("ok", "goal_reached", ...)
+  localization::LocalizationHealth localization{};  ///< AMCL's health after its last update
 };
 
 /// One robot, wired: wheel modules (through `driver`), control loop, odometry, AMCL, global and
@@ -131,6 +134,12 @@ class RobotNode {
   const std::string& id() const noexcept { return options_.robot_id; }
   /// Localized pose (map frame), from the newest estimate and odometry since.
   core::Pose2 pose() const noexcept;
+  /// AMCL's health after its newest update (covariance, explained beams, beams excluded as
+  /// other robots, `uncertain`). Lock-free, no allocation: the planning thread may poll it
+  /// every cycle to slow down or hold before a region while uncertain.
+  localization::LocalizationHealth localization_health() const noexcept { return health_.read(); }
+  /// [robots] the most other robots AMCL is told about (the nearest to this one).
+  static constexpr std::size_t kMaxFleetDiscs = 32;
 
   // ---- inspection (planning thread, or the simulator between steps) -------------------------
   costmap::LayeredCostmap& local_costmap() noexcept { return *local_.costmap; }
@@ -145,6 +154,17 @@ class RobotNode {
   struct Estimate {
     core::Pose2 map_from_odom{};
     bool valid = false;
+  };
+  /// Another robot from /multi_robot, as sent: pose and velocity at its stamp.
+  struct FleetDisc {
+    core::Pose2 pose{};         ///< [m, m, rad] map frame
+    double v_mps = 0.0;         ///< [m/s] forward speed, to move it to the scan's stamp
+    double radius_m = 0.0;      ///< [m]
+    std::int64_t stamp_ns = 0;  ///< [ns] the sender's stamp (same base as publish_pose's)
+  };
+  struct FleetDiscs {
+    std::array<FleetDisc, kMaxFleetDiscs> robots{};
+    std::size_t count = 0;
   };
 
   void apply_inbox(core::Nanoseconds now);
@@ -202,6 +222,9 @@ class RobotNode {
   planning::RegionEntryGuard guard_;
   planning::RecoverySupervisor recovery_;
   core::SeqLock<Estimate> estimate_;
+  core::SeqLock<FleetDiscs> fleet_discs_;  // comm or planning thread -> localization thread
+  core::SeqLock<localization::LocalizationHealth> health_;             // localization -> any thread
+  std::array<localization::RobotDisc, kMaxFleetDiscs> disc_buffer_{};  // localization thread
   costmap::LaserScan scan_buffer_;  // localization thread: reused, so on_scan does not allocate
 
   // Planning thread state.
