@@ -77,7 +77,7 @@ amcl:                           # nav2_amcl names; defaults for a wheel-odometry
   fleet_exclusion_margin: 0.1   # [m] not in nav2: other robots' discs grown by this
   health_max_std_xy: 0.15       # [m] "uncertain" above this position standard deviation
   health_max_std_yaw: 0.1       # [rad]
-  health_min_explained_fraction: 0.5  # beams the map explains at the estimate, at least
+  health_min_explained_fraction: 0.8  # beams the map explains at the estimate, at least
   health_explained_distance: 0.15     # [m] "explained": ends this close to a mapped obstacle
   health_min_cluster_weight: 0.5      # share of the best hypothesis, at least
   health_clear_updates: 3       # good updates in a row before "uncertain" clears

@@ -5,6 +5,9 @@
 // BM_AmclUpdateProb/N  the same with likelihood_field_prob (what robot.yaml ships)
 // BM_AmclUpdateLost/N  a filter that never converges: a wide cloud and odometry that does not
 //                      match the scans (the worst case for KLD binning and clustering)
+// BM_AmclUpdateFleet/N BM_AmclUpdate with 8 other robots in view, handed to the fleet-aware
+//                      update (their discs are in the scans too); target <= 1.2x BM_AmclUpdate
+// BM_AmclUpdateProbFleet/N  the same with likelihood_field_prob (the default) and beam skipping
 // BM_LikelihoodField/N  the sensor model alone, the baseline the update is compared with
 // BM_CastScan           the simulator lidar: one 360-beam scan on the test map
 // Counter beam_evals_per_s = particles x beams per second of wall time.
@@ -12,7 +15,10 @@
 
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cmath>
+#include <span>
+#include <vector>
 
 #include "amr/localization/amcl.hpp"
 #include "sim_fixture.hpp"
@@ -37,27 +43,62 @@ const World& world() {
 struct Drive {
   std::vector<LaserScan> scans;
   std::vector<core::Pose2> odom;
+  std::vector<std::vector<RobotDisc>> fleet;  ///< 8 robots around each pose, in its scan
 };
 
-const Drive& drive() {
-  static const Drive kDrive = [] {
-    Drive out;
-    testing::Lidar lidar(world().map, 5);
-    const auto& route = world().route;
-    for (std::size_t i = 0; i + 6 < route.size(); i += 6) {
-      LaserScan s = testing::make_scan_template();
-      lidar.measure(route[i], s);
-      out.scans.push_back(std::move(s));
-      out.odom.push_back(route[i]);
+/// Eight robots (0.35 m discs) around `p`: two ahead, two behind, two on each side.
+std::vector<RobotDisc> fleet_around(const core::Pose2& p) {
+  std::vector<RobotDisc> out;
+  for (const core::Pose2 offset :
+       {core::Pose2{1.2, 0.0, 0.0}, core::Pose2{2.4, 0.3, 0.0}, core::Pose2{-1.2, 0.0, 0.0},
+        core::Pose2{-2.4, -0.3, 0.0}, core::Pose2{0.0, 1.0, 0.0}, core::Pose2{0.0, -1.0, 0.0},
+        core::Pose2{1.5, 1.2, 0.0}, core::Pose2{-1.5, -1.2, 0.0}}) {
+    out.push_back({core::compose(p, offset).position(), 0.35});
+  }
+  return out;
+}
+
+/// The scan of `truth` with the discs in it (ray-disc intersection after the map cast).
+void add_discs(const core::Pose2& truth, std::span<const RobotDisc> discs, LaserScan& scan) {
+  const core::Pose2 sensor = core::compose(truth, scan.sensor_pose);
+  for (std::size_t i = 0; i < scan.ranges.size(); ++i) {
+    const double a = sensor.yaw + scan.bearing(i);
+    const core::Vec2 dir{std::cos(a), std::sin(a)};
+    for (const RobotDisc& d : discs) {
+      const core::Vec2 m = sensor.position() - d.center;
+      const double b = core::dot(m, dir);
+      const double c = core::dot(m, m) - d.radius_m * d.radius_m;
+      if (c > 0.0 && b < 0.0 && b * b - c >= 0.0) {
+        scan.ranges[i] = std::min(scan.ranges[i], -b - std::sqrt(b * b - c));
+      }
     }
-    return out;
-  }();
-  return kDrive;
+  }
+}
+
+Drive make_drive(bool with_fleet) {
+  Drive out;
+  testing::Lidar lidar(world().map, 5);
+  const auto& route = world().route;
+  for (std::size_t i = 0; i + 6 < route.size(); i += 6) {
+    LaserScan s = testing::make_scan_template();
+    lidar.measure(route[i], s);
+    out.fleet.push_back(with_fleet ? fleet_around(route[i]) : std::vector<RobotDisc>{});
+    add_discs(route[i], out.fleet.back(), s);
+    out.scans.push_back(std::move(s));
+    out.odom.push_back(route[i]);
+  }
+  return out;
+}
+
+const Drive& drive(bool with_fleet = false) {
+  static const Drive kDrive = make_drive(false);
+  static const Drive kFleetDrive = make_drive(true);
+  return with_fleet ? kFleetDrive : kDrive;
 }
 
 /// `spread`: start from a 0.5 m / 0.3 rad cloud and feed odometry that does not match the
 /// scans, so the filter never converges (the worst case: many bins and clusters).
-void run_update(benchmark::State& state, const char* model, bool lost) {
+void run_update(benchmark::State& state, const char* model, bool lost, bool fleet = false) {
   const auto n = static_cast<int>(state.range(0));
   config::AmclConfig c;
   c.min_particles = n;  // hold the count at N
@@ -65,7 +106,7 @@ void run_update(benchmark::State& state, const char* model, bool lost) {
   c.max_beams = kBeams;
   c.laser_model_type = model;
   Amcl amcl(c, world().map, 3);
-  const Drive& d = drive();
+  const Drive& d = drive(fleet);
   const Eigen::Matrix3d cov =
       lost ? Eigen::Matrix3d(Eigen::Vector3d(0.25, 0.25, 0.09).asDiagonal())
            : Eigen::Matrix3d(Eigen::Vector3d(0.01, 0.01, 0.001).asDiagonal());
@@ -74,6 +115,7 @@ void run_update(benchmark::State& state, const char* model, bool lost) {
     return;
   }
   std::size_t i = 0;
+  std::size_t excluded = 0;
   core::Pose2 fake_odom{};
   core::Pose2 odom_offset{};  // the loop restarts: keep odometry continuous
   for (auto _ : state) {
@@ -83,7 +125,8 @@ void run_update(benchmark::State& state, const char* model, bool lost) {
     }
     fake_odom = core::compose(fake_odom, core::Pose2{0.3, 0.0, 0.01});
     const core::Pose2 odom = lost ? fake_odom : core::compose(odom_offset, d.odom[k]);
-    const UpdateResult r = amcl.update(odom, d.scans[k]);
+    const UpdateResult r = amcl.update(odom, d.scans[k], d.fleet[k]);
+    excluded += amcl.health().beams_excluded_fleet;
     ++i;
     benchmark::DoNotOptimize(r);
     if (!r.updated()) {
@@ -93,6 +136,8 @@ void run_update(benchmark::State& state, const char* model, bool lost) {
   }
   state.counters["particles"] = amcl.estimate().particle_count;
   state.counters["clusters"] = amcl.estimate().cluster_count;
+  state.counters["beams_excluded_fleet"] =
+      static_cast<double>(excluded) / static_cast<double>(std::max<std::size_t>(i, 1));
   state.counters["beam_evals_per_s"] = benchmark::Counter(
       static_cast<double>(state.iterations()) * n * kBeams, benchmark::Counter::kIsRate);
 }
@@ -105,6 +150,13 @@ void BM_AmclUpdateProb(benchmark::State& state) {  // NOLINT(readability-identif
 }
 void BM_AmclUpdateLost(benchmark::State& state) {  // NOLINT(readability-identifier-naming)
   run_update(state, "likelihood_field", true);
+}
+
+void BM_AmclUpdateFleet(benchmark::State& state) {  // NOLINT(readability-identifier-naming)
+  run_update(state, "likelihood_field", false, true);
+}
+void BM_AmclUpdateProbFleet(benchmark::State& state) {  // NOLINT(readability-identifier-naming)
+  run_update(state, "likelihood_field_prob", false, true);
 }
 
 void BM_LikelihoodField(benchmark::State& state) {  // NOLINT(readability-identifier-naming)
@@ -145,6 +197,8 @@ void BM_CastScan(benchmark::State& state) {  // NOLINT(readability-identifier-na
 BENCHMARK(BM_AmclUpdate)->Arg(500)->Arg(2000)->Arg(10000)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_AmclUpdateProb)->Arg(500)->Arg(2000)->Arg(10000)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_AmclUpdateLost)->Arg(2000)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_AmclUpdateFleet)->Arg(2000)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_AmclUpdateProbFleet)->Arg(2000)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_LikelihoodField)->Arg(2000)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_CastScan)->Unit(benchmark::kMicrosecond);
 

@@ -14,6 +14,8 @@ amr_add_test(test_localization_amcl_tracking SOURCES test_amcl_tracking.cpp
              LIBS amr_localization LABELS unit TIMEOUT 120)
 amr_add_test(test_localization_amcl_warehouse SOURCES test_amcl_warehouse.cpp
              LIBS amr_localization LABELS unit TIMEOUT 300)
+amr_add_test(test_localization_amcl_health SOURCES test_amcl_health.cpp
+             LIBS amr_localization LABELS unit TIMEOUT 120)
 amr_add_test(test_localization_fleet_exclusion SOURCES test_fleet_exclusion.cpp
              LIBS amr_localization LABELS unit)
 amr_add_test(test_localization_amcl_bad_input SOURCES test_amcl_bad_input.cpp

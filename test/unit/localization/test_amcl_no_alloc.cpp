@@ -18,17 +18,35 @@ namespace {
 
 using Armed = test_support::AllocationCounter;
 
+// Volatile sinks: an optimizer may drop a new/delete pair nobody can observe (C++14
+// allocation elision), and the counter's self-test would then see nothing.
+std::vector<int>* volatile g_vector_sink = nullptr;
+void* volatile g_malloc_sink = nullptr;
+
 TEST(AllocationCounter, SeesAllocations) {
   Armed armed;
-  auto* v = new std::vector<int>(100);
-  void* m = std::malloc(64);
+  g_vector_sink = new std::vector<int>(100);
+  g_malloc_sink = std::malloc(64);
   const std::uint64_t counted = armed.count();
-  std::free(m);
-  delete v;
+  std::free(g_malloc_sink);
+  delete g_vector_sink;
   EXPECT_GE(counted, 3U);  // the vector object, its buffer and the malloc
 }
 
-void run_filter_without_allocating(const char* model, int max_particles, std::size_t steps) {
+/// Eight other robots around the route's pose at step i: two ahead, two behind, four beside.
+std::vector<RobotDisc> fleet_around(const core::Pose2& p) {
+  std::vector<RobotDisc> out;
+  for (const core::Pose2 offset :
+       {core::Pose2{1.2, 0.0, 0.0}, core::Pose2{2.4, 0.2, 0.0}, core::Pose2{-1.2, 0.0, 0.0},
+        core::Pose2{-2.4, -0.2, 0.0}, core::Pose2{0.0, 1.0, 0.0}, core::Pose2{0.0, -1.0, 0.0},
+        core::Pose2{1.5, 1.2, 0.0}, core::Pose2{-1.5, -1.2, 0.0}}) {
+    out.push_back({core::compose(p, offset).position(), 0.35});
+  }
+  return out;
+}
+
+void run_filter_without_allocating(const char* model, int max_particles, std::size_t steps,
+                                   bool fleet = false) {
   const OccupancyGrid map = testing::make_test_map();
   std::vector<core::Pose2> route = testing::make_route();
   route.resize(std::min(route.size(), steps));
@@ -44,7 +62,11 @@ void run_filter_without_allocating(const char* model, int max_particles, std::si
   // Scans prepared up front: the test's own buffers must not count.
   std::vector<LaserScan> scans(route.size(), testing::make_scan_template());
   std::vector<core::Pose2> odoms(route.size());
+  std::vector<std::vector<RobotDisc>> others(route.size());
   for (std::size_t i = 0; i < route.size(); ++i) {
+    if (fleet) {
+      others[i] = fleet_around(route[i]);
+    }
     if (i > 0) {
       odom.step(route[i - 1], route[i]);
     }
@@ -57,13 +79,15 @@ void run_filter_without_allocating(const char* model, int max_particles, std::si
   const Eigen::Matrix3d cov = Eigen::Vector3d(0.25, 0.25, 0.07).asDiagonal();
 
   int updated = 0;
+  std::size_t excluded = 0;
   std::uint64_t allocations = 0;
   {
     Armed armed;
     ASSERT_TRUE(amcl.global_localization().ok());
     ASSERT_TRUE(amcl.set_initial_pose(route.front(), cov).ok());
     for (std::size_t i = 0; i < route.size(); ++i) {
-      updated += amcl.update(odoms[i], scans[i]).updated() ? 1 : 0;
+      updated += amcl.update(odoms[i], scans[i], others[i]).updated() ? 1 : 0;
+      excluded += amcl.health().beams_excluded_fleet;
       if (i % 50 == 25) {
         (void)amcl.update(odoms[i], empty);
         (void)amcl.update(odoms[i], nan_scan);
@@ -72,10 +96,12 @@ void run_filter_without_allocating(const char* model, int max_particles, std::si
       }
     }
     (void)amcl.estimate();
+    (void)amcl.health();
     allocations = armed.count();
   }
   EXPECT_GT(updated, static_cast<int>(route.size() / 6));
   EXPECT_EQ(allocations, 0U) << model;
+  EXPECT_EQ(excluded > 0, fleet) << model;  // the fleet-aware path really ran
 }
 
 TEST(AmclNoAllocation, LikelihoodFieldUpdatesAllocateNothing) {
@@ -83,8 +109,14 @@ TEST(AmclNoAllocation, LikelihoodFieldUpdatesAllocateNothing) {
 }
 
 TEST(AmclNoAllocation, ProductAndBeamModelsAllocateNothing) {
-  run_filter_without_allocating("likelihood_field_prob", 2000, 300);
+  run_filter_without_allocating("likelihood_field_prob", 2000, 300);  // beam skipping on
   run_filter_without_allocating("beam", 200, 100);
+}
+
+TEST(AmclNoAllocation, FleetAwareUpdatesWithEightRobotsAllocateNothing) {
+  run_filter_without_allocating("likelihood_field_prob", 2000, 300, true);
+  run_filter_without_allocating("likelihood_field", 2000, 200, true);
+  run_filter_without_allocating("beam", 200, 50, true);
 }
 
 }  // namespace

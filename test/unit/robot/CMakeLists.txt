@@ -8,3 +8,5 @@ amr_add_test(test_robot_threads SOURCES test_robot_threads.cpp LIBS amr_robot LA
              THREADED TIMEOUT 180)
 amr_add_test(test_robot_listener_feed SOURCES test_robot_listener_feed.cpp LIBS amr_robot
              LABELS unit THREADED TIMEOUT 120)
+amr_add_test(test_robot_localization SOURCES test_robot_localization.cpp LIBS amr_robot
+             LABELS unit)

@@ -61,12 +61,12 @@ struct AmclConfig {
   double fleet_exclusion_margin = 0.1;  ///< [m]
   // Not in nav2_amcl: the health signal (LocalizationHealth). "uncertain" when any of these
   // is violated; it clears after health_clear_updates good updates in a row.
-  double health_max_std_xy = 0.15;              ///< [m] sqrt of the larger of cov_xx, cov_yy
-  double health_max_std_yaw = 0.1;              ///< [rad] sqrt(cov_yaw)
-  double health_min_explained_fraction = 0.5;   ///< [0..1] of the weighed beams
-  double health_explained_distance = 0.15;      ///< [m] a beam ending this close to the map
-                                                ///< at the estimate is "explained"
-  double health_min_cluster_weight = 0.5;       ///< [0..1] share of the best hypothesis
+  double health_max_std_xy = 0.15;             ///< [m] sqrt of the larger of cov_xx, cov_yy
+  double health_max_std_yaw = 0.1;             ///< [rad] sqrt(cov_yaw)
+  double health_min_explained_fraction = 0.8;  ///< [0..1] of the weighed beams
+  double health_explained_distance = 0.15;     ///< [m] a beam ending this close to the map
+                                               ///< at the estimate is "explained"
+  double health_min_cluster_weight = 0.5;      ///< [0..1] share of the best hypothesis
   int health_clear_updates = 3;
 
   bool operator==(const AmclConfig&) const = default;
