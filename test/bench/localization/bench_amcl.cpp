@@ -8,6 +8,9 @@
 // BM_AmclUpdateFleet/N BM_AmclUpdate with 8 other robots in view, handed to the fleet-aware
 //                      update (their discs are in the scans too); target <= 1.2x BM_AmclUpdate
 // BM_AmclUpdateProbFleet/N  the same with likelihood_field_prob (the default) and beam skipping
+// BM_AmclUpdateFleetNoHit/N BM_AmclUpdate handed 8 robots that no beam reaches (outside the
+//                      map): every beam is tested against every disc and none is dropped, so
+//                      this is the exclusion's whole overhead on the same work
 // BM_LikelihoodField/N  the sensor model alone, the baseline the update is compared with
 // BM_CastScan           the simulator lidar: one 360-beam scan on the test map
 // Counter beam_evals_per_s = particles x beams per second of wall time.
@@ -46,13 +49,13 @@ struct Drive {
   std::vector<std::vector<RobotDisc>> fleet;  ///< 8 robots around each pose, in its scan
 };
 
-/// Eight robots (0.35 m discs) around `p`: two ahead, two behind, two on each side.
+/// Eight robots (0.35 m discs) 1.8-4.5 m around `p`: ahead, behind, on both sides.
 std::vector<RobotDisc> fleet_around(const core::Pose2& p) {
   std::vector<RobotDisc> out;
   for (const core::Pose2 offset :
-       {core::Pose2{1.2, 0.0, 0.0}, core::Pose2{2.4, 0.3, 0.0}, core::Pose2{-1.2, 0.0, 0.0},
-        core::Pose2{-2.4, -0.3, 0.0}, core::Pose2{0.0, 1.0, 0.0}, core::Pose2{0.0, -1.0, 0.0},
-        core::Pose2{1.5, 1.2, 0.0}, core::Pose2{-1.5, -1.2, 0.0}}) {
+       {core::Pose2{2.5, 0.4, 0.0}, core::Pose2{4.5, -0.5, 0.0}, core::Pose2{-2.5, -0.4, 0.0},
+        core::Pose2{-4.5, 0.5, 0.0}, core::Pose2{0.3, 1.8, 0.0}, core::Pose2{-0.3, -1.8, 0.0},
+        core::Pose2{3.0, 2.0, 0.0}, core::Pose2{-3.0, -2.0, 0.0}}) {
     out.push_back({core::compose(p, offset).position(), 0.35});
   }
   return out;
@@ -75,30 +78,41 @@ void add_discs(const core::Pose2& truth, std::span<const RobotDisc> discs, Laser
   }
 }
 
-Drive make_drive(bool with_fleet) {
+enum class FleetKind { none, in_view, out_of_reach };
+
+Drive make_drive(FleetKind kind) {
   Drive out;
   testing::Lidar lidar(world().map, 5);
   const auto& route = world().route;
   for (std::size_t i = 0; i + 6 < route.size(); i += 6) {
     LaserScan s = testing::make_scan_template();
     lidar.measure(route[i], s);
-    out.fleet.push_back(with_fleet ? fleet_around(route[i]) : std::vector<RobotDisc>{});
-    add_discs(route[i], out.fleet.back(), s);
+    std::vector<RobotDisc> fleet;
+    if (kind == FleetKind::in_view) {
+      fleet = fleet_around(route[i]);
+      add_discs(route[i], fleet, s);
+    } else if (kind == FleetKind::out_of_reach) {
+      fleet = fleet_around({route[i].x + 100.0, route[i].y + 100.0, route[i].yaw});
+    }
+    out.fleet.push_back(std::move(fleet));
     out.scans.push_back(std::move(s));
     out.odom.push_back(route[i]);
   }
   return out;
 }
 
-const Drive& drive(bool with_fleet = false) {
-  static const Drive kDrive = make_drive(false);
-  static const Drive kFleetDrive = make_drive(true);
-  return with_fleet ? kFleetDrive : kDrive;
+const Drive& drive(FleetKind kind = FleetKind::none) {
+  static const Drive kDrive = make_drive(FleetKind::none);
+  static const Drive kInView = make_drive(FleetKind::in_view);
+  static const Drive kOutOfReach = make_drive(FleetKind::out_of_reach);
+  return kind == FleetKind::in_view ? kInView
+                                    : (kind == FleetKind::out_of_reach ? kOutOfReach : kDrive);
 }
 
 /// `spread`: start from a 0.5 m / 0.3 rad cloud and feed odometry that does not match the
 /// scans, so the filter never converges (the worst case: many bins and clusters).
-void run_update(benchmark::State& state, const char* model, bool lost, bool fleet = false) {
+void run_update(benchmark::State& state, const char* model, bool lost,
+                FleetKind fleet = FleetKind::none) {
   const auto n = static_cast<int>(state.range(0));
   config::AmclConfig c;
   c.min_particles = n;  // hold the count at N
@@ -153,10 +167,13 @@ void BM_AmclUpdateLost(benchmark::State& state) {  // NOLINT(readability-identif
 }
 
 void BM_AmclUpdateFleet(benchmark::State& state) {  // NOLINT(readability-identifier-naming)
-  run_update(state, "likelihood_field", false, true);
+  run_update(state, "likelihood_field", false, FleetKind::in_view);
+}
+void BM_AmclUpdateFleetNoHit(benchmark::State& state) {  // NOLINT(readability-identifier-naming)
+  run_update(state, "likelihood_field", false, FleetKind::out_of_reach);
 }
 void BM_AmclUpdateProbFleet(benchmark::State& state) {  // NOLINT(readability-identifier-naming)
-  run_update(state, "likelihood_field_prob", false, true);
+  run_update(state, "likelihood_field_prob", false, FleetKind::in_view);
 }
 
 void BM_LikelihoodField(benchmark::State& state) {  // NOLINT(readability-identifier-naming)
@@ -199,6 +216,7 @@ BENCHMARK(BM_AmclUpdateProb)->Arg(500)->Arg(2000)->Arg(10000)->Unit(benchmark::k
 BENCHMARK(BM_AmclUpdateLost)->Arg(2000)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_AmclUpdateFleet)->Arg(2000)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_AmclUpdateProbFleet)->Arg(2000)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_AmclUpdateFleetNoHit)->Arg(2000)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_LikelihoodField)->Arg(2000)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_CastScan)->Unit(benchmark::kMicrosecond);
 
