@@ -80,7 +80,8 @@ TEST(AmclFromYaml, NewKeysAreReadAndChecked) {
   }
   EXPECT_THAT(message, ::testing::HasSubstr("bad.yaml"));
   EXPECT_THAT(message, ::testing::HasSubstr("amcl.do_beamskip: expected"));
-  EXPECT_THAT(message, ::testing::HasSubstr("amcl.beam_skip_threshold: expected a number in [0, 1]"));
+  EXPECT_THAT(message,
+              ::testing::HasSubstr("amcl.beam_skip_threshold: expected a number in [0, 1]"));
   EXPECT_THAT(message, ::testing::HasSubstr("amcl.fleet_exclusion_margin: expected a number >= 0"));
   EXPECT_THAT(message, ::testing::HasSubstr("amcl.health_clear_updates: expected"));
 }

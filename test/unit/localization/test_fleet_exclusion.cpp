@@ -24,10 +24,10 @@ LaserScan ring_scan(std::size_t n, double range) {
 }
 
 TEST(SegmentWithin, EndPointsAndTheRayBetweenThem) {
-  EXPECT_TRUE(segment_within({0, 0}, {2, 0}, {1, 0.2}, 0.3));   // the ray crosses the disc
-  EXPECT_TRUE(segment_within({0, 0}, {2, 0}, {2.2, 0}, 0.3));   // the end point is inside
-  EXPECT_FALSE(segment_within({0, 0}, {2, 0}, {2.4, 0}, 0.3));  // beyond the end
-  EXPECT_FALSE(segment_within({0, 0}, {2, 0}, {1, 0.5}, 0.3));  // beside the ray
+  EXPECT_TRUE(segment_within({0, 0}, {2, 0}, {1, 0.2}, 0.3));    // the ray crosses the disc
+  EXPECT_TRUE(segment_within({0, 0}, {2, 0}, {2.2, 0}, 0.3));    // the end point is inside
+  EXPECT_FALSE(segment_within({0, 0}, {2, 0}, {2.4, 0}, 0.3));   // beyond the end
+  EXPECT_FALSE(segment_within({0, 0}, {2, 0}, {1, 0.5}, 0.3));   // beside the ray
   EXPECT_FALSE(segment_within({0, 0}, {2, 0}, {-0.4, 0}, 0.3));  // behind the sensor
   EXPECT_TRUE(segment_within({1, 1}, {1, 1}, {1.1, 1}, 0.3));    // a zero-length segment
 }

@@ -10,7 +10,7 @@ namespace amr::localization {
 
 /// Another robot as the lidar sees it: a disc in the map frame at the scan's time.
 struct RobotDisc {
-  core::Vec2 center{};   ///< [m] map frame
+  core::Vec2 center{};    ///< [m] map frame
   double radius_m = 0.0;  ///< [m] its footprint radius (as announced on /multi_robot)
 };
 
