@@ -56,10 +56,11 @@ struct RobotStatus {
   std::size_t step = 0;  ///< index of the mission step being executed
   std::size_t steps = 0;
   bool mission_done = false;
-  std::string waiting_for;  ///< region id while waiting_for_region
+  std::string waiting_for;  ///< region id (waiting_for_region) or robot id (waiting_for_robot)
   control::SafetyState safety = control::SafetyState::booting;
   control::StopReason stop_reason = control::StopReason::none;
   std::size_t failed_steps = 0;
+  std::uint64_t stuck_events = 0;  ///< times the progress checker found no progress
   std::string last_problem;   ///< the newest planning / comm problem, for the operator
   std::string local_planner;  ///< the DWA's last status ("ok", "goal_reached", ...)
   localization::LocalizationHealth localization{};  ///< AMCL's health after its last update
@@ -166,6 +167,19 @@ class RobotNode {
     std::array<FleetDisc, kMaxFleetDiscs> robots{};
     std::size_t count = 0;
   };
+  /// The other robots as the fleet feed saw them last (fixed size: a SeqLock value), for the
+  /// planning thread's "who blocks me" and yielding decisions.
+  struct FleetView {
+    static constexpr std::size_t kMax = 32;
+    struct Entry {
+      std::array<char, 32> id{};
+      core::Pose2 pose{};
+      double radius_m = 0.0;
+      double speed_m_s = 0.0;
+    };
+    std::array<Entry, kMax> robots{};
+    std::size_t count = 0;
+  };
 
   void apply_inbox(core::Nanoseconds now);
   // Shared by apply_inbox() (planning thread) and ListenerFeed (comm thread); each input port
@@ -185,9 +199,29 @@ class RobotNode {
   void update_grants(core::Nanoseconds now);
   void run_mission(core::Nanoseconds now, const core::Pose2& pose, const core::Twist2& velocity);
   bool make_plan(const core::Pose2& from, const core::Pose2& goal);
+  /// Planning thread: the static route check's costmap (map, keep-outs, inflation) after a
+  /// map or keep-out change.
+  void refresh_static(core::Nanoseconds now);
+  /// The nearest other robot whose disc is within `reach_m` of the path ahead (none: "").
+  std::string robot_blocking(const core::Pose2& pose) const;
+  /// The heading a recovery rotation should face: the plan ahead, else the lane underfoot.
+  std::optional<double> preferred_heading(const core::Pose2& pose) const;
   std::optional<core::Pose2> nearest_traversable(const core::Grid<std::uint8_t>& costs,
                                                  const core::Pose2& from, double reach_m) const;
   void next_step(core::Nanoseconds now);
+  /// The recovery supervisor failed the goal: count it, say why, go to the next step.
+  void fail_step(core::Nanoseconds now, const planning::NavDecision& d);
+  /// The node state for a recovery decision: a recovery step, or waiting (for whom); asks to
+  /// make way when the robot it waits for stands still too and this robot is the one to yield.
+  NodeState waiting_state(const planning::NavDecision& d, const core::Pose2& pose);
+  /// True when `me` makes way for `other` in a mutual block (both evaluate the same rule).
+  static bool yields_to(const std::string& me, const std::string& other) noexcept;
+  /// Finds a passing place and plans there instead of the goal.
+  void start_yield(core::Nanoseconds now, const core::Pose2& pose);
+  /// In the passing place: the other robot has gone by (or waited too long for it).
+  bool yield_over(core::Nanoseconds now) const;
+  std::optional<core::Pose2> passing_place(const core::Grid<std::uint8_t>& costs,
+                                           const core::Pose2& pose, const FleetView::Entry& other);
   bool rear_blocked(const core::Grid<std::uint8_t>& costs, const core::Pose2& pose);
   void command(core::Nanoseconds now, const core::Twist2& twist);
 
@@ -199,6 +233,12 @@ class RobotNode {
   std::unique_ptr<localization::Amcl> amcl_;
   costmap::BuiltCostmap global_;
   costmap::BuiltCostmap local_;
+  // Planning thread only (it is also this costmap's compose thread): the static map with
+  // keep-outs and inflation, without robots or sensed obstacles. A goal the planner cannot
+  // reach on it is unreachable; one it can reach is only blocked for now.
+  costmap::BuiltCostmap static_;
+  bool static_dirty_ = true;
+  core::SeqLock<FleetView> fleet_view_;
   // The region client is shared by the planning thread (pose updates, requests, region
   // state) and, with a listener feed, the /ticket_reply listener: a grant reaches the region
   // layer on the listener thread instead of waiting up to a planning period for the drain.
@@ -236,6 +276,7 @@ class RobotNode {
   bool step_started_ = false;
   core::Nanoseconds dwell_until_{0};
   planning::GlobalPlan plan_;
+  planning::GlobalPlan static_plan_;  ///< the static route check's plan (not followed)
   bool have_plan_ = false;
   std::size_t plan_cursor_ = 0;
   bool was_held_back_ = false;  ///< the entry guard held the robot before a region last cycle
@@ -249,6 +290,20 @@ class RobotNode {
   std::vector<std::string> pending_region_requests_;
   std::optional<planning::PlanStatus> replan_result_;
   core::Nanoseconds next_plan_try_{0};
+  core::Nanoseconds step_deadline_{0};  ///< 0: none (planning.goal_timeout_s)
+  bool goal_unreachable_ = false;       ///< the last plan failed on the static costmap too
+  /// Making way for another robot in a mutual block: drive to a passing place, hold there.
+  struct Yield {
+    core::Pose2 spot{};
+    std::string other;
+    core::Pose2 other_pose{};  ///< where it stood when this robot started to make way
+    core::Nanoseconds since{0};
+    bool arrived = false;
+  };
+  std::optional<Yield> yield_;
+  bool yield_requested_ = false;
+  std::vector<std::uint8_t> yield_seen_;    ///< passing-place search scratch
+  std::vector<std::uint32_t> yield_queue_;
   core::Nanoseconds last_pose_publish_{std::numeric_limits<std::int64_t>::min()};
   NodeState state_ = NodeState::idle;
   std::string waiting_for_;
