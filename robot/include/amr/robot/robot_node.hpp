@@ -97,8 +97,9 @@ class RobotNode {
   void control_cycle(core::Nanoseconds now) noexcept { controller_.cycle(now); }
 
   // ---- localization thread ---------------------------------------------------------------
-  /// One lidar scan taken now: AMCL update with the odometry delta, obstacle layers, own pose
-  /// into both costmaps.
+  /// One lidar scan taken now: AMCL update with the odometry delta and the other robots'
+  /// discs where they were at `now` (fleet-aware: beams on them are not map evidence), its
+  /// health published (localization_health()), obstacle layers, own pose into both costmaps.
   void on_scan(const localization::LaserScan& scan, core::Nanoseconds now);
   /// No scan came (no lidar, or it dropped out): the pose from the newest estimate and the
   /// odometry since into both costmaps, so their windows follow the robot.
