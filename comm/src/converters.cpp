@@ -1,5 +1,6 @@
 #include "amr/comm/converters.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <set>
@@ -87,9 +88,9 @@ T stamp_cast(std::int64_t v) {
 
 core::Result<traffic::ReplyReason> reason_from(const std::string& s) {
   using R = traffic::ReplyReason;
-  for (const R r :
-       {R::none, R::unknown_region, R::stale_seq, R::duplicate, R::not_holder, R::invalid_ticket,
-        R::operator_release, R::lost_outside, R::region_removed, R::storage_error}) {
+  for (const R r : {R::none, R::unknown_region, R::stale_seq, R::duplicate, R::not_holder,
+                    R::invalid_ticket, R::operator_release, R::lost_outside, R::region_removed,
+                    R::storage_error, R::stale_epoch, R::restarting}) {
     if (traffic::to_string(r) == s) {
       return r;
     }
@@ -291,6 +292,8 @@ core::Result<msg::Ticket> to_msg(const traffic::Ticket& t) {
   m.session(t.session);
   m.seq(t.seq);
   m.priority(t.priority);
+  m.server_epoch(t.server_epoch);
+  m.waited_ns(static_cast<std::uint64_t>(std::max<std::int64_t>(t.waited.count(), 0)));
   return m;
 }
 
@@ -315,6 +318,10 @@ core::Result<traffic::Ticket> from_msg(const msg::Ticket& m) {
   t.session = m.session();
   t.seq = m.seq();
   t.priority = m.priority();
+  t.server_epoch = m.server_epoch();
+  // The arbiter caps what it believes (ArbiterConfig::max_waited_s); here only the range.
+  t.waited = core::Nanoseconds(static_cast<std::int64_t>(
+      std::min<std::uint64_t>(m.waited_ns(), std::numeric_limits<std::int64_t>::max())));
   return t;  // region ids are checked by the arbiter, which answers with a denial
 }
 
@@ -342,6 +349,7 @@ core::Result<msg::TicketReply> to_msg(const traffic::TicketReply& r) {
   m.queue_place(r.queue_place);
   m.detail(r.detail);
   m.stamp_ns(stamp_cast<std::uint64_t>(r.stamp_ns));
+  m.server_epoch(r.server_epoch);
   return m;
 }
 
@@ -376,6 +384,7 @@ core::Result<traffic::TicketReply> from_msg(const msg::TicketReply& m) {
   r.queue_place = m.queue_place();
   r.detail = m.detail();
   r.stamp_ns = static_cast<std::int64_t>(m.stamp_ns());
+  r.server_epoch = m.server_epoch();
   return r;
 }
 

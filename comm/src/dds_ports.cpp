@@ -161,8 +161,15 @@ class DdsServerPort final : public ServerPort {
         handlers_.on_robot_liveliness(robot_id, alive);
       }
     };
-    auto r = Reader<msg::RobotPose, msg::RobotPosePubSubType>::create(participant_, Topic::pose,
-                                                                      robot_id, on_pose, on_live);
+    // Liveliness is AUTOMATIC: the participant asserts it for all its writers, so a pose writer
+    // deleted while its participant lives never lapses. Its unmatching does mark the robot.
+    auto on_matched = [this, robot_id](int matched_writers) {
+      if (matched_writers == 0 && handlers_.on_robot_liveliness) {
+        handlers_.on_robot_liveliness(robot_id, false);
+      }
+    };
+    auto r = Reader<msg::RobotPose, msg::RobotPosePubSubType>::create(
+        participant_, Topic::pose, robot_id, on_pose, on_live, on_matched);
     if (!r) {
       return r.error();
     }

@@ -313,6 +313,7 @@ core::Result<std::shared_ptr<Participant>> Participant::create(const config::Com
     return core::make_error(core::ErrorCode::io_error, why);
   }
   std::shared_ptr<Participant> owner(new Participant(p, config.domain_id, std::move(tracker)));
+  owner->name_ = name;
   owner->publisher_ = p->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
   owner->subscriber_ = p->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
   if (owner->publisher_ == nullptr || owner->subscriber_ == nullptr) {

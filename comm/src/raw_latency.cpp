@@ -29,8 +29,11 @@ class ProbeListener final : public dds::DataReaderListener {
   void on_data_available(dds::DataReader* reader) override {
     msg::Grid8 m;
     dds::SampleInfo info;
+    DecodeFailure& failure = thread_decode_failure();
+    failure.failed = false;
     while (reader->take_next_sample(&m, &info) == ReturnCode_t::RETCODE_OK) {
-      if (!info.valid_data) {
+      if (failure.failed || !info.valid_data) {
+        failure.failed = false;  // a foreign writer on the probe topic: not a measurement
         continue;
       }
       std::lock_guard lock(mutex);
@@ -92,8 +95,8 @@ core::Result<LatencyStats> measure_raw_dds_latency(const config::CommConfig& con
   }
   // One probe topic per measured topic, protected as that topic is (security.hpp).
   const std::string name = latency_probe_topic(like);
-  auto wt = (*wp)->topic(name, dds::TypeSupport(new msg::Grid8PubSubType()));
-  auto rt = (*rp)->topic(name, dds::TypeSupport(new msg::Grid8PubSubType()));
+  auto wt = (*wp)->topic(name, dds::TypeSupport(new GuardedType<msg::Grid8PubSubType>()));
+  auto rt = (*rp)->topic(name, dds::TypeSupport(new GuardedType<msg::Grid8PubSubType>()));
   if (!wt || !rt) {
     return core::make_error(core::ErrorCode::io_error, "cannot create the latency probe topic");
   }

@@ -82,6 +82,7 @@ msg::RobotStatus to_msg(const RobotStatusSample& s) {
   m.goal_seq(s.goal_seq);
   m.goal_result(s.goal_result);
   m.goal_reason(s.goal_reason);
+  m.malformed(s.malformed);
   return m;
 }
 
@@ -105,6 +106,7 @@ RobotStatusSample from_msg(const msg::RobotStatus& m) {
   s.goal_seq = m.goal_seq();
   s.goal_result = m.goal_result();
   s.goal_reason = m.goal_reason();
+  s.malformed = m.malformed();
   return s;
 }
 

@@ -10,9 +10,21 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "amr/comm/wire_health.hpp"
 #include "amr/traffic/ticket_identity.hpp"
 
 namespace amr::tools {
+namespace {
+
+std::string join_ids(const std::vector<std::string>& ids) {
+  std::string out;
+  for (const auto& id : ids) {
+    out += (out.empty() ? "" : ", ") + id;
+  }
+  return out;
+}
+
+}  // namespace
 
 TrafficServerNode::TrafficServerNode(traffic::TrafficConfig config, traffic::MapSources sources,
                                      comm::ServerPort& port, const core::Clock& clock)
@@ -38,6 +50,7 @@ std::int64_t TrafficServerNode::wall_ns() {
 }
 
 core::Status TrafficServerNode::start() {
+  started_at_ = clock_->now();
   const auto changes = distribution_.reload();
   if (!changes.errors.empty()) {
     std::string all;
@@ -60,13 +73,30 @@ core::Status TrafficServerNode::start() {
     std::cerr << "amr-traffic-server: journal " << config_.journal.string() << ": "
               << replay->problem << "\n";
   }
+  // This run's incarnation: in every reply; tickets addressed to another one (sent before a
+  // restart, delivered after it) are denied, not executed twice. The wall clock at start
+  // increases across restarts, as the robots' sessions do.
+  epoch_ = static_cast<std::uint64_t>(std::max<std::int64_t>(wall_ns(), 1));
+  arbiter_->set_epoch(epoch_);
+  arbiter_->begin_grace(config_.robots);
+  if (arbiter_->in_grace()) {
+    std::cerr << "amr-traffic-server: restart grace: no grants for up to "
+              << config_.arbiter.restart_grace_s << " s, until "
+              << (arbiter_->grace_waiting_for().empty()
+                      ? std::string("it has run out (no robots configured)")
+                      : "every robot has reported its pose (" +
+                            join_ids(arbiter_->grace_waiting_for()) + ")")
+              << "\n";
+  }
   comm::ServerHandlers h;
   h.on_ticket = [this](const traffic::Ticket& t) { post([this, t] { on_ticket(t); }); };
   h.on_pose = [this](const comm::RobotPoseSample& p) {
     post([this, p] {
       relay_.on_pose({p.robot_id, p.pose, p.twist, p.radius_m, p.stamp_ns, true, true});
       relay_new_pose();
+      const bool grace = arbiter_->in_grace();
       send(arbiter_->update_robot_position(p.robot_id, p.pose.position()));
+      log_grace(grace);
       if (!arbiter_->is_alive(p.robot_id)) {
         send(arbiter_->set_robot_alive(p.robot_id, true));
       }
@@ -79,17 +109,15 @@ core::Status TrafficServerNode::start() {
       if (before == nullptr || before->alive != alive) {
         std::cerr << "amr-traffic-server: " << id
                   << (alive ? ": pose writer alive\n"
-                            : ": pose writer's liveliness lapsed: LOST\n");
+                            : ": pose writer lost (liveliness lapsed, or the writer is gone): "
+                              "LOST\n");
       }
       relay_.on_liveliness(id, alive);
       send(arbiter_->set_robot_alive(id, alive));
       publish_region_state_if_changed();
     });
   };
-  h.on_rejected = [](const comm::Rejection& r) {
-    std::cerr << "amr-traffic-server: rejected a sample on " << comm::ros_name(r.topic) << ": "
-              << r.reason << "\n";
-  };
+  h.on_rejected = [this](const comm::Rejection& r) { post([this, r] { on_rejected(r); }); };
   h.on_identity = [this](const comm::RemoteIdentity& r) { post([this, r] { on_identity(r); }); };
   if (auto s = port_->start(std::move(h)); !s) {
     return s;
@@ -103,8 +131,9 @@ core::Status TrafficServerNode::start() {
     }
   }
   publish_changes(changes);
-  published_state_version_ = 0;
-  publish_region_state_if_changed();
+  // Always, also when nothing was restored (version 0): a late joiner's transient-local
+  // reader gets the state without waiting for the first ticket.
+  publish_region_state();
   return {};
 }
 
@@ -225,6 +254,7 @@ void TrafficServerNode::on_ticket(const traffic::Ticket& t) {
 void TrafficServerNode::send(const std::vector<traffic::TicketReply>& replies) {
   for (auto r : replies) {
     r.stamp_ns = wall_ns();  // the write() time the robot's grant latency is measured from
+    r.server_epoch = epoch_;
     if (auto s = port_->publish_ticket_reply(r); !s) {
       std::cerr << "amr-traffic-server: reply to " << r.robot_id << ": " << s.error().message
                 << "\n";
@@ -236,8 +266,34 @@ void TrafficServerNode::publish_region_state_if_changed() {
   if (arbiter_->version() == published_state_version_) {
     return;
   }
+  publish_region_state();
+}
+
+void TrafficServerNode::publish_region_state() {
   published_state_version_ = arbiter_->version();
-  (void)port_->publish_region_state(arbiter_->region_states(), wall_ns());
+  if (auto s = port_->publish_region_state(arbiter_->region_states(), wall_ns()); !s) {
+    std::cerr << "amr-traffic-server: publishing region_state: " << s.error().message << "\n";
+  }
+}
+
+void TrafficServerNode::log_grace(bool was_in_grace) {
+  for (const auto& note : arbiter_->take_notes()) {
+    std::cerr << "amr-traffic-server: " << note << "\n";
+  }
+  if (was_in_grace && !arbiter_->in_grace()) {
+    std::cerr << "amr-traffic-server: restart grace over after "
+              << core::to_seconds(clock_->now() - started_at_) << " s: granting\n";
+  }
+}
+
+void TrafficServerNode::on_rejected(const comm::Rejection& r) {
+  // A broken or hostile writer can send thousands a second: count all, log the first few of
+  // each topic and then one line per 100.
+  const std::uint64_t n = ++rejected_[comm::ros_name(r.topic)];
+  if (n <= 3 || n % 100 == 0) {
+    std::cerr << "amr-traffic-server: rejected a sample on " << comm::ros_name(r.topic) << ": "
+              << r.reason << " (" << n << " so far)\n";
+  }
 }
 
 void TrafficServerNode::publish_changes(const traffic::MapDistribution::Changes& c) {
@@ -268,7 +324,9 @@ void TrafficServerNode::publish_changes(const traffic::MapDistribution::Changes&
 void TrafficServerNode::tick() {
   expire_pending_identities();
   const auto now = clock_->now();
+  const bool grace = arbiter_->in_grace();
   const auto ripe = arbiter_->tick();
+  log_grace(grace);
   if (!ripe.empty()) {
     send(ripe);
     publish_region_state_if_changed();
@@ -351,6 +409,17 @@ std::string TrafficServerNode::status() const {
       out << (i ? " " : "") << s.queue[i];
     }
     out << "]\n";
+  }
+  out << "server: epoch=" << epoch_;
+  if (arbiter_->in_grace()) {
+    out << "  restart grace (waiting for: " << join_ids(arbiter_->grace_waiting_for()) << ")";
+  }
+  out << "\n";
+  // Per topic and reader: samples that did not decode (malformed payloads) and samples that
+  // decoded but failed the checks (rejected), both dropped.
+  out << "wire:\n" << comm::format_wire_health(comm::wire_health());
+  for (const auto& [topic, n] : rejected_) {
+    out << "  " << topic << "  rejected=" << n << "\n";
   }
   if (!identities_.empty()) {
     out << "identities:\n";

@@ -52,12 +52,17 @@ class TrafficServerNode {
 
   const traffic::RegionArbiter& arbiter() const noexcept { return *arbiter_; }
   const traffic::FleetRelay& relay() const noexcept { return relay_; }
+  std::uint64_t epoch() const noexcept { return epoch_; }
 
  private:
   void post(std::function<void()> event);
   void on_ticket(const traffic::Ticket& t);
   void send(const std::vector<traffic::TicketReply>& replies);
   void publish_region_state_if_changed();
+  void publish_region_state();
+  /// Logs what the restart grace decided and its end (`was_in_grace`: before the event).
+  void log_grace(bool was_in_grace);
+  void on_rejected(const comm::Rejection& r);
   void publish_fleet(core::Nanoseconds now);
   void relay_new_pose();
   void publish_changes(const traffic::MapDistribution::Changes& changes);
@@ -82,9 +87,12 @@ class TrafficServerNode {
   std::map<std::string, core::Nanoseconds> pending_since_;
   void expire_pending_identities();
   std::uint64_t published_state_version_ = 0;
-  core::Nanoseconds next_relay_{0};         ///< heartbeat due
-  core::Nanoseconds next_capped_relay_{0};  ///< earliest event-driven relay under the cap
-  bool relay_pending_ = false;              ///< a pose waits for the capped relay
+  std::uint64_t epoch_ = 0;  ///< this run's incarnation (TicketReply::server_epoch)
+  core::Nanoseconds started_at_{0};
+  std::map<std::string, std::uint64_t> rejected_;  ///< ROS topic name -> samples rejected
+  core::Nanoseconds next_relay_{0};                ///< heartbeat due
+  core::Nanoseconds next_capped_relay_{0};         ///< earliest event-driven relay under the cap
+  bool relay_pending_ = false;                     ///< a pose waits for the capped relay
   int wake_fd_ = -1;
   std::mutex events_mutex_;
   std::deque<std::function<void()>> events_;

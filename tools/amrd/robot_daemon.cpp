@@ -8,6 +8,7 @@
 
 #include "amr/comm/dds_ports.hpp"
 #include "amr/comm/robot_ops.hpp"
+#include "amr/comm/wire_health.hpp"
 #include "amr/config/config_error.hpp"
 #include "amr/firmware_if/emulator/virtual_wheel_rig.hpp"
 #include "amr/hal/socket_can_bus.hpp"
@@ -37,9 +38,10 @@ int fail(const std::string& what) {
 /// What is worth a new status sample at once (the rest goes out at 2 Hz).
 bool status_changed(const comm::RobotStatusSample& a, const comm::RobotStatusSample& b) {
   return a.state != b.state || a.step != b.step || a.steps != b.steps ||
-         a.mission_done != b.mission_done || a.waiting_for != b.waiting_for ||
-         a.safety != b.safety || a.faults != b.faults || a.goal_seq != b.goal_seq ||
-         a.goal_result != b.goal_result || a.last_problem != b.last_problem;
+         a.malformed.empty() != b.malformed.empty() || a.mission_done != b.mission_done ||
+         a.waiting_for != b.waiting_for || a.safety != b.safety || a.faults != b.faults ||
+         a.goal_seq != b.goal_seq || a.goal_result != b.goal_result ||
+         a.last_problem != b.last_problem;
 }
 
 /// The planning thread's operator work: goals in before plan_cycle(), status out after it.
@@ -70,6 +72,7 @@ class OperatorDesk {
     const robot::RobotStatus s = node_.status();
     comm::RobotStatusSample sample = robot::make_status(node_.id(), s, node_.control_outputs(),
                                                         last_goal_, now.count() + wall_offset_ns_);
+    sample.malformed = comm::malformed_summary(comm::wire_health());
     const bool changed = !published_ || status_changed(*published_, sample);
     if (changed && published_) {
       log_transitions(*published_, sample);
@@ -298,6 +301,10 @@ int run_robot_daemon(const DaemonOptions& o, const std::atomic<bool>& stop,
   if (rig) {
     daemon_log("shutdown: emulated modules: %s", firmware_if::emulator::describe(*rig).c_str());
     rig->stop();
+  }
+  if (const auto dropped_wire = comm::malformed_summary(comm::wire_health());
+      !dropped_wire.empty()) {
+    daemon_log("shutdown: undecodable samples dropped: %s", dropped_wire.c_str());
   }
   const auto stats = threads.control_stats();
   daemon_log("shutdown: done (control loop %llu cycles, %llu overruns)",

@@ -93,6 +93,12 @@ std::optional<TicketReply> RegionArbiter::validate(const Ticket& t) const {
   if (t.region_ids.empty()) {
     return deny(t, ReplyReason::invalid_ticket, "ticket names no region");
   }
+  if (epoch_ != 0 && t.server_epoch != 0 && t.server_epoch != epoch_) {
+    return deny(t, ReplyReason::stale_epoch,
+                "ticket was addressed to server incarnation " + std::to_string(t.server_epoch) +
+                    ", this is " + std::to_string(epoch_) +
+                    " (sent before a restart): not executed, ask again");
+  }
   std::set<std::string> seen;
   std::vector<std::string> unknown;
   for (const auto& id : t.region_ids) {
@@ -167,7 +173,11 @@ std::vector<TicketReply> RegionArbiter::handle(const Ticket& t) {
 
 std::vector<TicketReply> RegionArbiter::tick() {
   std::vector<TicketReply> out;
-  if (config_.contention_window_s <= 0.0 || state_.queue.empty()) {
+  const bool grace_ended = grace_ && grace_over();
+  if (grace_ended) {
+    grace_ = false;
+  }
+  if ((config_.contention_window_s <= 0.0 && !grace_ended) || state_.queue.empty()) {
     return out;
   }
   State backup = state_;
@@ -177,7 +187,8 @@ std::vector<TicketReply> RegionArbiter::tick() {
     return out;
   }
   if (!commit(std::move(backup))) {
-    return {};  // the journal refused: nothing was granted, the next tick tries again
+    grace_ = grace_ || grace_ended;  // nothing was granted: the next tick tries again
+    return {};
   }
   return out;
 }
@@ -217,7 +228,11 @@ void RegionArbiter::reserve(const Ticket& t, std::vector<TicketReply>& out) {
   w.session = t.session;
   w.seq = t.seq;
   w.priority = t.priority;
-  w.requested_at = kept_time.value_or(clock_->now());
+  // A request re-sent after a restart brings its age along (capped), so the queue is rebuilt
+  // in its old order.
+  const core::Nanoseconds waited =
+      std::clamp(t.waited, core::Nanoseconds{0}, core::from_seconds(config_.max_waited_s));
+  w.requested_at = kept_time.value_or(clock_->now() - waited);
   w.order = state_.next_order++;
   state_.queue.push_back(std::move(w));
   sort_queue();
@@ -321,12 +336,25 @@ void RegionArbiter::serve_queue(std::vector<TicketReply>& out) {
       ++i;  // a lost robot cannot use a grant, and does not hold others back
       continue;
     }
+    // A request for regions the robot holds already is granted whatever waits before it (a
+    // holder re-asserting its region after a restart must not queue behind a robot that waits
+    // for that very region: neither would ever move).
+    const bool holds_all =
+        std::all_of(w.region_ids.begin(), w.region_ids.end(), [&](const auto& id) {
+          const auto h = state_.holders.find(id);
+          return h != state_.holders.end() && h->second == w.robot_id;
+        });
     const bool ripe = std::all_of(w.region_ids.begin(), w.region_ids.end(), ripe_region);
     const bool can =
-        ripe && std::all_of(w.region_ids.begin(), w.region_ids.end(), [&](const auto& id) {
-          const auto h = state_.holders.find(id);
-          return (h == state_.holders.end() || h->second == w.robot_id) && !blocked.contains(id);
-        });
+        holds_all ||
+        (!grace_ && ripe &&
+         std::all_of(w.region_ids.begin(), w.region_ids.end(), [&](const auto& id) {
+           const auto h = state_.holders.find(id);
+           if (h != state_.holders.end()) {
+             return h->second == w.robot_id;  // its own: not held back by waiters before it
+           }
+           return !blocked.contains(id);
+         }));
     if (!can) {
       blocked.insert(w.region_ids.begin(), w.region_ids.end());
       ++i;
@@ -360,6 +388,7 @@ void RegionArbiter::serve_queue(std::vector<TicketReply>& out) {
     r.session = w.session;
     r.seq = w.seq;
     r.status = ReplyStatus::queued;
+    r.reason = grace_ ? ReplyReason::restarting : ReplyReason::none;
     r.queue_place = place;
     std::vector<std::string> holders;
     for (const auto& id : w.region_ids) {
@@ -368,7 +397,12 @@ void RegionArbiter::serve_queue(std::vector<TicketReply>& out) {
       }
     }
     r.detail = "place " + std::to_string(place) + (holders.empty() ? "" : "; " + join(holders));
-    if (holders.empty() && config_.contention_window_s > 0.0) {
+    if (grace_) {
+      r.detail +=
+          "; server restarted: nothing is granted until every robot has reported its "
+          "pose (at most " +
+          std::to_string(config_.restart_grace_s).substr(0, 4) + " s)";
+    } else if (holders.empty() && config_.contention_window_s > 0.0) {
       r.detail += "; free, decided by priority once the " +
                   std::to_string(config_.contention_window_s).substr(0, 4) +
                   " s contention window has passed";
@@ -428,6 +462,21 @@ std::vector<TicketReply> RegionArbiter::update_robot_position(const std::string&
                                                               core::Vec2 position) {
   auto& info = state_.robots[robot_id];
   info.position = position;
+  if (grace_) {
+    State backup = state_;
+    pending_.clear();
+    adopt_by_position(robot_id, position);
+    std::erase(grace_expected_, robot_id);
+    if (grace_over()) {
+      grace_ = false;
+    }
+    std::vector<TicketReply> out;
+    serve_queue(out);  // holders' own requests; everything once the grace is over
+    if (!commit(std::move(backup))) {
+      return {};
+    }
+    return out;
+  }
   if (info.alive) {
     return {};
   }
@@ -443,6 +492,47 @@ std::vector<TicketReply> RegionArbiter::update_robot_position(const std::string&
     return {};
   }
   return out;
+}
+
+void RegionArbiter::begin_grace(const std::vector<std::string>& expected_robots) {
+  if (config_.restart_grace_s <= 0.0) {
+    return;
+  }
+  grace_ = true;
+  grace_until_ = clock_->now() + core::from_seconds(config_.restart_grace_s);
+  std::set<std::string> expected(expected_robots.begin(), expected_robots.end());
+  for (const auto& [region, holder] : state_.holders) {
+    expected.insert(holder);
+  }
+  grace_expected_.assign(expected.begin(), expected.end());
+  grace_named_ = !grace_expected_.empty();
+  ++version_;
+}
+
+std::vector<std::string> RegionArbiter::grace_waiting_for() const {
+  return grace_ ? grace_expected_ : std::vector<std::string>{};
+}
+
+bool RegionArbiter::grace_over() const {
+  // Nobody named (no robot list, nothing restored): the whole grace, for robots we cannot
+  // know of.
+  return clock_->now() >= grace_until_ || (grace_named_ && grace_expected_.empty());
+}
+
+void RegionArbiter::adopt_by_position(const std::string& robot_id, core::Vec2 position) {
+  for (const auto& region : regions_) {
+    if (!region.contains(position)) {
+      continue;
+    }
+    const auto h = state_.holders.find(region.id);
+    if (h == state_.holders.end()) {
+      grant(region.id, robot_id);  // it is in there: whoever asks next must wait for it
+      notes_.push_back(robot_id + " is inside " + region.id + ": holds it (restart)");
+    } else if (h->second != robot_id) {
+      notes_.push_back(robot_id + " is inside " + region.id + ", which is held by " + h->second +
+                       " (journal): the journal's holder keeps it");
+    }
+  }
 }
 
 core::Result<std::vector<TicketReply>> RegionArbiter::operator_release(

@@ -68,6 +68,16 @@ Ticket RegionClient::make(Entry& e, TicketAction action, core::Nanoseconds now, 
   t.session = session_;
   t.seq = next_seq_++;
   t.priority = config_.priority;
+  t.server_epoch = server_epoch_;
+  if (action == TicketAction::reserve) {
+    const bool continuing = e.state == GrantState::requesting || e.state == GrantState::queued;
+    if (!continuing || !e.asked_at) {
+      e.asked_at = now;
+    }
+    t.waited = e.state == GrantState::granted ? core::Nanoseconds{0} : now - *e.asked_at;
+  } else {
+    e.asked_at.reset();
+  }
   e.pending_seq = t.seq;
   e.sent_at = now;
   if (!keep_state) {
@@ -142,6 +152,9 @@ std::vector<Ticket> RegionClient::release_all(core::Nanoseconds now) {
 
 std::vector<Ticket> RegionClient::on_reply(const TicketReply& reply, core::Nanoseconds now) {
   std::vector<Ticket> out;
+  if (reply.server_epoch != 0) {
+    server_epoch_ = reply.server_epoch;  // whoever it answers: the incarnation now serving
+  }
   if (reply.robot_id != config_.robot_id) {
     return out;
   }
@@ -188,10 +201,12 @@ std::vector<Ticket> RegionClient::on_reply(const TicketReply& reply, core::Nanos
             out.push_back(make(*e, TicketAction::reserve, now));
           }
         } else {
-          // duplicate / stale / storage error: ask again with a fresh seq.
+          // duplicate / stale / stale epoch / storage error: ask again with a fresh seq (and
+          // the epoch of the server that answered). A holder re-asserting its grant keeps
+          // going meanwhile, as in on_server_restarted().
           const TicketAction again =
               e->state == GrantState::releasing ? TicketAction::release : TicketAction::reserve;
-          out.push_back(make(*e, again, now));
+          out.push_back(make(*e, again, now, e->state == GrantState::granted));
         }
         break;
     }

@@ -48,6 +48,10 @@ std::string_view to_string(ReplyReason reason) noexcept {
       return "region_removed";
     case ReplyReason::storage_error:
       return "storage_error";
+    case ReplyReason::stale_epoch:
+      return "stale_epoch";
+    case ReplyReason::restarting:
+      return "restarting";
   }
   return "?";
 }

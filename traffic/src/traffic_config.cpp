@@ -37,6 +37,8 @@ TrafficConfig load_traffic_config(const std::filesystem::path& path) {
     config::MapReader arb = r.section("arbiter");
     arb.field("ageing_per_s", c.arbiter.ageing_per_s, config::at_least(0.0));
     arb.field("contention_window_s", c.arbiter.contention_window_s, config::at_least(0.0));
+    arb.field("restart_grace_s", c.arbiter.restart_grace_s, config::at_least(0.0));
+    arb.field("max_waited_s", c.arbiter.max_waited_s, config::at_least(0.0));
     arb.finish();
   }
   for (std::size_t i = 0; i < c.robots.size(); ++i) {

@@ -59,6 +59,8 @@ class Participant {
 
   eprosima::fastdds::dds::DomainParticipant* get() const noexcept { return participant_; }
   int domain_id() const noexcept { return domain_id_; }
+  /// The name given to create() (the participant name other processes discover).
+  const std::string& name() const noexcept { return name_; }
 
   /// The topic of that name, created (and its type registered) on first use. Start-up only.
   core::Result<eprosima::fastdds::dds::Topic*> topic(const std::string& name,
@@ -85,6 +87,7 @@ class Participant {
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
   int domain_id_;
+  std::string name_;
   std::mutex mutex_;
   std::map<std::string, eprosima::fastdds::dds::Topic*> topics_;
 };

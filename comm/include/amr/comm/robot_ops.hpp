@@ -41,6 +41,9 @@ struct RobotStatusSample {
   std::uint64_t goal_seq = 0;  ///< the last goal received, 0 = none
   std::string goal_result;     ///< "accepted" | "rejected" | ""
   std::string goal_reason;     ///< why rejected
+  /// Samples this robot's readers could not decode, per topic ("rt/ticket_reply 3, ..."),
+  /// "" when none (comm::wire_health()).
+  std::string malformed;
 };
 
 /// One lidar sweep (`/<robot>/scan`), sensor_msgs/LaserScan layout.

@@ -10,9 +10,11 @@
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 
+#include "amr/comm/guarded_type.hpp"
 #include "amr/comm/participant.hpp"
 #include "amr/comm/qos.hpp"
 #include "amr/comm/topics.hpp"
+#include "amr/comm/wire_health.hpp"
 #include "amr/core/result.hpp"
 
 namespace amr::comm {
@@ -27,14 +29,15 @@ struct SampleMeta {
 };
 
 /// A DataWriter of one topic with the QoS of DESIGN.md. `PubSubT` is the fastddsgen
-/// TopicDataType of the message `MsgT`.
+/// TopicDataType of the message `MsgT` (registered as GuardedType<PubSubT>: whichever of a
+/// participant's writers and readers registers the type first, its readers are guarded).
 template <class MsgT, class PubSubT>
 class Writer {
  public:
   static core::Result<std::unique_ptr<Writer>> create(std::shared_ptr<Participant> participant,
                                                       Topic topic, std::string_view robot_id = {}) {
     auto t = participant->topic(dds_name(topic, robot_id),
-                                eprosima::fastdds::dds::TypeSupport(new PubSubT()));
+                                eprosima::fastdds::dds::TypeSupport(new GuardedType<PubSubT>()));
     if (!t) {
       return t.error();
     }
@@ -68,6 +71,8 @@ class Writer {
 
 /// A DataReader of one topic; `on_sample` runs on a Fast DDS listener thread for every sample
 /// taken, `on_liveliness` when the number of alive matched writers goes to / from zero.
+/// A sample whose payload does not decode (GuardedType) never reaches `on_sample`: it is
+/// counted in this reader's ReaderHealth (wire_health.hpp), logged rate-limited, and dropped.
 template <class MsgT, class PubSubT>
 class Reader final : private eprosima::fastdds::dds::DataReaderListener {
  public:
@@ -80,13 +85,15 @@ class Reader final : private eprosima::fastdds::dds::DataReaderListener {
                                                       SampleCallback on_sample,
                                                       LivelinessCallback on_liveliness = {},
                                                       MatchedCallback on_matched = {}) {
-    auto t = participant->topic(dds_name(topic, robot_id),
-                                eprosima::fastdds::dds::TypeSupport(new PubSubT()));
+    const std::string name = dds_name(topic, robot_id);
+    auto t =
+        participant->topic(name, eprosima::fastdds::dds::TypeSupport(new GuardedType<PubSubT>()));
     if (!t) {
       return t.error();
     }
     std::unique_ptr<Reader> reader(new Reader(participant, std::move(on_sample),
                                               std::move(on_liveliness), std::move(on_matched)));
+    reader->health_ = reader_health(name, participant->name());
     auto mask = eprosima::fastdds::dds::StatusMask::data_available()
                 << eprosima::fastdds::dds::StatusMask::liveliness_changed()
                 << eprosima::fastdds::dds::StatusMask::subscription_matched();
@@ -107,6 +114,8 @@ class Reader final : private eprosima::fastdds::dds::DataReaderListener {
   Reader& operator=(const Reader&) = delete;
 
   int alive_writers() const noexcept { return alive_.load(std::memory_order_acquire); }
+  /// Samples of this topic this participant could not decode so far.
+  std::uint64_t malformed() const noexcept { return health_->malformed(); }
 
  private:
   Reader(std::shared_ptr<Participant> p, SampleCallback s, LivelinessCallback l, MatchedCallback m)
@@ -126,7 +135,15 @@ class Reader final : private eprosima::fastdds::dds::DataReaderListener {
   void on_data_available(eprosima::fastdds::dds::DataReader* reader) override {
     MsgT msg;
     eprosima::fastdds::dds::SampleInfo info;
+    DecodeFailure& failure = thread_decode_failure();
+    failure.failed = false;
     while (reader->take_next_sample(&msg, &info) == ReturnCode_t::RETCODE_OK) {
+      if (failure.failed) {
+        health_->note_malformed(failure.reason);
+        failure.failed = false;
+        msg = MsgT{};
+        continue;
+      }
       if (!info.valid_data) {
         continue;
       }
@@ -155,6 +172,7 @@ class Reader final : private eprosima::fastdds::dds::DataReaderListener {
   LivelinessCallback on_liveliness_;
   MatchedCallback on_matched_;
   eprosima::fastdds::dds::DataReader* reader_ = nullptr;
+  std::shared_ptr<ReaderHealth> health_;
   std::atomic<int> alive_{0};
 };
 

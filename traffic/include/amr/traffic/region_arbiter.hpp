@@ -4,6 +4,7 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "amr/core/clock.hpp"
@@ -23,6 +24,16 @@ struct ArbiterConfig {
   /// requests that arrive nearly together (two robots reaching a corridor at once) are
   /// decided by priority rather than by network order. 0 = first come, first served.
   double contention_window_s = 0.0;
+  /// [s] after start (begin_grace()), grant nothing for up to this long, until every expected
+  /// robot has reported its pose: a robot whose centre is inside a region then counts as its
+  /// holder, so a restart without journaled state cannot hand a region to a second robot while
+  /// the one that held it is still inside. Requests meanwhile are queued (reason restarting);
+  /// a robot's request for regions it already holds is granted at once. 0 = no grace.
+  double restart_grace_s = 0.0;
+  /// [s] the most of a re-sent request's `Ticket::waited` that counts towards its age (a
+  /// request re-sent after a restart keeps its place; a wild value cannot jump the queue by
+  /// more than this).
+  double max_waited_s = 600.0;
 };
 
 /// One region as shown on `/region_state` and by `amr ctl status`.
@@ -58,15 +69,35 @@ class RegionArbiter {
   /// regions no longer configured are dropped (listed in the returned replay's problem text).
   core::Result<JournalReplay> restore();
 
+  /// Starts the restart grace (ArbiterConfig::restart_grace_s) now: no grants until each of
+  /// `expected_robots` and each restored holder has reported its pose, or the grace has run
+  /// out. Call once, after restore(). Nothing happens when restart_grace_s is 0.
+  void begin_grace(const std::vector<std::string>& expected_robots);
+  /// True while the restart grace holds grants back.
+  bool in_grace() const noexcept { return grace_; }
+  /// Robots still to be heard from before the grace can end early (sorted).
+  std::vector<std::string> grace_waiting_for() const;
+  /// What the grace decided from poses since the last call ("amr_a is inside narrow: holds
+  /// it (restart)"), for the server's log.
+  std::vector<std::string> take_notes() { return std::exchange(notes_, {}); }
+
+  /// The server's incarnation: a ticket whose `server_epoch` is non-zero and differs was
+  /// addressed to an earlier run and is denied (stale_epoch). 0 = no check.
+  void set_epoch(std::uint64_t epoch) noexcept { epoch_ = epoch; }
+  std::uint64_t epoch() const noexcept { return epoch_; }
+
   /// Handles one `/ticket`; returns the replies to send (the answer to this ticket first,
   /// then grants or place changes it caused for others).
   std::vector<TicketReply> handle(const Ticket& ticket);
 
-  /// Periodic (the server's tick): grants requests whose contention window has passed.
+  /// Periodic (the server's tick): grants requests whose contention window has passed; ends
+  /// the restart grace when it has run out.
   std::vector<TicketReply> tick();
   /// Liveliness of a robot's pose writer (the fleet relay reports it).
   std::vector<TicketReply> set_robot_alive(const std::string& robot_id, bool alive);
-  /// Last known position of a robot [m], used when it is lost.
+  /// Last known position of a robot [m], used when it is lost. During the restart grace a
+  /// robot whose centre is inside a free region becomes its holder, and the grace ends once
+  /// every expected robot has been heard from.
   std::vector<TicketReply> update_robot_position(const std::string& robot_id, core::Vec2 position);
 
   /// Operator release (`amr ctl release REGION`): frees the region whoever holds it.
@@ -122,6 +153,10 @@ class RegionArbiter {
   void release_lost_outside(const std::string& robot_id, std::vector<TicketReply>& out);
   /// Journals pending_ and bumps the version; on failure restores `backup`.
   bool commit(State backup);
+  /// During the grace: `robot_id` at `position` holds every free region it is inside.
+  void adopt_by_position(const std::string& robot_id, core::Vec2 position);
+  /// Ends the grace when it has run out or nobody is left to hear from.
+  bool grace_over() const;
 
   ArbiterConfig config_;
   std::vector<core::Region> regions_;
@@ -130,6 +165,12 @@ class RegionArbiter {
   State state_;
   std::vector<JournalRecord> pending_;
   std::uint64_t version_ = 0;
+  std::uint64_t epoch_ = 0;
+  bool grace_ = false;
+  bool grace_named_ = false;  ///< someone to hear from: the grace may end early
+  core::Nanoseconds grace_until_{0};
+  std::vector<std::string> grace_expected_;  ///< sorted; erased as each is heard from
+  std::vector<std::string> notes_;
 };
 
 }  // namespace amr::traffic

@@ -70,6 +70,8 @@ class RegionClient {
   std::optional<std::uint32_t> queue_place(const std::string& region_id) const;
   std::map<std::string, GrantState> grant_states() const;
   std::uint64_t session() const noexcept { return session_; }
+  /// The server incarnation learnt from its replies (0 = none yet); sent in every ticket.
+  std::uint64_t server_epoch() const noexcept { return server_epoch_; }
   const std::string& robot_id() const noexcept { return config_.robot_id; }
 
  private:
@@ -81,6 +83,9 @@ class RegionClient {
     std::uint32_t place = 0;
     bool inside = false;  ///< centre in the inflation region at the last update
     bool wanted = false;  ///< requested from outside (request()); cleared once inside
+    /// When the current request began (first reserve since outside): re-sent reserves carry
+    /// how long they have waited, so a restarted server rebuilds its queue in the old order.
+    std::optional<core::Nanoseconds> asked_at = std::nullopt;
   };
   /// keep_state: re-assert without leaving `granted` (the robot may already be inside).
   Ticket make(Entry& e, TicketAction action, core::Nanoseconds now, bool keep_state = false);
@@ -91,6 +96,7 @@ class RegionClient {
   std::vector<Entry> entries_;
   std::uint64_t session_;
   std::uint64_t next_seq_ = 1;
+  std::uint64_t server_epoch_ = 0;
   std::optional<core::Vec2> position_;
 };
 

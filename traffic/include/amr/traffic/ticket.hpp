@@ -5,6 +5,8 @@
 #include <string_view>
 #include <vector>
 
+#include "amr/core/clock.hpp"
+
 namespace amr::traffic {
 
 /// What a ticket asks for (paper, Algorithm 2: reserveRegion / releaseRegion).
@@ -22,6 +24,13 @@ struct Ticket {
   std::uint64_t session = 0;
   std::uint64_t seq = 0;
   std::int32_t priority = 0;  ///< larger wins a contested region
+  /// The server incarnation the robot last heard from (TicketReply::server_epoch); 0 = none
+  /// yet. A server denies tickets addressed to another incarnation (stale_epoch), so tickets
+  /// delivered after a restart are not executed twice.
+  std::uint64_t server_epoch = 0;
+  /// [ns] how long the robot has waited for these regions already (a request re-sent after a
+  /// server restart keeps its place in the queue); 0 = a new request.
+  core::Nanoseconds waited{0};
 };
 
 /// The answer on `/ticket_reply`.
@@ -44,6 +53,12 @@ enum class ReplyReason : std::uint8_t {
   lost_outside,      ///< the holder was lost while outside the region's inflation region
   region_removed,    ///< the region disappeared from the configuration on reload
   storage_error,     ///< the journal could not be written; nothing changed, try again
+  /// The ticket was addressed to an earlier incarnation of the server (sent before a
+  /// restart, delivered after it): not executed; the robot asks again if it still wants to.
+  stale_epoch,
+  /// Queued only: the server has just started and decides nothing until it has heard from the
+  /// robots (ArbiterConfig::restart_grace_s); set on `queued` replies during that time.
+  restarting,
 };
 
 struct TicketReply {
@@ -57,6 +72,8 @@ struct TicketReply {
   std::string detail;             ///< human-readable explanation
   /// [ns] CLOCK_REALTIME when the server wrote the reply (set at the DDS edge; 0 = unset)
   std::int64_t stamp_ns = 0;
+  /// The answering server's incarnation (set by the server node; 0 = unset).
+  std::uint64_t server_epoch = 0;
 };
 
 std::string_view to_string(TicketAction action) noexcept;

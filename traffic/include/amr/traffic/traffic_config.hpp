@@ -9,6 +9,10 @@
 
 namespace amr::traffic {
 
+/// [s] default arbiter.restart_grace_s of the server: robots rediscover a restarted server and
+/// send their poses (10 Hz and more) within about a second on one site network.
+inline constexpr double kDefaultRestartGraceS = 3.0;
+
 /// `config/traffic.yaml`: what the traffic server publishes and how. Paths in the file are
 /// relative to the file; the loader makes them absolute. An empty path = not published.
 struct TrafficConfig {
@@ -19,7 +23,9 @@ struct TrafficConfig {
   std::filesystem::path regions;           ///< region list YAML
   double robot_radius_m = 0.3;             ///< [m] default region margin = radius + 0.2
   std::vector<std::string> robots;         ///< pose topics watched from the start
-  ArbiterConfig arbiter;
+  /// The server starts with a restart grace (ArbiterConfig::restart_grace_s): whether it was
+  /// restarted or not, it cannot tell without a journal, and a wrong guess double-grants.
+  ArbiterConfig arbiter{.restart_grace_s = kDefaultRestartGraceS};
   std::filesystem::path journal;  ///< arbiter journal file; empty = no persistence
   /// [Hz] /multi_robot heartbeat: the whole fleet is republished at least this often (lost
   /// robots shown, a lost sample replaced) even when no new pose arrived.
