@@ -29,12 +29,14 @@ class ProbeListener final : public dds::DataReaderListener {
   void on_data_available(dds::DataReader* reader) override {
     msg::Grid8 m;
     dds::SampleInfo info;
-    DecodeFailure& failure = thread_decode_failure();
-    failure.failed = false;
-    while (reader->take_next_sample(&m, &info) == ReturnCode_t::RETCODE_OK) {
-      if (failure.failed || !info.valid_data) {
-        failure.failed = false;  // a foreign writer on the probe topic: not a measurement
-        continue;
+    DecodeContext& ctx = thread_decode_context();
+    for (;;) {
+      ctx.last_ok = true;
+      if (reader->take_next_sample(&m, &info) != ReturnCode_t::RETCODE_OK) {
+        break;
+      }
+      if (!ctx.last_ok || !info.valid_data) {
+        continue;  // a foreign writer on the probe topic: not a measurement
       }
       std::lock_guard lock(mutex);
       if (m.version() == kWarmUpVersion) {

@@ -7,8 +7,6 @@
 #include <mutex>
 #include <utility>
 
-#include "amr/comm/guarded_type.hpp"
-
 namespace amr::comm {
 namespace {
 
@@ -30,9 +28,9 @@ std::int64_t steady_ns() noexcept {
 
 }  // namespace
 
-DecodeFailure& thread_decode_failure() noexcept {
-  thread_local DecodeFailure failure;
-  return failure;
+DecodeContext& thread_decode_context() noexcept {
+  thread_local DecodeContext context;
+  return context;
 }
 
 std::uint64_t ReaderHealth::note_malformed(const std::string& reason) noexcept {

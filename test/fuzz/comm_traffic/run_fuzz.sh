@@ -19,7 +19,7 @@ if [[ ! -f "$out/gen/amr/msg/amr_msgs.cxx" || "$src/comm/idl/amr_msgs.idl" -nt "
 fi
 bin="$out/fuzz_message_handlers"
 mapfile -t sources < <(ls "$src"/core/src/*.cpp "$src"/config/src/*.cpp "$src"/traffic/src/*.cpp)
-sources+=("$src/comm/src/converters.cpp" "$src/comm/src/topics.cpp"
+sources+=("$src/comm/src/converters.cpp" "$src/comm/src/topics.cpp" "$src/comm/src/wire_health.cpp"
           "$src/tools/amr-traffic-server/server_node.cpp" "$out/gen/amr/msg/amr_msgs.cxx"
           "$src/test/fuzz/comm_traffic/fuzz_message_handlers.cpp")
 launcher=()

@@ -10,9 +10,10 @@
 //   2: a valid sample behind a foreign encapsulation header (XCDR2 `00 07`, PL_CDR2, ...);
 //   3: a valid sample with 4-byte words overwritten (huge lengths, bad enum values, ...).
 // Asserted (abort = finding): deserialize() never throws and never crashes (ASan + UBSan);
-// it reports every refusal with a reason in thread_decode_failure() and writes nothing then;
-// a truncated sample or an unknown encapsulation is refused; what it accepts re-serializes
-// and decodes to the same message; a refused or rejected sample leaves the server unchanged.
+// it reports every refusal with a reason in thread_decode_context(), counts it exactly once
+// and writes nothing then; a truncated sample or an unknown encapsulation is refused; what it
+// accepts re-serializes and decodes to the same message; a refused or rejected sample leaves
+// the server unchanged.
 // Built and run for a fixed number of inputs by run_fuzz.sh (clang, libFuzzer).
 #include <fuzzer/FuzzedDataProvider.h>
 
@@ -20,6 +21,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <iostream>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -298,6 +300,16 @@ ServerState server_state() {
   return {rig().node->arbiter().region_states(), rig().node->arbiter().version()};
 }
 
+/// The fuzzer's own counter per topic, as a Reader has one.
+comm::ReaderHealth* health(const char* topic) {
+  static std::map<std::string, std::shared_ptr<comm::ReaderHealth>> all;
+  auto& h = all[topic];
+  if (!h) {
+    h = comm::reader_health(std::string("fuzz/") + topic, "fuzz_raw_payloads");
+  }
+  return h.get();
+}
+
 /// Decodes as every reader does; returns the message when GuardedType accepted it.
 template <class PubSubT>
 std::optional<typename PubSubT::type> decode(const Payload& p, const char* topic) {
@@ -310,12 +322,18 @@ std::optional<typename PubSubT::type> decode(const Payload& p, const char* topic
   payload.length = static_cast<std::uint32_t>(p.bytes.size());
   Msg sentinel;  // what the output must still be after a refusal
   Msg out = sentinel;
-  comm::DecodeFailure& f = comm::thread_decode_failure();
-  f = {};
+  comm::DecodeContext& ctx = comm::thread_decode_context();
+  ctx.health = health(topic);
+  ctx.last_ok = true;
+  ctx.last_reason.clear();
+  const auto counted = ctx.health->malformed();
   const bool ok = type.deserialize(&payload, &out);  // an escaping exception is a finding
-  expect(ok != f.failed, std::string(topic) + ": result and failure record disagree");
+  ctx.health = nullptr;
+  expect(ok == ctx.last_ok, std::string(topic) + ": result and decode context disagree");
+  expect(health(topic)->malformed() - counted == (ok ? 0U : 1U),
+         std::string(topic) + ": a refusal not counted exactly once");
   if (!ok) {
-    expect(!f.reason.empty(), std::string(topic) + ": refused without a reason");
+    expect(!ctx.last_reason.empty(), std::string(topic) + ": refused without a reason");
     expect(out == sentinel, std::string(topic) + ": a refused sample wrote its output");
     return std::nullopt;
   }

@@ -22,6 +22,8 @@ class ServerNodeTest : public ::testing::Test {
   void SetUp() override {
     config_.regions = dir_.write("regions.yaml", kRegions);
     config_.robots = {"amr_a"};
+    // Not about restarts (test_region_arbiter_restart, wire_faults): no grace before grants.
+    config_.arbiter.restart_grace_s = 0.0;
     configure(config_);
     sources_.regions =
         [](const std::filesystem::path& p) -> core::Result<std::vector<core::Region>> {

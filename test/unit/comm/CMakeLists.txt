@@ -1,6 +1,14 @@
 amr_add_test(test_comm_converters SOURCES test_converters.cpp test_topics_qos.cpp
-             test_robot_ops.cpp
+             test_robot_ops.cpp test_guarded_type.cpp
              LIBS amr_comm LABELS unit)
+# Raw bytes under the real type names (test/integration/wire_faults/raw_writer.hpp).
+amr_add_test(test_comm_malformed_reader SOURCES test_malformed_reader.cpp
+             ${AMR_FASTDDS_SANITIZER_OPTIONS}
+             LIBS amr_comm LABELS unit THREADED TIMEOUT 60)
+if(TARGET test_comm_malformed_reader)
+  target_include_directories(test_comm_malformed_reader PRIVATE
+                             ${CMAKE_SOURCE_DIR}/test/integration/wire_faults)
+endif()
 amr_add_test(test_comm_port_contract SOURCES test_port_contract.cpp ${AMR_FASTDDS_SANITIZER_OPTIONS}
              LIBS amr_comm LABELS unit THREADED TIMEOUT 120)
 amr_add_test(test_comm_wire_rejections SOURCES test_wire_rejections.cpp ${AMR_FASTDDS_SANITIZER_OPTIONS}

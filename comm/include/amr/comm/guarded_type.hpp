@@ -7,29 +7,17 @@
 #include <fastdds/rtps/common/SerializedPayload.h>
 #include <fastdds/dds/topic/TopicDataType.hpp>
 
-namespace amr::comm {
+#include "amr/comm/wire_health.hpp"
 
-/// What the last GuardedType::deserialize() on this thread found wrong with its payload.
-///
-/// Why a side channel: Fast DDS 2.9 ignores deserialize()'s result on the take path
-/// (ReadTakeCommand::deserialize_sample) and hands the half-filled sample out with
-/// `valid_data` set, so a truncated ticket would arrive as a ticket with a default tail.
-/// deserialize() runs on the thread that calls take, so the reader clears this before each
-/// take and drops the sample when it is set afterwards (Reader in typed_pubsub.hpp).
-struct DecodeFailure {
-  bool failed = false;
-  std::string reason;  ///< the CDR library's message, or why the payload was refused
-};
-/// This thread's record (thread_local).
-DecodeFailure& thread_decode_failure() noexcept;
+namespace amr::comm {
 
 /// The fastddsgen TopicDataType `PubSubT` with a deserialize() that survives any payload.
 ///
 /// The generated deserialize() catches only NotEnoughMemoryException: an unknown
 /// encapsulation (an XCDR2 header `00 07`, a parameter list) throws BadParamException out of
 /// Fast DDS's listener thread and terminates the process. Here every exception (and a
-/// `false` from the generated code) becomes a refused sample recorded in
-/// thread_decode_failure(), and the output is written only when the whole payload decoded,
+/// `false` from the generated code) becomes a refused sample reported to
+/// thread_decode_context(), and the output is written only when the whole payload decoded,
 /// so no half-decoded message is ever seen. Every topic of the project registers its type
 /// through this wrapper (typed_pubsub.hpp), which makes it the one place where malformed
 /// payloads are caught.
@@ -39,35 +27,37 @@ class GuardedType final : public PubSubT {
   using Message = typename PubSubT::type;
 
   bool deserialize(eprosima::fastrtps::rtps::SerializedPayload_t* payload, void* data) override {
-    DecodeFailure& f = thread_decode_failure();
+    DecodeContext& ctx = thread_decode_context();
     if (payload == nullptr || data == nullptr) {
-      f.failed = true;
-      f.reason = "no payload";
-      return false;
+      return refuse(ctx, "no payload");
     }
     if (payload->length < 4 || payload->data == nullptr) {
-      f.failed = true;
-      f.reason = "payload of " + std::to_string(payload->length) +
-                 " bytes, shorter than the 4-byte encapsulation header";
-      return false;
+      return refuse(ctx, "payload of " + std::to_string(payload->length) +
+                             " bytes, shorter than the 4-byte encapsulation header");
     }
     try {
       Message decoded;
       if (!PubSubT::deserialize(payload, &decoded)) {
-        f.failed = true;
-        f.reason =
-            "payload ends before the message does (truncated, or a length larger than "
-            "the bytes that follow)";
-        return false;
+        return refuse(ctx,
+                      "payload ends before the message does (truncated, or a length larger "
+                      "than the bytes that follow)");
       }
       *static_cast<Message*>(data) = std::move(decoded);
+      ctx.last_ok = true;
       return true;
     } catch (const std::exception& e) {
-      f.failed = true;
-      f.reason = e.what();
+      return refuse(ctx, e.what());
     } catch (...) {
-      f.failed = true;
-      f.reason = "unknown exception while decoding";
+      return refuse(ctx, "unknown exception while decoding");
+    }
+  }
+
+ private:
+  static bool refuse(DecodeContext& ctx, std::string reason) {
+    ctx.last_ok = false;
+    ctx.last_reason = std::move(reason);
+    if (ctx.health != nullptr) {
+      ctx.health->note_malformed(ctx.last_reason);
     }
     return false;
   }

@@ -135,13 +135,15 @@ class Reader final : private eprosima::fastdds::dds::DataReaderListener {
   void on_data_available(eprosima::fastdds::dds::DataReader* reader) override {
     MsgT msg;
     eprosima::fastdds::dds::SampleInfo info;
-    DecodeFailure& failure = thread_decode_failure();
-    failure.failed = false;
-    while (reader->take_next_sample(&msg, &info) == ReturnCode_t::RETCODE_OK) {
-      if (failure.failed) {
-        health_->note_malformed(failure.reason);
-        failure.failed = false;
-        msg = MsgT{};
+    DecodeContext& ctx = thread_decode_context();
+    ctx.health = health_.get();  // refusals inside the takes below count for this reader
+    for (;;) {
+      ctx.last_ok = true;
+      if (reader->take_next_sample(&msg, &info) != ReturnCode_t::RETCODE_OK) {
+        break;
+      }
+      if (!ctx.last_ok) {
+        msg = MsgT{};  // a Fast DDS that hands a refused sample out: drop it (counted)
         continue;
       }
       if (!info.valid_data) {
@@ -158,6 +160,7 @@ class Reader final : private eprosima::fastdds::dds::DataReaderListener {
       }
       msg = MsgT{};
     }
+    ctx.health = nullptr;
   }
   void on_liveliness_changed(eprosima::fastdds::dds::DataReader* /*reader*/,
                              const eprosima::fastdds::dds::LivelinessChangedStatus& s) override {

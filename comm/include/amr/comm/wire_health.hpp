@@ -38,6 +38,23 @@ class ReaderHealth {
   std::atomic<std::int64_t> next_log_ns_{0};  ///< steady clock
 };
 
+/// What GuardedType::deserialize() reports to the reader taking samples on this thread.
+///
+/// Why a side channel: deserialize() does not know its topic (one type serves every topic of
+/// that type in a participant), and what Fast DDS does with a refusal depends on its version:
+/// 2.9 removes the sample and goes on to the next one inside the same take, others hand the
+/// half-filled sample out with `valid_data` set. deserialize() runs synchronously on the
+/// thread that calls take, so the Reader (typed_pubsub.hpp) sets `health` before taking,
+/// every refusal is counted there, and a sample is used only when the last deserialize() of
+/// its take decoded it (`last_ok`).
+struct DecodeContext {
+  ReaderHealth* health = nullptr;  ///< the reader taking on this thread; null: nobody counts
+  bool last_ok = true;             ///< the last deserialize() on this thread decoded its payload
+  std::string last_reason;         ///< why it did not: the CDR library's message, or ours
+};
+/// This thread's context (thread_local).
+DecodeContext& thread_decode_context() noexcept;
+
 /// The counter of (topic, reader), created on first use. Start-up only (takes a mutex).
 std::shared_ptr<ReaderHealth> reader_health(const std::string& dds_topic,
                                             const std::string& reader);

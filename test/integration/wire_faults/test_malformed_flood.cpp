@@ -1,0 +1,350 @@
+// Malformed samples on every topic the traffic server and amrd read, over real Fast DDS
+// between real processes: this process writes raw bytes under the real type names (a foreign
+// DDS client or a broken robot), 10,000 per topic; then both must still answer correctly (a
+// valid ticket is GRANTED, amrd takes a goal and reports its pose) and report what they
+// dropped, per topic, in their status. Before issue 17 the first sample behind an XCDR2
+// header (`00 07`) killed amr-traffic-server (uncaught BadParamException). Domains 220-231.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <map>
+#include <mutex>
+#include <random>
+#include <regex>
+#include <thread>
+
+#include "amr/comm/dds_ports.hpp"
+#include "amr/comm/robot_ops.hpp"
+#include "amr/msg/amr_msgsPubSubTypes.h"
+#include "amr/test_support/netns.hpp"
+#include "amr/test_support/temp_dir.hpp"
+#include "child_process.hpp"
+#include "malformed.hpp"
+#include "raw_writer.hpp"
+#include "server_process.hpp"
+
+namespace amr {
+namespace {
+
+using namespace std::chrono_literals;
+using test::ChildProcess;
+
+constexpr std::size_t kSamplesPerTopic = 10'000;
+
+int unique_domain_id() {
+  static int counter = 0;
+  return 220 + (static_cast<int>(::getpid()) * 5 + counter++) % 12;
+}
+
+template <class Pred>
+bool eventually(Pred pred, std::chrono::milliseconds timeout) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (std::chrono::steady_clock::now() < deadline) {
+    if (pred()) {
+      return true;
+    }
+    std::this_thread::sleep_for(50ms);
+  }
+  return pred();
+}
+
+std::string joined(const ChildProcess& p) {
+  std::string out;
+  for (const auto& l : p.lines()) {
+    out += l + "\n";
+  }
+  return out;
+}
+
+/// One flooded topic: its valid sample (to damage) and its type name.
+struct Target {
+  comm::Topic topic;
+  std::string robot;  ///< for the per-robot topics
+  std::string type_name;
+  std::vector<std::uint8_t> valid;
+};
+
+std::vector<Target> server_targets() {
+  msg::Ticket t;
+  t.robot_id("probe");
+  t.region_ids({"gate"});
+  t.session(1);
+  t.seq(1);
+  msg::RobotPose p;
+  p.robot_id("amr_a");
+  p.x_m(5.0);
+  p.y_m(1.5);
+  p.radius_m(0.3);
+  return {{comm::Topic::ticket, "", "amr::msg::Ticket", test::serialized<msg::TicketPubSubType>(t)},
+          {comm::Topic::pose, "amr_a", "amr::msg::RobotPose",
+           test::serialized<msg::RobotPosePubSubType>(p)}};
+}
+
+std::vector<Target> amrd_targets() {
+  msg::Grid8 g;
+  g.frame_id("map");
+  g.geometry().width(2);
+  g.geometry().height(2);
+  g.geometry().resolution_m(0.05);
+  g.data({0, 0, 0, 0});
+  msg::Grid16 l;
+  l.frame_id("map");
+  l.geometry() = g.geometry();
+  l.data({0, 0, 0, 0});
+  msg::RegionList r;
+  msg::RegionDef d;
+  d.id("gate");
+  d.vertices().resize(3);
+  r.regions({d});
+  msg::MultiRobot m;
+  m.robots().resize(1);
+  msg::TicketReply reply;
+  reply.robot_id("amr_a");
+  reply.region_ids({"gate"});
+  reply.reason("none");
+  msg::RegionStateList s;
+  s.regions().resize(1);
+  msg::Goal goal;
+  goal.robot_id("amr_a");
+  goal.seq(1);
+  msg::LaserScan scan;
+  scan.ranges_m({1.0F, 2.0F});
+  const auto g8 = test::serialized<msg::Grid8PubSubType>(g);
+  return {
+      {comm::Topic::map, "", "amr::msg::Grid8", g8},
+      {comm::Topic::prohibition_mask, "", "amr::msg::Grid8", g8},
+      {comm::Topic::lane_mask, "", "amr::msg::Grid16", test::serialized<msg::Grid16PubSubType>(l)},
+      {comm::Topic::regions, "", "amr::msg::RegionList",
+       test::serialized<msg::RegionListPubSubType>(r)},
+      {comm::Topic::multi_robot, "", "amr::msg::MultiRobot",
+       test::serialized<msg::MultiRobotPubSubType>(m)},
+      {comm::Topic::ticket_reply, "", "amr::msg::TicketReply",
+       test::serialized<msg::TicketReplyPubSubType>(reply)},
+      {comm::Topic::region_state, "", "amr::msg::RegionStateList",
+       test::serialized<msg::RegionStateListPubSubType>(s)},
+      {comm::Topic::goal, "amr_a", "amr::msg::Goal", test::serialized<msg::GoalPubSubType>(goal)},
+      {comm::Topic::scan, "amr_a", "amr::msg::LaserScan",
+       test::serialized<msg::LaserScanPubSubType>(scan)}};
+}
+
+/// "rt/ticket  reader=amr_traffic_server  malformed=N" in the server's status: N, or -1.
+long long server_malformed(const std::string& status, const std::string& topic) {
+  const std::regex line(topic + "  reader=\\S+  malformed=(\\d+)");
+  std::smatch m;
+  return std::regex_search(status, m, line) ? std::stoll(m[1]) : -1;
+}
+
+/// "rt/map 123, rt/lane_mask 4" (RobotStatus::malformed): the count of `topic`, or -1.
+long long status_malformed(const std::string& summary, const std::string& topic) {
+  const std::regex item("(^|, )" + topic + " (\\d+)");
+  std::smatch m;
+  return std::regex_search(summary, m, item) ? std::stoll(m[2]) : -1;
+}
+
+class MalformedFlood : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    domain_ = unique_domain_id();
+    comm_.domain_id = domain_;
+    const int w = 200;
+    const int h = 60;
+    std::string pgm = "P5\n" + std::to_string(w) + " " + std::to_string(h) + "\n255\n";
+    for (int y = 0; y < h; ++y) {
+      for (int x = 0; x < w; ++x) {
+        pgm.push_back(static_cast<char>(x == 0 || y == 0 || x == w - 1 || y == h - 1 ? 0 : 254));
+      }
+    }
+    dir_.write("room.pgm", pgm);
+    dir_.write("room.yaml",
+               "image: room.pgm\nresolution: 0.05\norigin: [0.0, 0.0, 0.0]\nnegate: 0\n"
+               "occupied_thresh: 0.65\nfree_thresh: 0.196\nmode: trinary\n");
+    dir_.write("regions.yaml",
+               "- {id: gate, polygon: [[4, 0.3], [6, 0.3], [6, 2.7], [4, 2.7]], margin: 0.4}\n");
+    socket_ = (dir_.path() / "ctl.sock").string();
+    dir_.write("traffic.yaml", "comm: {domain_id: " + std::to_string(domain_) +
+                                   "}\nmap: room.yaml\nregions: regions.yaml\nrobots: [amr_a]\n"
+                                   "control_socket: ctl.sock\n");
+    dir_.write("robot.yaml",
+               "control: {lock_memory: false, rate_hz: 50, tpdo_miss_limit: 25}\n"
+               "costmap: {layers: [static, obstacle, inflation, region]}\n"
+               "amcl: {min_particles: 100, max_particles: 300}\n");
+  }
+
+  /// Writes kSamplesPerTopic malformed samples on each target; returns how many were written.
+  std::map<std::string, std::size_t> flood(const std::vector<Target>& targets) {
+    auto raw = comm::Participant::create(comm_, "malformed_writer").value();
+    std::vector<std::unique_ptr<test::RawWriter>> writers;
+    for (const auto& t : targets) {
+      writers.push_back(std::make_unique<test::RawWriter>(raw, t.topic, t.type_name, t.robot));
+      EXPECT_TRUE(writers.back()->ok()) << writers.back()->name();
+    }
+    for (const auto& w : writers) {
+      EXPECT_TRUE(eventually([&] { return w->matched() > 0; }, 15s))
+          << w->name() << ": no reader matched";
+    }
+    std::mt19937 rng(17);
+    std::map<std::string, std::size_t> written;
+    for (std::size_t k = 0; k < targets.size(); ++k) {
+      auto& w = *writers[k];
+      const bool reliable = comm::topic_qos(targets[k].topic).reliable;
+      for (std::size_t i = 0; i < kSamplesPerTopic; ++i) {
+        if (w.write(test::malformed(targets[k].valid, i, rng))) {
+          ++written[w.name()];
+        }
+        // Paced, so that the readers see the flood rather than the writer's history dropping
+        // it: reliable topics wait for the acknowledgements, best-effort ones yield.
+        if (i % 100 == 99) {
+          if (reliable) {
+            w.wait_acknowledged(2000ms);
+          } else {
+            std::this_thread::sleep_for(2ms);
+          }
+        }
+      }
+      if (reliable) {
+        w.wait_acknowledged(5000ms);
+      }
+    }
+    return written;
+  }
+
+  int domain_ = 0;
+  config::CommConfig comm_;
+  test_support::TempDir dir_;
+  std::string socket_;
+};
+
+TEST_F(MalformedFlood, ServerAndAmrdDropEveryMalformedSampleAndStillAnswer) {
+  auto server =
+      test::start_traffic_server(AMR_TRAFFIC_SERVER, dir_.path() / "traffic.yaml", socket_, 15s);
+  auto amrd = std::make_unique<ChildProcess>(
+      std::vector<std::string>{AMR_AMRD, "--config", (dir_.path() / "robot.yaml").string(),
+                               "--robot", "amr_a", "--can", "virtual", "--lidar", "topic", "--pose",
+                               "1,1.5,0", "--domain", std::to_string(domain_), "--rt-priority",
+                               "0"},
+      true);
+  ASSERT_TRUE(amrd->wait_line("amrd: ready", 40s, true)) << joined(*amrd);
+
+  auto targets = server_targets();
+  for (auto& t : amrd_targets()) {
+    targets.push_back(std::move(t));
+  }
+  const auto written = flood(targets);
+  for (const auto& t : targets) {
+    EXPECT_EQ(written.at(comm::dds_name(t.topic, t.robot)), kSamplesPerTopic)
+        << comm::dds_name(t.topic, t.robot);
+  }
+  // Well-formed tickets with an unknown action: decoded, then rejected by the converter.
+  {
+    auto raw = comm::Participant::create(comm_, "bad_enum_writer").value();
+    test::RawWriter w(raw, comm::Topic::ticket, "amr::msg::Ticket");
+    ASSERT_TRUE(eventually([&] { return w.matched() > 0; }, 15s));
+    msg::Ticket t;
+    t.robot_id("probe");
+    t.region_ids({"gate"});
+    t.action(static_cast<msg::TicketAction>(7));
+    for (int i = 0; i < 100; ++i) {
+      t.seq(static_cast<std::uint64_t>(i + 1));
+      ASSERT_TRUE(w.write(test::serialized<msg::TicketPubSubType>(t)));
+    }
+    w.wait_acknowledged(5000ms);
+  }
+
+  // The server is alive, counted per topic what it dropped, and still grants a valid ticket.
+  std::string status;
+  ASSERT_TRUE(eventually(
+      [&] {
+        status = test::control_status(socket_);
+        return server_malformed(status, "rt/ticket") > 0 &&
+               server_malformed(status, "rt/amr_a/pose") > 0 &&
+               status.find("/ticket  rejected=100") != std::string::npos;
+      },
+      10s))
+      << status << joined(*server);
+  std::printf("server: rt/ticket malformed=%lld, rt/amr_a/pose malformed=%lld (of %zu each)\n",
+              server_malformed(status, "rt/ticket"), server_malformed(status, "rt/amr_a/pose"),
+              kSamplesPerTopic);
+  EXPECT_EQ(server_malformed(status, "rt/ticket"), static_cast<long long>(kSamplesPerTopic))
+      << "reliable: every malformed ticket reaches the reader and is counted\n"
+      << status;
+
+  auto probe = std::move(comm::make_dds_robot_port(comm_, "probe").value());
+  std::mutex m;
+  std::vector<traffic::TicketReply> replies;
+  comm::RobotHandlers h;
+  h.on_ticket_reply = [&](const traffic::TicketReply& r) {
+    std::lock_guard lock(m);
+    replies.push_back(r);
+  };
+  ASSERT_TRUE(probe->start(h).ok());
+  traffic::Ticket ticket{"probe", {"gate"}, traffic::TicketAction::reserve, 5, 1, 0};
+  bool granted = false;
+  ASSERT_TRUE(eventually(
+      [&] {
+        (void)probe->send_ticket(ticket);
+        ++ticket.seq;
+        std::lock_guard lock(m);
+        for (const auto& r : replies) {
+          granted = granted || (r.robot_id == "probe" && r.status == traffic::ReplyStatus::granted);
+        }
+        return granted;
+      },
+      15s))
+      << test::control_status(socket_);
+
+  // amrd is alive: it takes a goal and reports its pose, and its status names what it dropped.
+  auto op = std::move(comm::make_dds_operator_port(comm_, "flood_operator").value());
+  std::optional<comm::RobotStatusSample> last;
+  int poses = 0;
+  ASSERT_TRUE(op->watch_status("amr_a", [&](const comm::RobotStatusSample& s) {
+                  std::lock_guard lock(m);
+                  last = s;
+                }).ok());
+  ASSERT_TRUE(op->watch_pose("amr_a", [&](const comm::RobotPoseSample&) {
+                  std::lock_guard lock(m);
+                  ++poses;
+                }).ok());
+  ASSERT_TRUE(eventually([&] { return op->goal_readers("amr_a") > 0; }, 15s));
+  comm::GoalSample goal{"amr_a", 77, 0, {2.0, 1.5, 0.0}};
+  ASSERT_TRUE(op->send_goal(goal).ok());
+  ASSERT_TRUE(eventually(
+      [&] {
+        std::lock_guard lock(m);
+        return last && last->goal_seq == 77 && last->goal_result == "accepted" && poses > 3;
+      },
+      20s))
+      << joined(*amrd);
+  std::string summary;
+  {
+    std::lock_guard lock(m);
+    summary = last->malformed;
+  }
+  std::printf("amrd status malformed: %s\n", summary.c_str());
+  for (const auto& t : amrd_targets()) {
+    const std::string name = comm::dds_name(t.topic, t.robot);
+    EXPECT_GT(status_malformed(summary, name), 0) << name << " not counted in: " << summary;
+  }
+  for (const auto& t : {comm::Topic::ticket_reply, comm::Topic::region_state, comm::Topic::goal}) {
+    const std::string name = comm::dds_name(t, comm::per_robot(t) ? "amr_a" : "");
+    EXPECT_EQ(status_malformed(summary, name), static_cast<long long>(kSamplesPerTopic))
+        << "reliable: every malformed sample reaches the reader: " << summary;
+  }
+  // The logs are rate-limited: a few lines per topic, not one per sample.
+  std::size_t lines = 0;
+  for (const auto& l : amrd->lines()) {
+    lines += l.find("undecodable") != std::string::npos ? 1 : 0;
+  }
+  EXPECT_LT(lines, 9U * 12U) << "undecodable-sample log lines: " << lines;
+  EXPECT_EQ(amrd->signal_and_wait(SIGINT, 20s), 0) << joined(*amrd);
+}
+
+}  // namespace
+}  // namespace amr
+
+int main(int argc, char** argv) {
+  if (const int rc = amr::test_support::rerun_in_private_netns(argc, argv); rc >= 0) {
+    return rc;
+  }
+  ::testing::InitGoogleTest(&argc, argv);
+  return RUN_ALL_TESTS();
+}
