@@ -338,15 +338,28 @@ std::optional<typename PubSubT::type> decode(const Payload& p, const char* topic
     return std::nullopt;
   }
   expect(!p.must_fail, std::string(topic) + ": accepted a payload that must fail (" + p.made + ")");
-  // What was accepted is a message: it serializes and decodes back to itself.
-  PubSubT plain;
-  SerializedPayload_t again(plain.getSerializedSizeProvider(&out)());
-  expect(plain.serialize(&out, &again), std::string(topic) +
-                                            ": accepted sample does not "
-                                            "re-serialize");
-  Msg back;
-  expect(type.deserialize(&again, &back) && back == out,
-         std::string(topic) + ": accepted sample does not round-trip");
+  // What was accepted is a message: it serializes and decodes again, and from then on
+  // round-trips byte for byte (bytes, not operator==: a NaN is not equal to itself; the first
+  // pass may drop what CDR strings cannot carry: a string is written up to its first NUL).
+  auto encode = [&](Msg& m) {
+    PubSubT plain;
+    SerializedPayload_t p(plain.getSerializedSizeProvider(&m)());
+    expect(plain.serialize(&m, &p), std::string(topic) + ": accepted sample does not serialize");
+    return std::vector<std::uint8_t>(p.data, p.data + p.length);
+  };
+  auto redecode = [&](const std::vector<std::uint8_t>& bytes) {
+    SerializedPayload_t p(static_cast<std::uint32_t>(bytes.size()));
+    std::memcpy(p.data, bytes.data(), bytes.size());
+    p.length = static_cast<std::uint32_t>(bytes.size());
+    Msg back;
+    expect(type.deserialize(&p, &back), std::string(topic) +
+                                            ": re-serialized sample does not "
+                                            "decode");
+    return back;
+  };
+  const auto first = encode(out);
+  Msg once = redecode(first);
+  expect(encode(once) == first, std::string(topic) + ": accepted sample does not round-trip");
   return out;
 }
 

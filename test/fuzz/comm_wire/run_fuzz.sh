@@ -51,7 +51,7 @@ for topic in 0 1 2 3 4 5 6 7 8 9 10; do
 done
 echo "fuzz: running ${runs} inputs"
 set +e
-"$bin" -runs="$runs" -seed=1 -rss_limit_mb=2048 -malloc_limit_mb=512 -print_final_stats=1 \
+"$bin" -runs="$runs" -seed=1 -artifact_prefix="$out/" -rss_limit_mb=2048 -malloc_limit_mb=512 -print_final_stats=1 \
   "$out/corpus" >"$out/fuzz.log" 2>&1
 rc=$?
 set -e

@@ -41,6 +41,10 @@ struct RestartCase {
   bool journal;
   /// The server's `robots:` list; empty = the default configuration (the whole grace).
   const char* robots;
+  /// Down longer than the participant lease (3 s): the robots see the server go and come
+  /// back, and re-assert what they hold (the holder's own region included). Otherwise a
+  /// quick restart: they find out from `/region_state` and the replies.
+  bool slow;
 };
 
 class ServerRestart : public ::testing::TestWithParam<RestartCase> {
@@ -79,13 +83,13 @@ class ServerRestart : public ::testing::TestWithParam<RestartCase> {
 
 TEST_P(ServerRestart, KillNineWhileHeldAndQueuedNeitherDoubleGrantsNorDeadlocks) {
   auto server = start_server();
-  // ra drives slowly through narrow (x in [4, 6], 8 s inside); rb and rc, higher priority,
+  // ra drives slowly through narrow (x in [4, 6], 13 s inside); rb and rc, higher priority,
   // come the other way and wait for it, rb first.
-  auto ra = robot("ra", 1, 3.6, 9.0, 0.25);
+  auto ra = robot("ra", 1, 3.6, 7.0, 0.15);
   ASSERT_TRUE(ra->wait_line("entered narrow", 20s)) << joined(*ra) << status();
-  auto rb = robot("rb", 5, 7.0, 0.0, 0.5);
+  auto rb = robot("rb", 5, 7.0, 3.0, 0.5);
   ASSERT_TRUE(test::control_status_eventually(socket_, "queue=[rb]", 10s)) << status();
-  auto rc = robot("rc", 5, 7.0, 0.0, 0.5);
+  auto rc = robot("rc", 5, 7.0, 3.0, 0.5);
   ASSERT_TRUE(test::control_status_eventually(socket_, "queue=[rb rc]", 10s)) << status();
   const std::string before = status();
   ASSERT_NE(before.find("narrow  holder=ra"), std::string::npos) << before;
@@ -109,7 +113,12 @@ TEST_P(ServerRestart, KillNineWhileHeldAndQueuedNeitherDoubleGrantsNorDeadlocks)
 
   server->kill(SIGKILL);
   ASSERT_FALSE(ra->wait_line("left narrow", 0ms)) << "ra left before the crash: too fast";
-  std::this_thread::sleep_for(500ms);
+  if (GetParam().slow) {
+    ASSERT_TRUE(ra->wait_line("server absent", 10s)) << joined(*ra);
+  } else {
+    std::this_thread::sleep_for(500ms);
+  }
+  ASSERT_FALSE(ra->wait_line("left narrow", 0ms)) << "ra left while the server was down";
   server = start_server();
   const auto restarted = std::chrono::steady_clock::now();
 
@@ -130,8 +139,25 @@ TEST_P(ServerRestart, KillNineWhileHeldAndQueuedNeitherDoubleGrantsNorDeadlocks)
   }
   EXPECT_TRUE(denied) << "no stale_epoch denial for a ticket addressed to epoch " << old_epoch;
 
+  // The holder is never queued for its own region (robot_process would drive on regardless:
+  // it checks grants only at the hull, so the server's state is what shows it).
+  std::string queued_holder;
+  const auto give_up = std::chrono::steady_clock::now() + 40s;
+  while (!ra->wait_line("done", 100ms) && std::chrono::steady_clock::now() < give_up) {
+    const std::string s = status();
+    const auto at = s.find("  narrow  holder=");
+    if (at == std::string::npos) {
+      continue;
+    }
+    const std::string line = s.substr(at, s.find('\n', at) - at);
+    const std::string queue = line.substr(line.find("queue=[") + 7);
+    if (queue.find("ra") != std::string::npos && queued_holder.empty()) {
+      queued_holder = line;
+    }
+  }
+  EXPECT_TRUE(queued_holder.empty()) << "the holder queued for its own region: " << queued_holder;
   // Everyone gets through, one at a time, in the old order: ra (the holder), rb, rc.
-  ASSERT_TRUE(ra->wait_line("done", 40s)) << "ra (holder) stuck after the restart\n"
+  ASSERT_TRUE(ra->wait_line("done", 0ms)) << "ra (holder) stuck after the restart\n"
                                           << joined(*ra) << status();
   ASSERT_TRUE(rb->wait_line("done", 40s)) << joined(*rb) << status();
   ASSERT_TRUE(rc->wait_line("done", 40s)) << joined(*rc) << status();
@@ -148,14 +174,15 @@ TEST_P(ServerRestart, KillNineWhileHeldAndQueuedNeitherDoubleGrantsNorDeadlocks)
               GetParam().name, ms(a_left), ms(b_in), ms(b_left), ms(c_in));
 }
 
-INSTANTIATE_TEST_SUITE_P(WithAndWithoutJournal, ServerRestart,
-                         ::testing::Values(RestartCase{"no_journal_default_robots", false, "[]"},
-                                           RestartCase{"no_journal_listed_robots", false,
-                                                       "[ra, rb, rc]"},
-                                           RestartCase{"journal", true, "[]"}),
-                         [](const ::testing::TestParamInfo<RestartCase>& param) {
-                           return std::string(param.param.name);
-                         });
+INSTANTIATE_TEST_SUITE_P(
+    WithAndWithoutJournal, ServerRestart,
+    ::testing::Values(RestartCase{"no_journal_default_robots", false, "[]", false},
+                      RestartCase{"no_journal_listed_robots_slow", false, "[ra, rb, rc]", true},
+                      RestartCase{"journal", true, "[]", false},
+                      RestartCase{"journal_slow", true, "[ra, rb, rc]", true}),
+    [](const ::testing::TestParamInfo<RestartCase>& param) {
+      return std::string(param.param.name);
+    });
 
 }  // namespace
 }  // namespace amr
