@@ -1,6 +1,7 @@
 # Faults on the wire between real processes over real Fast DDS (domains 220-231): malformed
 # samples on every topic the traffic server and amrd read; kill -9 and restart of a real
-# amr-traffic-server between real robot clients, with and without a journal. Not THREADED:
+# amr-traffic-server between real robot clients, with and without a journal; what a server
+# without a journal publishes at start, and a robot losing its pose writer. Not THREADED:
 # the children use the uninstrumented libfastrtps (see comm_traffic); ASan + UBSan run them.
 if(NOT TARGET amrd OR NOT TARGET amr-traffic-server)
   return()
@@ -13,7 +14,12 @@ amr_add_test(test_integration_server_restart SOURCES test_server_restart.cpp
              ${AMR_FASTDDS_SANITIZER_OPTIONS}
              LIBS amr_comm amr_traffic amr_test_support LABELS integration faults TIMEOUT 600
              NO_GTEST_MAIN)
-foreach(test_target test_integration_malformed_flood test_integration_server_restart)
+amr_add_test(test_integration_server_start SOURCES test_server_start.cpp
+             ${AMR_FASTDDS_SANITIZER_OPTIONS}
+             LIBS amr_comm amr_traffic amr_test_support LABELS integration TIMEOUT 120
+             NO_GTEST_MAIN)
+foreach(test_target test_integration_malformed_flood test_integration_server_restart
+                    test_integration_server_start)
   if(TARGET ${test_target})
     add_dependencies(${test_target} amrd amr-traffic-server comm_traffic_robot_process)
     target_include_directories(${test_target} PRIVATE
