@@ -334,6 +334,8 @@ TEST_F(MalformedFlood, ServerAndAmrdDropEveryMalformedSampleAndStillAnswer) {
   for (const auto& l : amrd->lines()) {
     lines += l.find("undecodable") != std::string::npos ? 1 : 0;
   }
+  std::printf("amrd: %zu undecodable-sample log lines for %zu dropped samples\n", lines,
+              9 * kSamplesPerTopic);
   EXPECT_LT(lines, 9U * 12U) << "undecodable-sample log lines: " << lines;
   EXPECT_EQ(amrd->signal_and_wait(SIGINT, 20s), 0) << joined(*amrd);
 }
