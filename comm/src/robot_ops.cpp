@@ -87,6 +87,7 @@ msg::RobotStatus to_msg(const RobotStatusSample& s) {
   m.loc_std_yaw_rad(s.loc_std_yaw_rad);
   m.loc_explained(s.loc_explained);
   m.loc_beams_excluded_fleet(s.loc_beams_excluded_fleet);
+  m.malformed(s.malformed);
   return m;
 }
 
@@ -115,6 +116,7 @@ RobotStatusSample from_msg(const msg::RobotStatus& m) {
   s.loc_std_yaw_rad = m.loc_std_yaw_rad();
   s.loc_explained = m.loc_explained();
   s.loc_beams_excluded_fleet = m.loc_beams_excluded_fleet();
+  s.malformed = m.malformed();
   return s;
 }
 
