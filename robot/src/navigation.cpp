@@ -480,6 +480,25 @@ void RobotNode::run_mission(core::Nanoseconds now, const core::Pose2& pose,
     return;
   }
   was_held_back_ = held_back;
+  // An uncertain estimate (docs/localization.md "Health"): the true position may be metres
+  // from the estimate, so a region the robot does not hold is kept 3 sigma further away than
+  // the stop point, and the robot drives at half speed until the estimate is good again.
+  const localization::LocalizationHealth health = localization_health();
+  const bool uncertain = health.uncertain && health.sensor_updates > 0;
+  if (uncertain && held_back) {
+    const double sigma = std::sqrt(std::max(health.cov_xx, health.cov_yy));
+    for (const core::Region& r : regions_) {
+      if (r.id == decision.region_id &&
+          r.hull.signed_distance(pose.position()) <
+              r.margin_m + options_.config.planning.region_stop_distance_m + 3.0 * sigma) {
+        state_ = NodeState::waiting_for_region;
+        last_problem_ = "localization uncertain (sigma " + std::to_string(sigma) +
+                        " m): holding before region " + r.id;
+        command(now, {});
+        return;
+      }
+    }
+  }
 
   local_path_.clear();
   const std::size_t end = std::min(decision.path_end, n - 1);
@@ -568,7 +587,7 @@ void RobotNode::run_mission(core::Nanoseconds now, const core::Pose2& pose,
                    distance(pose, decision.target) < 0.5
                ? NodeState::waiting_for_region
                : NodeState::driving;
-  command(now, result.cmd);
+  command(now, uncertain ? core::Twist2{0.5 * result.cmd.v, result.cmd.w} : result.cmd);
 }
 
 }  // namespace amr::robot

@@ -46,9 +46,6 @@ struct RobotStatusSample {
   double loc_std_yaw_rad = 0.0;  ///< [rad]
   double loc_explained = 0.0;    ///< [0..1]
   std::uint32_t loc_beams_excluded_fleet = 0;
-  std::uint64_t goal_seq = 0;  ///< the last goal received, 0 = none
-  std::string goal_result;     ///< "accepted" | "rejected" | ""
-  std::string goal_reason;     ///< why rejected
   /// Samples this robot's readers could not decode, per topic ("rt/ticket_reply 3, ..."),
   /// "" when none (comm::wire_health()).
   std::string malformed;
