@@ -176,5 +176,127 @@ TEST(Metrics, MinClearanceIsTheSmallestGapToAnOccupiedCellCappedAtTheHorizon) {
   EXPECT_EQ(MetricsRecorder::world_gap_m(world, {9.8, 5.05}, 0.3, kClearanceHorizonM), 0.0);
 }
 
+TEST(Metrics, LaneViolationFollowsTheDirectionOfMotionNotTheHeading) {
+  const auto world = empty_world();
+  core::Grid<std::uint16_t> lanes({200, 100, 0.1, {0, 0, 0}}, core::kNoLane);
+  lanes.fill(0);  // lane points +x everywhere
+  MetricsRecorder rec({"s", &world, nullptr, &lanes, {}});
+  double t = 0.0;
+  double x = 10.0;
+  // Heading across the lane (cos = 0), but the true pose moves -x, against the lane: 1.0 s.
+  for (int i = 0; i < 11; ++i) {
+    rec.record(t += 0.1, 0.1, {sample("a", x, 5.0, M_PI / 2, 0.5)});
+    x -= 0.05;
+  }
+  // Heading against the lane with a forward speed, but the true pose moves +x, with it: 0 s
+  // (by the heading it would be 0.5 s).
+  for (int i = 0; i < 5; ++i) {
+    x += 0.05;
+    rec.record(t += 0.1, 0.1, {sample("a", x, 5.0, M_PI, 0.5)});
+  }
+  EXPECT_NEAR(rec.finish(1.0, false).robots.at("a").lane_violation_s, 1.0, 1e-9);
+}
+
+TEST(Metrics, RegionViolationsCountSamplesWithTwoRobotsInsideOnePolygon) {
+  const auto world = empty_world();
+  MetricsRecorder rec({"s", &world, nullptr, nullptr,
+                       {square_region("r1", 2.0, 2.0, 2.0), square_region("r2", 10.0, 2.0, 2.0)}});
+  double t = 0.0;
+  for (int i = 0; i < 5; ++i) {  // one robot in r1, the other in its margin only: none
+    rec.record(t += 0.1, 0.1, {sample("a", 3.0, 3.0, 0, 0), sample("b", 4.3, 3.0, 0, 0)});
+  }
+  for (int i = 0; i < 4; ++i) {  // both in r1: 4 samples
+    rec.record(t += 0.1, 0.1, {sample("a", 3.0, 3.0, 0, 0), sample("b", 3.8, 3.0, 0, 0)});
+  }
+  for (int i = 0; i < 3; ++i) {  // one in each region: none
+    rec.record(t += 0.1, 0.1, {sample("a", 3.0, 3.0, 0, 0), sample("b", 11.0, 3.0, 0, 0)});
+  }
+  const auto m = rec.finish(1.0, false);
+  EXPECT_EQ(m.region_violations, 4);
+  EXPECT_NE(to_json(m).find("\"region_violations\": 4"), std::string::npos);
+}
+
+TEST(Metrics, StuckEpisodesAreStretchesWithoutHalfAMetreOfProgressInTenSeconds) {
+  const auto world = empty_world();
+  MetricsRecorder rec({"s", &world, nullptr, nullptr, {}});
+  double t = 0.0;
+  double x = 2.0;
+  const auto step = [&](double dx, bool dwelling, const std::string& activity) {
+    x += dx;
+    auto s = sample("a", x, 5.0, 0.0, dx / 0.1);
+    s.dwelling = dwelling;
+    s.activity = activity;
+    rec.record(t += 0.1, 0.1, {s});
+  };
+  for (int i = 0; i < 150; ++i) {  // 15 s creeping 0.003 m per 0.1 s: 0.45 m, stuck from 10 s
+    step(0.003, false, "driving");
+  }
+  for (int i = 0; i < 20; ++i) {  // moves on: 1 m in 2 s ends the episode
+    step(0.05, false, "driving");
+  }
+  for (int i = 0; i < 300; ++i) {  // 30 s dwelling in place: not stuck
+    step(0.0, true, "dwelling");
+  }
+  for (int i = 0; i < 150; ++i) {  // 15 s at 0.06 m/s: 0.9 m in 15 s, but 0.5 m per 8.3 s
+    step(0.006, false, "driving");
+  }
+  for (int i = 0; i < 120; ++i) {  // 12 s waiting: a second episode, still going at the end
+    step(0.0, false, "waiting_for_region r1");
+  }
+  const auto m = rec.finish(1.0, true);
+  ASSERT_EQ(m.stuck.size(), 2U);
+  EXPECT_EQ(m.robots.at("a").stuck_episodes, 2);
+  EXPECT_NEAR(m.stuck[0].start_s, 0.1, 1e-9);
+  EXPECT_NEAR(m.stuck[0].duration_s, 15.1, 0.05);  // until it left the 0.5 m radius
+  EXPECT_TRUE(m.stuck[0].recovered);
+  EXPECT_EQ(m.stuck[0].activity, "driving");
+  EXPECT_FALSE(m.stuck[1].recovered);
+  EXPECT_EQ(m.stuck[1].activity, "waiting_for_region r1");
+  // From the last progress (0.5 m reached 6.5 s before the wait began) to the end.
+  EXPECT_NEAR(m.stuck[1].duration_s, 18.5, 0.15);
+  EXPECT_TRUE(m.deadlock);
+}
+
+TEST(Metrics, AFinishedMissionWithAbandonedGoalsIsNeitherWaitingNorStuck) {
+  const auto world = empty_world();
+  MetricsRecorder rec({"s", &world, nullptr, nullptr, {}});
+  for (int i = 0; i < 200; ++i) {
+    auto s = sample("a", 3.0, 3.0, 0.0, 0.0);
+    s.mission_over = true;
+    s.abandoned = 2;
+    rec.record(i * 0.1, 0.1, {s});
+  }
+  const auto m = rec.finish(1.0, false);
+  EXPECT_FALSE(m.completed);
+  EXPECT_EQ(m.robots.at("a").abandoned, 2U);
+  EXPECT_EQ(m.robots.at("a").stuck_episodes, 0);
+  EXPECT_EQ(m.robots.at("a").wait_s, 0.0);
+}
+
+TEST(Metrics, WaitPlacesNameTheRegionWaitedForOrTheMetreCell) {
+  const auto world = empty_world();
+  MetricsRecorder rec({"s", &world, nullptr, nullptr, {}});
+  for (int i = 0; i < 50; ++i) {
+    auto a = sample("a", 3.2, 3.7, 0.0, 0.0);
+    a.waiting_for_region = "door";
+    auto b = sample("b", 7.4, 1.2, 0.0, 0.0);
+    rec.record(i * 0.1, 0.1, {a, b});
+  }
+  for (int i = 0; i < 30; ++i) {
+    auto a = sample("a", 3.2, 3.7, 0.0, 0.0);
+    a.plan_done = true;
+    auto b = sample("b", 7.4, 1.2, 0.0, 0.0);
+    b.waiting_for_region = "door";
+    rec.record(5.0 + i * 0.1, 0.1, {a, b});
+  }
+  const auto m = rec.finish(1.0, false);
+  ASSERT_EQ(m.waits.size(), 2U);
+  EXPECT_EQ(m.waits[0].place, "region door");
+  EXPECT_NEAR(m.waits[0].wait_s, 8.0, 1e-6);
+  EXPECT_EQ(m.waits[0].robots, (std::vector<std::string>{"a", "b"}));
+  EXPECT_EQ(m.waits[1].place, "7.5,1.5");
+  EXPECT_NEAR(m.waits[1].wait_s, 5.0, 1e-6);
+}
+
 }  // namespace
 }  // namespace amr::sim
