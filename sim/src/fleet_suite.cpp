@@ -55,8 +55,8 @@ std::vector<SuiteEntry> load_suite_list(const std::filesystem::path& file) {
   const YAML::Node list = r.raw("scenarios");
   std::vector<SuiteEntry> entries;
   if (!list.IsDefined() || !list.IsSequence() || list.size() == 0) {
-    sink.add("scenarios", "expected a list of at least one scenario, got " +
-                              config::describe_node(list),
+    sink.add("scenarios",
+             "expected a list of at least one scenario, got " + config::describe_node(list),
              config::MapReader::line_of(root));
   } else {
     std::set<std::string> names;
@@ -66,8 +66,8 @@ std::vector<SuiteEntry> load_suite_list(const std::filesystem::path& file) {
       SuiteEntry entry;
       std::string layout;
       int seed = 1;
-      e.required("layout", layout, config::one_of({"aisles", "loop", "junction", "corridor",
-                                                   "mixed"}));
+      e.required("layout", layout,
+                 config::one_of({"aisles", "loop", "junction", "corridor", "mixed"}));
       e.required("robots", entry.robots, config::in_range(1, 64));
       e.required("seed", seed, config::at_least(0));
       e.field("name", entry.name);
@@ -239,10 +239,10 @@ std::string suite_table(const std::vector<SuiteResult>& results) {
     }
     return " " + c;
   };
-  o << std::left << std::setw(static_cast<int>(w)) << "scenario" << col("done", 5)
-    << col("coll", 4) << col("regv", 5) << col("dead", 4) << col("aband", 5) << col("stuck", 5)
-    << col("rmse", 5) << col("max", 5) << col("lane_s", 6) << col("t/alone", 7)
-    << col("wall_s", 6) << "  longest wait / stuck\n";
+  o << std::left << std::setw(static_cast<int>(w)) << "scenario" << col("done", 5) << col("coll", 4)
+    << col("regv", 5) << col("dead", 4) << col("aband", 5) << col("stuck", 5) << col("rmse", 5)
+    << col("max", 5) << col("lane_s", 6) << col("t/alone", 7) << col("wall_s", 6)
+    << "  longest wait / stuck\n";
   int completed = 0;
   int collisions = 0;
   int violations = 0;
@@ -287,10 +287,9 @@ std::string suite_table(const std::vector<SuiteResult>& results) {
   }
   o << "summary: " << completed << "/" << results.size() << " completed ("
     << fixed(results.empty() ? 0.0 : 100.0 * completed / static_cast<double>(results.size()), 1)
-    << " %), collisions " << collisions << ", region violations " << violations
-    << ", deadlocks " << deadlocks << ", goals abandoned " << abandoned << ", stuck episodes "
-    << stuck << " (" << unrecovered << " unrecovered), sim wall time " << fixed(wall, 0)
-    << " s\n";
+    << " %), collisions " << collisions << ", region violations " << violations << ", deadlocks "
+    << deadlocks << ", goals abandoned " << abandoned << ", stuck episodes " << stuck << " ("
+    << unrecovered << " unrecovered), sim wall time " << fixed(wall, 0) << " s\n";
   return o.str();
 }
 
@@ -325,18 +324,19 @@ core::Result<Metrics> metrics_from_json(const std::string& text) {
                        r.at("entries").get<std::vector<std::string>>()};
     }
     for (const auto& e : j.at("stuck")) {
-      m.stuck.push_back({e.at("robot").get<std::string>(), e.at("start_s").get<double>(),
+      m.stuck.push_back({e.at("robot").get<std::string>(),
+                         e.at("start_s").get<double>(),
                          e.at("duration_s").get<double>(),
                          {e.at("x").get<double>(), e.at("y").get<double>()},
-                         e.at("activity").get<std::string>(), e.at("recovered").get<bool>()});
+                         e.at("activity").get<std::string>(),
+                         e.at("recovered").get<bool>()});
     }
     for (const auto& w : j.at("waits")) {
       m.waits.push_back({w.at("place").get<std::string>(), w.at("wait_s").get<double>(),
                          w.at("robots").get<std::vector<std::string>>()});
     }
   } catch (const nlohmann::json::exception& e) {
-    return core::make_error(core::ErrorCode::parse_error,
-                            std::string("metrics.json: ") + e.what());
+    return core::make_error(core::ErrorCode::parse_error, std::string("metrics.json: ") + e.what());
   }
   return m;
 }

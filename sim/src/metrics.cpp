@@ -18,12 +18,11 @@ constexpr double kAgainstLaneCos = -0.4;  // DESIGN.md: cos(heading - lane) <= -
 // [m] a step displacement below this has no usable direction (sensor-free truth, so tiny).
 constexpr double kMinMotionM = 1e-5;
 constexpr double kWaitCellM = 1.0;
-constexpr std::size_t kMaxWaitPlaces = 8;  // the report names the longest waits only  // [m] cells that name a place where robots stood still
+constexpr std::size_t kMaxWaitPlaces = 8;  // the report names the longest waits only  // [m] cells
+                                           // that name a place where robots stood still
 
 std::string place_of(core::Vec2 p) {
-  const auto centre = [](double v) {
-    return (std::floor(v / kWaitCellM) + 0.5) * kWaitCellM;
-  };
+  const auto centre = [](double v) { return (std::floor(v / kWaitCellM) + 0.5) * kWaitCellM; };
   std::ostringstream o;
   o.setf(std::ios::fixed);
   o.precision(1);
@@ -192,9 +191,8 @@ void MetricsRecorder::track_wait(const RobotSample& r, bool waiting, double dt_s
   if (!waiting) {
     return;
   }
-  const std::string place = r.waiting_for_region.empty()
-                                ? place_of(r.pose.position())
-                                : "region " + r.waiting_for_region;
+  const std::string place =
+      r.waiting_for_region.empty() ? place_of(r.pose.position()) : "region " + r.waiting_for_region;
   WaitPlace& w = wait_places_[place];
   w.place = place;
   w.wait_s += dt_s;

@@ -84,9 +84,9 @@ core::Result<ScenarioCheck> check_scenario(const Scenario& s, const ScenarioChec
       return k.error();
     }
     if (!k->costs.geometry().same_as(map->costs.geometry())) {
-      return core::make_error(core::ErrorCode::invalid_argument,
-                              s.prohibition_mask->string() +
-                                  ": expected the geometry of the map " + s.map.string());
+      return core::make_error(
+          core::ErrorCode::invalid_argument,
+          s.prohibition_mask->string() + ": expected the geometry of the map " + s.map.string());
     }
     keep_out = std::move(*k);
   }
@@ -97,9 +97,9 @@ core::Result<ScenarioCheck> check_scenario(const Scenario& s, const ScenarioChec
       return l.error();
     }
     if (!l->geometry().same_as(map->costs.geometry())) {
-      return core::make_error(core::ErrorCode::invalid_argument,
-                              s.lane_mask->string() + ": expected the geometry of the map " +
-                                  s.map.string());
+      return core::make_error(
+          core::ErrorCode::invalid_argument,
+          s.lane_mask->string() + ": expected the geometry of the map " + s.map.string());
     }
     lanes = std::move(*l);
   }
@@ -161,8 +161,8 @@ core::Result<ScenarioCheck> check_scenario(const Scenario& s, const ScenarioChec
       }
     }
     for (std::size_t j = 0; j < starts.size(); ++j) {
-      if (core::distance(starts[j], start) < s.robots[j].radius_m + r.radius_m +
-                                                  options.clearance_margin_m) {
+      if (core::distance(starts[j], start) <
+          s.robots[j].radius_m + r.radius_m + options.clearance_margin_m) {
         problem("start " + at(start) + ": too close to the start of " + s.robots[j].id);
       }
     }

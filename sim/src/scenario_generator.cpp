@@ -6,6 +6,7 @@
 #include <cmath>
 #include <fstream>
 #include <iomanip>
+#include <limits>
 #include <set>
 #include <sstream>
 
@@ -97,7 +98,8 @@ costmap::MapMetadata metadata_of(const core::GridGeometry& g, const std::string&
 }
 
 std::string regions_yaml(const std::vector<core::Region>& regions) {
-  std::string out = "# Exclusive regions (DESIGN.md): the same file feeds amr-traffic-server.\nregions:\n";
+  std::string out =
+      "# Exclusive regions (DESIGN.md): the same file feeds amr-traffic-server.\nregions:\n";
   for (const auto& r : regions) {
     out += "  - {id: " + r.id + ", polygon: [";
     const auto& v = r.hull.vertices();
@@ -150,8 +152,8 @@ core::Result<SiteFiles> write_site(const Site& site, const fs::path& dir) {
     files.prohibition = "keepout.yaml";
   }
   if (site.lanes) {
-    if (auto s = costmap::write_lane_mask(dir / "lanes.yaml", metadata_of(g, "lanes.png"),
-                                          *site.lanes);
+    if (auto s =
+            costmap::write_lane_mask(dir / "lanes.yaml", metadata_of(g, "lanes.png"), *site.lanes);
         !s) {
       return s.error();
     }
@@ -221,9 +223,8 @@ core::Status place_on_user_site(Site& site, const config::RobotConfig& cfg, doub
   const auto ref = *std::min_element(candidates.begin(), candidates.end(), [&](auto& a, auto& b) {
     return core::distance(a.position(), c) < core::distance(b.position(), c);
   });
-  const auto blocked = footprint_blocked(
-      site.occupancy, site.keep_out ? &*site.keep_out : nullptr,
-      radius_m + cfg.costmap.footprint_padding_m);
+  const auto blocked = footprint_blocked(site.occupancy, site.keep_out ? &*site.keep_out : nullptr,
+                                         radius_m + cfg.costmap.footprint_padding_m);
   auto params =
       planning::GlobalPlannerParams::from_config(cfg.planning, costmap::lane_rule_of(cfg.costmap));
   params.allow_unknown = false;
@@ -334,16 +335,26 @@ std::vector<RobotPlan> plan_robots(const Site& site, int n, Rng& rng) {
   }
   rng.shuffle(homes);
   // used[j]: stations some robot visits as its j-th station (no two at once).
-  std::vector<std::set<std::size_t>> used(2);
+  std::vector<std::multiset<std::size_t>> used(2);
   for (int i = 0; i < n; ++i) {
-    RobotPlan r{"amr_" + std::to_string(i + 1), site.homes[homes[static_cast<std::size_t>(i)]],
-                1 + static_cast<int>(rng.below(3)), {}};
+    RobotPlan r{"amr_" + std::to_string(i + 1),
+                site.homes[homes[static_cast<std::size_t>(i)]],
+                1 + static_cast<int>(rng.below(3)),
+                {}};
     const std::size_t visits = site.stations.empty() ? 0 : 1 + rng.below(2);
     std::optional<std::size_t> previous;
     for (std::size_t j = 0; j < visits; ++j) {
+      // Stations nobody else visits as its j-th; when more robots than stations, the least
+      // used ones: the later robot waits there for the earlier one to move on.
       std::vector<std::size_t> free;
+      std::size_t least = std::numeric_limits<std::size_t>::max();
       for (std::size_t s = 0; s < site.stations.size(); ++s) {
-        if (used[j].count(s) == 0 && s != previous) {
+        if (s != previous) {
+          least = std::min(least, used[j].count(s));
+        }
+      }
+      for (std::size_t s = 0; s < site.stations.size(); ++s) {
+        if (s != previous && used[j].count(s) == least) {
           free.push_back(s);
         }
       }
@@ -432,8 +443,8 @@ core::Result<GeneratedScenario> generate_scenario(const GeneratorOptions& o) {
     return bad("--out: expected a folder");
   }
   if (o.robot_config.empty() || !fs::exists(o.robot_config)) {
-    return bad("--robot-config: expected an existing robot.yaml, got '" +
-               o.robot_config.string() + "'");
+    return bad("--robot-config: expected an existing robot.yaml, got '" + o.robot_config.string() +
+               "'");
   }
   auto cfg = config::try_load_robot_config(o.robot_config);
   if (!cfg) {
@@ -469,12 +480,13 @@ core::Result<GeneratedScenario> generate_scenario(const GeneratorOptions& o) {
     files = std::move(*written);
     salt = static_cast<std::uint64_t>(o.layout) + 1;
   }
-  const auto capacity = std::min(site.homes.size(), site.symmetric ? site.stations.size()
-                                                                   : site.homes.size());
+  const auto capacity =
+      std::min(site.homes.size(), site.symmetric ? site.stations.size() : site.homes.size());
   if (static_cast<std::size_t>(o.robots) > capacity) {
-    return bad("--robots: " + (o.site ? o.site->string() : "layout " + std::string(to_string(o.layout))) +
-               " has homes for at most " + std::to_string(capacity) + " robots, asked for " +
-               std::to_string(o.robots));
+    return bad(
+        "--robots: " + (o.site ? o.site->string() : "layout " + std::string(to_string(o.layout))) +
+        " has homes for at most " + std::to_string(capacity) + " robots, asked for " +
+        std::to_string(o.robots));
   }
   // Copy robot.yaml byte for byte: the scenario runs with exactly the user's defaults.
   {
@@ -529,8 +541,7 @@ core::Status write_single_robot_scenario(const fs::path& scenario_file, const st
   try {
     root = YAML::LoadFile(scenario_file.string());
   } catch (const YAML::Exception& e) {
-    return core::make_error(core::ErrorCode::parse_error,
-                            scenario_file.string() + ": " + e.what());
+    return core::make_error(core::ErrorCode::parse_error, scenario_file.string() + ": " + e.what());
   }
   const fs::path base = fs::absolute(scenario_file).parent_path();
   const auto absolute = [&](YAML::Node node) {
@@ -553,8 +564,9 @@ core::Status write_single_robot_scenario(const fs::path& scenario_file, const st
     }
   }
   if (kept.size() != 1) {
-    return core::make_error(core::ErrorCode::not_found,
-                            scenario_file.string() + ": robots: no robot with id '" + robot_id + "'");
+    return core::make_error(
+        core::ErrorCode::not_found,
+        scenario_file.string() + ": robots: no robot with id '" + robot_id + "'");
   }
   root["robots"] = kept;
   root["name"] = root["name"].as<std::string>("scenario") + "_alone_" + robot_id;

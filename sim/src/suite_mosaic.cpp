@@ -10,9 +10,9 @@ namespace amr::sim {
 
 namespace {
 
-constexpr int kTileW = 320;    // [px] a final frame scaled into this box
+constexpr int kTileW = 320;  // [px] a final frame scaled into this box
 constexpr int kTileH = 240;
-constexpr int kLabelH = 22;    // [px] the name bar under each tile
+constexpr int kLabelH = 22;  // [px] the name bar under each tile
 constexpr int kColumns = 6;
 
 }  // namespace

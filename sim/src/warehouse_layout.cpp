@@ -12,7 +12,7 @@ namespace amr::sim {
 
 namespace {
 
-constexpr double kResolutionM = 0.05;  // [m / cell] as a SLAM map of a warehouse would be
+constexpr double kResolutionM = 0.05;   // [m / cell] as a SLAM map of a warehouse would be
 constexpr double kRegionMarginM = 0.5;  // [m] robot radius 0.3 + 0.2 (DESIGN.md default)
 
 // Corners [m] of an axis-aligned box.
@@ -47,9 +47,8 @@ class Canvas {
   }
   void region(std::string id, Box b, std::vector<core::Vec2> wait_points) {
     const std::vector<core::Vec2> v{{b.x0, b.y0}, {b.x1, b.y0}, {b.x1, b.y1}, {b.x0, b.y1}};
-    site_.regions.push_back(
-        {std::move(id), core::ConvexPolygon::from_points(v).value(), kRegionMarginM,
-         std::move(wait_points)});
+    site_.regions.push_back({std::move(id), core::ConvexPolygon::from_points(v).value(),
+                             kRegionMarginM, std::move(wait_points)});
   }
   Site& site() { return site_; }
 
@@ -79,8 +78,8 @@ struct Resolved {
 core::Result<Resolved> resolve(LayoutKind kind, const LayoutFeatures& f, Resolved defaults,
                                Resolved possible) {
   Resolved r;
-  const auto pick = [&](const std::optional<bool>& asked, bool def, bool can,
-                        std::string_view name, bool& out) -> core::Status {
+  const auto pick = [&](const std::optional<bool>& asked, bool def, bool can, std::string_view name,
+                        bool& out) -> core::Status {
     out = asked.value_or(def);
     if (out && !can) {
       return unsupported(kind, name);
@@ -103,9 +102,9 @@ core::Result<Resolved> resolve(LayoutKind kind, const LayoutFeatures& f, Resolve
     return s.error();
   }
   if (r.wait_points && !r.regions) {
-    return core::make_error(core::ErrorCode::invalid_argument,
-                            "wait points need regions (layout " + std::string(to_string(kind)) +
-                                " with regions off)");
+    return core::make_error(
+        core::ErrorCode::invalid_argument,
+        "wait points need regions (layout " + std::string(to_string(kind)) + " with regions off)");
   }
   return r;
 }
@@ -182,8 +181,8 @@ core::Result<Site> aisles(const LayoutFeatures& features) {
 }
 
 core::Result<Site> loop(const LayoutFeatures& features) {
-  auto f = resolve(LayoutKind::loop, features, {true, true, false, false},
-                   {true, true, false, false});
+  auto f =
+      resolve(LayoutKind::loop, features, {true, true, false, false}, {true, true, false, false});
   if (!f) {
     return f.error();
   }

@@ -53,8 +53,8 @@ int generate(const tools::Args& args) {
     const std::string layout = args.required("layout");
     const auto kind = sim::parse_layout(layout);
     if (!kind) {
-      throw tools::UsageError("--layout: expected aisles, loop, junction, corridor or mixed, got \"" +
-                              layout + "\"");
+      throw tools::UsageError(
+          "--layout: expected aisles, loop, junction, corridor or mixed, got \"" + layout + "\"");
     }
     o.layout = *kind;
   }

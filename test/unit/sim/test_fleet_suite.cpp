@@ -75,16 +75,26 @@ TEST(FleetSuite, SuiteJsonHasTheContractsShape) {
   not_run.error = "generate: layout junction cannot have lanes";
   const std::vector<SuiteResult> results{
       score_run(entry(), fleet_run(), {{"amr_1", 20.0}, {"amr_2", 50.0}}), not_run};
-  const auto j = nlohmann::json::parse(suite_json(results));
+  const auto j = nlohmann::ordered_json::parse(suite_json(results));
   ASSERT_TRUE(j.at("scenarios").is_array());
   ASSERT_EQ(j.at("scenarios").size(), 2U);
   const auto& s = j.at("scenarios")[0];
   // DESIGN.md "Fleet suite": these keys, in this order, with these types.
-  const std::vector<std::string> keys{
-      "name",          "layout",         "robots",          "seed",
-      "completed",     "collisions",     "region_violations", "deadlock",
-      "abandoned",     "stuck_episodes", "loc_rmse_mean_m", "loc_rmse_max_m",
-      "lane_violation_s", "time_ratio_mean", "wall_time_s"};
+  const std::vector<std::string> keys{"name",
+                                      "layout",
+                                      "robots",
+                                      "seed",
+                                      "completed",
+                                      "collisions",
+                                      "region_violations",
+                                      "deadlock",
+                                      "abandoned",
+                                      "stuck_episodes",
+                                      "loc_rmse_mean_m",
+                                      "loc_rmse_max_m",
+                                      "lane_violation_s",
+                                      "time_ratio_mean",
+                                      "wall_time_s"};
   std::size_t i = 0;
   for (auto it = s.begin(); it != s.end() && i < keys.size(); ++it, ++i) {
     EXPECT_EQ(it.key(), keys[i]);
@@ -183,7 +193,8 @@ TEST(FleetSuite, TheShippedSuiteCoversWhatItPromises) {
     layouts.insert(e.layout);
     robots.insert(e.robots);
     wait_points_on = wait_points_on || e.features.wait_points.value_or(false);
-    wait_points_off = wait_points_off || (e.layout == LayoutKind::corridor && !e.features.wait_points);
+    wait_points_off =
+        wait_points_off || (e.layout == LayoutKind::corridor && !e.features.wait_points);
     lanes_off = lanes_off || (e.layout == LayoutKind::loop && e.features.lanes == false);
   }
   EXPECT_EQ(layouts.size(), 5U);
@@ -195,9 +206,8 @@ TEST(FleetSuite, TheShippedSuiteCoversWhatItPromises) {
 TEST(FleetSuite, MosaicWritesOneTilePerScenario) {
   test_support::TempDir dir;
   const auto out = dir.path() / "mosaic.png";
-  ASSERT_TRUE(write_mosaic({{"a", dir.path() / "missing.png", true},
-                            {"b", dir.path() / "missing.png", false}},
-                           out));
+  ASSERT_TRUE(write_mosaic(
+      {{"a", dir.path() / "missing.png", true}, {"b", dir.path() / "missing.png", false}}, out));
   EXPECT_GT(std::filesystem::file_size(out), 500U);
   EXPECT_FALSE(write_mosaic({}, out));
 }

@@ -190,6 +190,7 @@ TEST(Metrics, LaneViolationFollowsTheDirectionOfMotionNotTheHeading) {
   }
   // Heading against the lane with a forward speed, but the true pose moves +x, with it: 0 s
   // (by the heading it would be 0.5 s).
+  x += 0.05;  // back to the last recorded position
   for (int i = 0; i < 5; ++i) {
     x += 0.05;
     rec.record(t += 0.1, 0.1, {sample("a", x, 5.0, M_PI, 0.5)});
@@ -199,7 +200,10 @@ TEST(Metrics, LaneViolationFollowsTheDirectionOfMotionNotTheHeading) {
 
 TEST(Metrics, RegionViolationsCountSamplesWithTwoRobotsInsideOnePolygon) {
   const auto world = empty_world();
-  MetricsRecorder rec({"s", &world, nullptr, nullptr,
+  MetricsRecorder rec({"s",
+                       &world,
+                       nullptr,
+                       nullptr,
                        {square_region("r1", 2.0, 2.0, 2.0), square_region("r2", 10.0, 2.0, 2.0)}});
   double t = 0.0;
   for (int i = 0; i < 5; ++i) {  // one robot in r1, the other in its margin only: none

@@ -129,8 +129,8 @@ TEST(ScenarioGenerator, KeepsAUsersSiteAndGeneratesOnlyRobots) {
   auto site = generate_scenario(options(LayoutKind::mixed, 2, 1, dir.path() / "site"));
   ASSERT_TRUE(site) << site.error().message;
   const auto traffic = dir.write("site/traffic.yaml",
-                                        "map: map.yaml\nprohibition_mask: keepout.yaml\n"
-                                        "lane_mask: lanes.yaml\nregions: regions.yaml\n");
+                                 "map: map.yaml\nprohibition_mask: keepout.yaml\n"
+                                 "lane_mask: lanes.yaml\nregions: regions.yaml\n");
   auto o = options(LayoutKind::aisles, 5, 7, dir.path() / "mine");
   o.site = traffic;
   auto g = generate_scenario(o);
@@ -141,7 +141,8 @@ TEST(ScenarioGenerator, KeepsAUsersSiteAndGeneratesOnlyRobots) {
             fs::canonical(dir.path() / "site" / "lanes.yaml"));
   ASSERT_EQ(g->scenario.regions.size(), 1U);
   EXPECT_EQ(g->scenario.regions[0].id, "door");
-  EXPECT_FALSE(fs::exists(dir.path() / "mine" / "map.pgm")) << "the site's map is kept, not redrawn";
+  EXPECT_FALSE(fs::exists(dir.path() / "mine" / "map.pgm"))
+      << "the site's map is kept, not redrawn";
   EXPECT_TRUE(validate_scenario(g->scenario));
 }
 

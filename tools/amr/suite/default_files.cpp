@@ -11,7 +11,7 @@ std::optional<std::filesystem::path> shipped_config_file(const std::filesystem::
   std::vector<std::filesystem::path> roots;
   if (!ec) {
     roots.push_back(exe.parent_path().parent_path().parent_path() / "config");  // build/bin/amr
-    roots.push_back(exe.parent_path().parent_path() / "share" / "amr");       // prefix/bin/amr
+    roots.push_back(exe.parent_path().parent_path() / "share" / "amr");         // prefix/bin/amr
   }
   roots.push_back(std::filesystem::current_path(ec) / "config");
   for (const auto& root : roots) {

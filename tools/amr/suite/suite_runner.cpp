@@ -101,9 +101,10 @@ std::optional<std::pair<double, bool>> read_cached(const fs::path& file) {
 pid_t spawn_sim(const fs::path& exe, const Job& job) {
   std::error_code ec;
   fs::create_directories(job.out_dir, ec);
-  std::vector<std::string> args{"amr",           "sim",     "--scenario",
-                                job.scenario_file.string(), "--out",
-                                job.out_dir.string(),       "--no-video", "--quiet"};
+  std::vector<std::string> args{"amr",        "sim",
+                                "--scenario", job.scenario_file.string(),
+                                "--out",      job.out_dir.string(),
+                                "--no-video", "--quiet"};
   if (!job.alone_robot.empty()) {
     args.emplace_back("--no-pictures");
   }
@@ -251,11 +252,11 @@ core::Result<std::vector<sim::SuiteResult>> run_suite(const SuiteOptions& o) {
     auto metrics = load_metrics(job.out_dir);
     const bool exited_ok = WIFEXITED(status) && WEXITSTATUS(status) == 0;
     if (!metrics || !exited_ok) {
-      const std::string why =
-          (job.alone_robot.empty() ? "fleet run" : job.alone_robot + " alone") + ": " +
-          (metrics ? "amr sim exited with status " + std::to_string(status) +
-                         " (see " + (job.out_dir / "sim.log").string() + ")"
-                   : metrics.error().message);
+      const std::string why = (job.alone_robot.empty() ? "fleet run" : job.alone_robot + " alone") +
+                              ": " +
+                              (metrics ? "amr sim exited with status " + std::to_string(status) +
+                                             " (see " + (job.out_dir / "sim.log").string() + ")"
+                                       : metrics.error().message);
       results[job.scenario].error += (results[job.scenario].error.empty() ? "" : "; ") + why;
       say("[" + std::to_string(finished) + "/" + std::to_string(total) + "] " + name + ": " + why);
       continue;

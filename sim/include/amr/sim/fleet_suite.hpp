@@ -34,7 +34,7 @@ std::vector<SuiteEntry> load_suite_list(const std::filesystem::path& file);
 /// waited longest and the stuck episodes.
 struct SuiteResult {
   SuiteEntry entry;
-  bool ran = false;    ///< false: `error` says why there are no figures
+  bool ran = false;  ///< false: `error` says why there are no figures
   std::string error;
   bool completed = false;
   int collisions = 0;
@@ -52,8 +52,8 @@ struct SuiteResult {
   std::optional<double> time_ratio_mean;
   double sim_time_s = 0.0;
   double wall_time_s = 0.0;
-  std::vector<WaitPlace> waits;      ///< longest first (at most 3)
-  std::vector<StuckEpisode> stuck;   ///< in order of their start
+  std::vector<WaitPlace> waits;     ///< longest first (at most 3)
+  std::vector<StuckEpisode> stuck;  ///< in order of their start
 };
 
 /// Scores a fleet run against the robots' single-robot times [s] (robot id -> time alone).

@@ -55,7 +55,7 @@ inline constexpr double kStuckWindowS = 10.0;
 /// stood still in (named "x,y" by its centre).
 struct WaitPlace {
   std::string place;
-  double wait_s = 0.0;          ///< [s] summed over robots
+  double wait_s = 0.0;              ///< [s] summed over robots
   std::vector<std::string> robots;  ///< who waited there, in order of first wait
 };
 
@@ -65,9 +65,9 @@ struct RobotMetrics {
   double path_length_m = 0.0;
   double prohibited_s = 0.0;
   double lane_violation_s = 0.0;
-  double wait_s = 0.0;  ///< standing still (|v| < 0.05) with the plan unfinished
-  std::size_t abandoned = 0;    ///< goals given up on (RobotNode's failed steps)
-  int stuck_episodes = 0;       ///< see StuckEpisode
+  double wait_s = 0.0;        ///< standing still (|v| < 0.05) with the plan unfinished
+  std::size_t abandoned = 0;  ///< goals given up on (RobotNode's failed steps)
+  int stuck_episodes = 0;     ///< see StuckEpisode
   double loc_rmse_m = 0.0;
   /// Smallest gap [m] between the robot's circle and an occupied world cell over the run
   /// (a field beyond DESIGN.md's list: amr tune ranks by it). Gaps of

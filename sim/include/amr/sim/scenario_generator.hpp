@@ -21,9 +21,9 @@ struct GeneratorOptions {
   std::optional<std::filesystem::path> site;
   int robots = 2;
   std::uint64_t seed = 1;
-  std::string name;                   ///< empty: "<layout>_<N>r_s<seed>"
-  std::filesystem::path out_dir;      ///< scenario.yaml, maps, masks, regions.yaml, robot.yaml
-  std::filesystem::path robot_config; ///< robot.yaml copied next to the scenario (required)
+  std::string name;                    ///< empty: "<layout>_<N>r_s<seed>"
+  std::filesystem::path out_dir;       ///< scenario.yaml, maps, masks, regions.yaml, robot.yaml
+  std::filesystem::path robot_config;  ///< robot.yaml copied next to the scenario (required)
   double robot_radius_m = 0.3;
 };
 
