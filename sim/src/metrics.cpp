@@ -17,9 +17,8 @@ constexpr double kMovingSpeed = 0.05;     // [m/s] DESIGN.md: "while moving (|v|
 constexpr double kAgainstLaneCos = -0.4;  // DESIGN.md: cos(heading - lane) <= -0.4
 // [m] a step displacement below this has no usable direction (sensor-free truth, so tiny).
 constexpr double kMinMotionM = 1e-5;
-constexpr double kWaitCellM = 1.0;
-constexpr std::size_t kMaxWaitPlaces = 8;  // the report names the longest waits only  // [m] cells
-                                           // that name a place where robots stood still
+constexpr double kWaitCellM = 1.0;         // [m] cells that name a place where robots stood still
+constexpr std::size_t kMaxWaitPlaces = 8;  // the report names the longest waits only
 
 std::string place_of(core::Vec2 p) {
   const auto centre = [](double v) { return (std::floor(v / kWaitCellM) + 0.5) * kWaitCellM; };

@@ -28,7 +28,10 @@ core::Status write_mosaic(const std::vector<MosaicTile>& tiles, const std::files
     const int col = static_cast<int>(i) % columns;
     const int row = static_cast<int>(i) / columns;
     const cv::Rect cell(col * kTileW, row * (kTileH + kLabelH), kTileW, kTileH);
-    const cv::Mat frame = cv::imread(tiles[i].final_png.string(), cv::IMREAD_COLOR);
+    std::error_code ec;
+    const cv::Mat frame = std::filesystem::exists(tiles[i].final_png, ec)
+                              ? cv::imread(tiles[i].final_png.string(), cv::IMREAD_COLOR)
+                              : cv::Mat();
     if (frame.empty()) {
       mosaic(cell).setTo(cv::Scalar(200, 200, 200));
     } else {

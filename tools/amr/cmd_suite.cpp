@@ -12,7 +12,7 @@ namespace {
 
 constexpr const char* kUsage =
     "usage: amr suite --out DIR [--jobs N] [--list FILE] [--filter REGEX]\n"
-    "                 [--robot-config FILE] [--cache DIR] [--quiet]\n"
+    "                 [--robot-config FILE] [--cache DIR] [--score-only] [--quiet]\n"
     "  Generates every scenario of the suite list (--list, default the shipped\n"
     "  config/suite/fleet_suite.yaml) with `amr scenario generate`, runs each in lockstep\n"
     "  (`amr sim`, N processes at a time, default 1) and each robot alone in the same world,\n"
@@ -20,7 +20,8 @@ constexpr const char* kUsage =
     "  DIR/mosaic.png (every final frame) and DIR/<scenario>/ (scenario/, metrics.json,\n"
     "  final.png, sim.log). --filter: only scenarios whose name matches REGEX. --cache: where\n"
     "  single-robot times are kept, keyed by the scenario's files and the amr binary (default\n"
-    "  $XDG_CACHE_HOME/amr/fleet-suite or ~/.cache/amr/fleet-suite). Exit 0 when every\n"
+    "  $XDG_CACHE_HOME/amr/fleet-suite or ~/.cache/amr/fleet-suite). --score-only: run\n"
+    "  nothing, score what DIR holds (an interrupted run). Exit 0 when every\n"
     "  scenario ran (whatever its figures), 1 when one could not be generated or run.\n";
 
 std::filesystem::path default_cache() {
@@ -35,7 +36,7 @@ std::filesystem::path default_cache() {
 
 int run_suite_command(std::span<const std::string> argv) {
   const tools::Args args(argv, {"out", "jobs", "list", "filter", "robot-config", "cache"},
-                         {"quiet"});
+                         {"quiet", "score-only"});
   if (!args.positional().empty()) {
     throw tools::UsageError("unexpected argument \"" + args.positional()[0] + "\"");
   }
@@ -61,6 +62,7 @@ int run_suite_command(std::span<const std::string> argv) {
     throw tools::UsageError("--robot-config: required (no shipped config/robot.yaml found)");
   }
   o.cache_dir = args.get_or("cache", default_cache().string());
+  o.score_only = args.flag("score-only");
   if (const auto f = args.get("filter")) {
     try {
       o.filter.emplace(*f);

@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <deque>
@@ -131,6 +132,7 @@ core::Result<sim::Metrics> load_metrics(const fs::path& dir) {
     std::string tail;
     if (const auto log = read_text(dir / "sim.log")) {
       tail = log->substr(log->size() > 400 ? log->size() - 400 : 0);
+      std::replace(tail.begin(), tail.end(), '\n', ' ');  // one line in the table
     }
     return core::make_error(core::ErrorCode::not_found,
                             (dir / "metrics.json").string() + ": not written; sim.log: " + tail);
@@ -178,7 +180,22 @@ core::Result<std::vector<sim::SuiteResult>> run_suite(const SuiteOptions& o) {
   std::vector<std::map<std::string, double>> alone(entries.size());
   std::vector<std::vector<std::string>> robots(entries.size());
   std::deque<Job> queue;
-  for (std::size_t i = 0; i < entries.size(); ++i) {
+  for (std::size_t i = 0; i < entries.size() && o.score_only; ++i) {
+    results[i].entry = entries[i];
+    const fs::path alone_dir = o.out_dir / entries[i].name / "alone";
+    if (!fs::is_directory(alone_dir, ec)) {
+      continue;
+    }
+    for (const auto& d : fs::directory_iterator(alone_dir)) {
+      if (auto m = load_metrics(d.path()); m && !m->robots.empty()) {
+        const auto& rm = m->robots.begin()->second;
+        if (rm.reached) {
+          alone[i][d.path().filename().string()] = rm.time_s;
+        }
+      }
+    }
+  }
+  for (std::size_t i = 0; i < entries.size() && !o.score_only; ++i) {
     const auto& e = entries[i];
     results[i].entry = e;
     const fs::path dir = o.out_dir / e.name;

@@ -18,6 +18,9 @@ struct SuiteOptions {
   std::filesystem::path cache_dir;     ///< single-robot times, keyed by scenario and binary
   int jobs = 1;                        ///< `amr sim` processes at once
   std::optional<std::regex> filter;    ///< only scenarios whose name matches (search)
+  /// Run nothing: score what out_dir already holds (an interrupted or earlier run), single-
+  /// robot times from out_dir/<name>/alone/<robot>/metrics.json.
+  bool score_only = false;
   std::function<void(const std::string&)> progress;
 };
 
