@@ -12,6 +12,7 @@
 #include <fstream>
 #include <map>
 #include <sstream>
+#include <thread>
 
 #include "amr/config/config_error.hpp"
 #include "amr/sim/scenario_generator.hpp"
@@ -241,7 +242,14 @@ core::Result<std::vector<sim::SuiteResult>> run_suite(const SuiteOptions& o) {
   const auto start_next = [&] {
     Job job = std::move(queue.front());
     queue.pop_front();
-    job.pid = spawn_sim(exe, job);
+    // A start can fail for a moment (the binary being relinked, ETXTBSY): try a few times.
+    for (int attempt = 0; attempt < 5; ++attempt) {
+      job.pid = spawn_sim(exe, job);
+      if (job.pid >= 0) {
+        break;
+      }
+      std::this_thread::sleep_for(std::chrono::seconds(1));
+    }
     if (job.pid < 0) {
       results[job.scenario].error = "cannot start amr sim for " + job.scenario_file.string();
       ++finished;
