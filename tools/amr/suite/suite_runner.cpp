@@ -5,12 +5,14 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <deque>
 #include <fstream>
 #include <map>
 #include <sstream>
+#include <thread>
 
 #include "amr/config/config_error.hpp"
 #include "amr/sim/scenario_generator.hpp"
@@ -101,9 +103,10 @@ std::optional<std::pair<double, bool>> read_cached(const fs::path& file) {
 pid_t spawn_sim(const fs::path& exe, const Job& job) {
   std::error_code ec;
   fs::create_directories(job.out_dir, ec);
-  std::vector<std::string> args{"amr",           "sim",     "--scenario",
-                                job.scenario_file.string(), "--out",
-                                job.out_dir.string(),       "--no-video", "--quiet"};
+  std::vector<std::string> args{"amr",        "sim",
+                                "--scenario", job.scenario_file.string(),
+                                "--out",      job.out_dir.string(),
+                                "--no-video", "--quiet"};
   if (!job.alone_robot.empty()) {
     args.emplace_back("--no-pictures");
   }
@@ -130,6 +133,7 @@ core::Result<sim::Metrics> load_metrics(const fs::path& dir) {
     std::string tail;
     if (const auto log = read_text(dir / "sim.log")) {
       tail = log->substr(log->size() > 400 ? log->size() - 400 : 0);
+      std::replace(tail.begin(), tail.end(), '\n', ' ');  // one line in the table
     }
     return core::make_error(core::ErrorCode::not_found,
                             (dir / "metrics.json").string() + ": not written; sim.log: " + tail);
@@ -177,7 +181,22 @@ core::Result<std::vector<sim::SuiteResult>> run_suite(const SuiteOptions& o) {
   std::vector<std::map<std::string, double>> alone(entries.size());
   std::vector<std::vector<std::string>> robots(entries.size());
   std::deque<Job> queue;
-  for (std::size_t i = 0; i < entries.size(); ++i) {
+  for (std::size_t i = 0; i < entries.size() && o.score_only; ++i) {
+    results[i].entry = entries[i];
+    const fs::path alone_dir = o.out_dir / entries[i].name / "alone";
+    if (!fs::is_directory(alone_dir, ec)) {
+      continue;
+    }
+    for (const auto& d : fs::directory_iterator(alone_dir)) {
+      if (auto m = load_metrics(d.path()); m && !m->robots.empty()) {
+        const auto& rm = m->robots.begin()->second;
+        if (rm.reached) {
+          alone[i][d.path().filename().string()] = rm.time_s;
+        }
+      }
+    }
+  }
+  for (std::size_t i = 0; i < entries.size() && !o.score_only; ++i) {
     const auto& e = entries[i];
     results[i].entry = e;
     const fs::path dir = o.out_dir / e.name;
@@ -223,7 +242,14 @@ core::Result<std::vector<sim::SuiteResult>> run_suite(const SuiteOptions& o) {
   const auto start_next = [&] {
     Job job = std::move(queue.front());
     queue.pop_front();
-    job.pid = spawn_sim(exe, job);
+    // A start can fail for a moment (the binary being relinked, ETXTBSY): try a few times.
+    for (int attempt = 0; attempt < 5; ++attempt) {
+      job.pid = spawn_sim(exe, job);
+      if (job.pid >= 0) {
+        break;
+      }
+      std::this_thread::sleep_for(std::chrono::seconds(1));
+    }
     if (job.pid < 0) {
       results[job.scenario].error = "cannot start amr sim for " + job.scenario_file.string();
       ++finished;
@@ -251,11 +277,11 @@ core::Result<std::vector<sim::SuiteResult>> run_suite(const SuiteOptions& o) {
     auto metrics = load_metrics(job.out_dir);
     const bool exited_ok = WIFEXITED(status) && WEXITSTATUS(status) == 0;
     if (!metrics || !exited_ok) {
-      const std::string why =
-          (job.alone_robot.empty() ? "fleet run" : job.alone_robot + " alone") + ": " +
-          (metrics ? "amr sim exited with status " + std::to_string(status) +
-                         " (see " + (job.out_dir / "sim.log").string() + ")"
-                   : metrics.error().message);
+      const std::string why = (job.alone_robot.empty() ? "fleet run" : job.alone_robot + " alone") +
+                              ": " +
+                              (metrics ? "amr sim exited with status " + std::to_string(status) +
+                                             " (see " + (job.out_dir / "sim.log").string() + ")"
+                                       : metrics.error().message);
       results[job.scenario].error += (results[job.scenario].error.empty() ? "" : "; ") + why;
       say("[" + std::to_string(finished) + "/" + std::to_string(total) + "] " + name + ": " + why);
       continue;
