@@ -325,9 +325,6 @@ core::Result<Metrics> run_fleet_sim(const Scenario& scenario, const World& world
         if (st.state == robot::NodeState::driving && st.local_planner != "ok") {
           line << " [dwa: " << st.local_planner << "]";
         }
-        if (std::getenv("AMR_DEBUG_NAV") != nullptr) {
-          line << " {" << st.last_problem << "}";
-        }
         line << " (" << fixed(r.hardware->body.pose.x) << ", " << fixed(r.hardware->body.pose.y)
              << ") step " << std::min(st.step + 1, st.steps) << "/" << st.steps;
       }
