@@ -191,9 +191,10 @@ class MalformedFlood : public ::testing::Test {
         if (w.write(test::malformed(targets[k].valid, i, rng))) {
           ++written[w.name()];
         }
-        // Paced, so that the readers see the flood rather than the writer's history dropping
-        // it: reliable topics wait for the acknowledgements, best-effort ones yield.
-        if (i % 100 == 99) {
+        // Paced, so that the readers see the flood rather than a history dropping it:
+        // reliable topics wait for the acknowledgements every 50 samples (the readers keep
+        // the last 64), best-effort ones yield.
+        if (i % 50 == 49) {
           if (reliable) {
             w.wait_acknowledged(2000ms);
           } else {
