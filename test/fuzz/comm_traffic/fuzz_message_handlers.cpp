@@ -240,9 +240,23 @@ struct ServerState {
   std::string status;
   bool operator==(const ServerState&) const = default;
 };
+/// The status text without its `wire:` section: a rejection is counted there by design.
+std::string status_without_wire_counts(const std::string& status) {
+  const auto at = status.find("wire:\n");
+  if (at == std::string::npos) {
+    return status;
+  }
+  auto end = at + 6;
+  while (end < status.size() && status.compare(end, 2, "  ") == 0) {
+    end = status.find('\n', end);
+    end = end == std::string::npos ? status.size() : end + 1;
+  }
+  return status.substr(0, at) + status.substr(end);
+}
+
 ServerState state_of(Rig& rig) {
   return {rig.node->arbiter().region_states(), rig.node->arbiter().version(),
-          rig.node->control("status")};
+          status_without_wire_counts(rig.node->control("status"))};
 }
 
 void fuzz_ticket(Rig& rig, FuzzedDataProvider& in, std::uint64_t& counter) {
