@@ -32,7 +32,9 @@ std::vector<std::uint8_t> ticket_bytes() {
 bool decode(const std::vector<std::uint8_t>& bytes, msg::Ticket& out, std::string& reason) {
   GuardedType<msg::TicketPubSubType> type;
   SerializedPayload_t p(static_cast<std::uint32_t>(bytes.size() + 1));
-  std::memcpy(p.data, bytes.data(), bytes.size());
+  if (!bytes.empty()) {
+    std::memcpy(p.data, bytes.data(), bytes.size());
+  }
   p.length = static_cast<std::uint32_t>(bytes.size());
   out = msg::Ticket{};
   out.robot_id("marker");
