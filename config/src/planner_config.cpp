@@ -21,8 +21,8 @@ void read_section(MapReader& r, PlannerConfig& c) {
       .field("goal_tolerance_m", c.goal_tolerance_m, non_negative);
   r.field("goal_timeout_s", c.goal_timeout_s, non_negative);
   auto progress = r.section("progress_checker");
-  progress.field("required_movement_radius_m", c.progress_checker.required_movement_radius_m,
-                 positive)
+  progress
+      .field("required_movement_radius_m", c.progress_checker.required_movement_radius_m, positive)
       .field("movement_time_allowance_s", c.progress_checker.movement_time_allowance_s, positive);
   progress.finish();
   auto rec = r.section("recovery");

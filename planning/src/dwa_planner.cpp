@@ -360,19 +360,22 @@ bool DwaPlanner::score(const DwaInput& input, Sample s, bool near_goal, bool ali
     if (!escaping && (centre >= core::kInscribedCost || footprint >= core::kLethalCost)) {
       return reject(Rejection::collision);
     }
-    terms.obstacle = std::max(terms.obstacle, static_cast<double>(std::min(footprint, static_cast<int>(core::kInscribedCost))));
+    terms.obstacle =
+        std::max(terms.obstacle,
+                 static_cast<double>(std::min(footprint, static_cast<int>(core::kInscribedCost))));
     if (lanes != nullptr && moving) {
       const core::Vec2 world = geo.cell_center(cell);
       const auto lc = lanes->geometry().world_to_cell(world);
       if (lc) {
         // Direction of travel of this step: the heading, or its opposite when reversing.
         const double heading = std::atan2(sn, c) + geo.origin.yaw + (s.v < 0.0 ? core::kPi : 0.0);
-        const std::uint8_t lane_cost = core::lane_pixel_cost(heading, lanes->at(*lc), input.lane_rule);
+        const std::uint8_t lane_cost =
+            core::lane_pixel_cost(heading, lanes->at(*lc), input.lane_rule);
         if (lane_cost >= core::kLethalCost) {
           return reject(Rejection::against_lane);
         }
-        terms.lane = std::max(terms.lane, static_cast<double>(
-                                              std::min<int>(lane_cost, core::kLethalCost - 1)));
+        terms.lane = std::max(terms.lane,
+                              static_cast<double>(std::min<int>(lane_cost, core::kLethalCost - 1)));
       }
     }
   }

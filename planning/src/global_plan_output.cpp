@@ -181,7 +181,8 @@ void GlobalPlanner::side_wait_spot(const PlanRequest& request, const core::Regio
     const core::Vec2 normal{-std::sin(on_axis.yaw), std::cos(on_axis.yaw)};
     for (double extra = 0.0; extra <= 0.6 + 1e-9; extra += 0.1) {
       for (const double side : {1.0, -1.0}) {
-        const core::Vec2 spot = on_axis.position() + side * (params_.wait_offset_m + extra) * normal;
+        const core::Vec2 spot =
+            on_axis.position() + side * (params_.wait_offset_m + extra) * normal;
         if (outside_regions(spot) && free_way(on_axis.position(), spot)) {
           const core::Vec2 entry = plan.poses[stop.entry_index].position();
           stop.stop_pose = {spot.x, spot.y, std::atan2(entry.y - spot.y, entry.x - spot.x)};

@@ -201,9 +201,8 @@ NavDecision RecoverySupervisor::update(const NavTick& tick) {
         case RecoveryStep::rotate: {
           rotated_rad_ += std::abs(core::shortest_angular_distance(last_yaw_, tick.pose.yaw));
           last_yaw_ = tick.pose.yaw;
-          const bool aligned =
-              rotate_target_ &&
-              std::abs(core::shortest_angular_distance(tick.pose.yaw, *rotate_target_)) < 0.05;
+          const bool aligned = rotate_target_ && std::abs(core::shortest_angular_distance(
+                                                     tick.pose.yaw, *rotate_target_)) < 0.05;
           done = aligned || rotated_rad_ >= params_.rotate_angle_rad ||
                  elapsed > 2.0 * params_.rotate_angle_rad / params_.rotate_speed_rad_s + 1.0;
           d.cmd = {0.0, rotate_sign_ * params_.rotate_speed_rad_s};

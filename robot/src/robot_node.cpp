@@ -489,10 +489,9 @@ void RobotNode::plan_cycle(core::Nanoseconds now) {
   s.step = step_;
   s.steps = mission_.size();
   s.mission_done = step_ >= mission_.size();
-  s.waiting_for =
-      state_ == NodeState::waiting_for_region || state_ == NodeState::waiting_for_robot
-          ? waiting_for_
-          : std::string();
+  s.waiting_for = state_ == NodeState::waiting_for_region || state_ == NodeState::waiting_for_robot
+                      ? waiting_for_
+                      : std::string();
   s.safety = out.state;
   s.stop_reason = out.reason;
   s.failed_steps = failed_steps_;

@@ -82,8 +82,8 @@ TEST(RobotConfig, ProgressCheckerAndGoalDeadlineAreReadAndChecked) {
   EXPECT_DOUBLE_EQ(config.planning.goal_timeout_s, 120.0);
   EXPECT_DOUBLE_EQ(config.planning.progress_checker.required_movement_radius_m, 0.3);
   EXPECT_DOUBLE_EQ(config.planning.progress_checker.movement_time_allowance_s, 6.0);
-  const auto bad = dir.write(
-      "bad.yaml", "planning:\n  progress_checker: {movement_time_allowance_s: 0}\n");
+  const auto bad =
+      dir.write("bad.yaml", "planning:\n  progress_checker: {movement_time_allowance_s: 0}\n");
   EXPECT_THAT(error_of(bad), HasSubstr("planning.progress_checker.movement_time_allowance_s"));
 }
 

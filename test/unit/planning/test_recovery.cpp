@@ -108,8 +108,8 @@ TEST(RecoverySupervisor, RotatesBacksUpWaitsThenWaitsInsteadOfGivingUp) {
     tick.replan = PlanStatus::no_path;
   }
   EXPECT_EQ(waits, (std::vector<RecoveryStep>{RecoveryStep::wait, RecoveryStep::wait,
-                                               RecoveryStep::back_up, RecoveryStep::wait,
-                                               RecoveryStep::wait, RecoveryStep::rotate}));
+                                              RecoveryStep::back_up, RecoveryStep::wait,
+                                              RecoveryStep::wait, RecoveryStep::rotate}));
   // A plan that works ends the waiting.
   tick.replan = PlanStatus::ok;
   EXPECT_EQ(s.update(tick).state, NavState::following);

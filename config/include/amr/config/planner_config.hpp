@@ -58,7 +58,7 @@ struct PlannerConfig {
     /// before the robot settles into waiting (wait, re-plan; a back-up now and then). The
     /// goal never fails from this; only an unreachable goal or goal_timeout_s fails it.
     int max_tries = 3;
-    double rotate_angle_rad = 1.57;  ///< in-place rotation of the "rotate" step
+    double rotate_angle_rad = 1.57;    ///< in-place rotation of the "rotate" step
     double rotate_speed_rad_s = 0.5;   ///< [rad/s]
     double backup_distance_m = 0.25;   ///< [m] straight back of the "back up" step
     double backup_speed_m_s = 0.1;     ///< [m/s]

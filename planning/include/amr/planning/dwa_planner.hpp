@@ -9,8 +9,8 @@
 #include <vector>
 
 #include "amr/config/dwa_config.hpp"
-#include "amr/core/lane_rule.hpp"
 #include "amr/core/grid.hpp"
+#include "amr/core/lane_rule.hpp"
 #include "amr/core/pose.hpp"
 #include "amr/planning/dwa_window.hpp"
 
@@ -28,11 +28,11 @@ enum class DwaStatus {
 
 /// Why one sampled trajectory was rejected.
 enum class Rejection {
-  collision,    ///< the footprint meets a lethal cell or the centre an inscribed one
-  off_map,      ///< the trajectory leaves the costmap
-  unknown,      ///< the centre crosses unknown space
-  unreachable,  ///< its end cannot reach the path / goal through free space
-  not_moving,   ///< slower than trans_stopped_velocity and min_speed_theta
+  collision,     ///< the footprint meets a lethal cell or the centre an inscribed one
+  off_map,       ///< the trajectory leaves the costmap
+  unknown,       ///< the centre crosses unknown space
+  unreachable,   ///< its end cannot reach the path / goal through free space
+  not_moving,    ///< slower than trans_stopped_velocity and min_speed_theta
   against_lane,  ///< its centre travels against a lane (DwaInput::lanes)
 };
 inline constexpr std::size_t kRejectionCount = 6;
@@ -162,7 +162,7 @@ class DwaPlanner {
   bool flip_active_ = false;
   // Escape from an inscribed start: set per cycle by compute().
   bool trapped_ = false;
-  core::Vec2 away_{};  ///< [cells] away from the lethal cells under the footprint's ring
+  core::Vec2 away_{};       ///< [cells] away from the lethal cells under the footprint's ring
   int trapped_lethal_ = 0;  ///< lethal cells under the ring at the start
   // Goal latch (dwa_local_planner's latch_xy_goal_tolerance).
   bool latched_ = false;

@@ -62,8 +62,8 @@ struct NavDecision {
   bool use_dwa = true;          ///< drive with the DWA command; else with `cmd`
   core::Twist2 cmd{};           ///< recovery motion when !use_dwa
   RecoveryStep step = RecoveryStep::rotate;
-  int tries = 0;             ///< recovery steps started since the last good plan
-  bool stuck = false;        ///< this cycle the progress checker found no progress
+  int tries = 0;       ///< recovery steps started since the last good plan
+  bool stuck = false;  ///< this cycle the progress checker found no progress
   FailReason fail = FailReason::none;
 };
 
@@ -71,7 +71,8 @@ struct NavDecision {
 /// when the check last passed, within `allowance_s`. Pure logic, no allocation.
 class ProgressChecker {
  public:
-  ProgressChecker(double radius_m, double allowance_s) : radius_m_(radius_m), allowance_s_(allowance_s) {}
+  ProgressChecker(double radius_m, double allowance_s)
+      : radius_m_(radius_m), allowance_s_(allowance_s) {}
   /// False once the robot has not made progress for the allowance (then re-arms).
   bool check(const core::Pose2& pose, double time_s) noexcept;
   void reset() noexcept { armed_ = false; }

@@ -61,8 +61,8 @@ struct RobotStatus {
   control::StopReason stop_reason = control::StopReason::none;
   std::size_t failed_steps = 0;
   std::uint64_t stuck_events = 0;  ///< times the progress checker found no progress
-  std::string last_problem;   ///< the newest planning / comm problem, for the operator
-  std::string local_planner;  ///< the DWA's last status ("ok", "goal_reached", ...)
+  std::string last_problem;        ///< the newest planning / comm problem, for the operator
+  std::string local_planner;       ///< the DWA's last status ("ok", "goal_reached", ...)
   localization::LocalizationHealth localization{};  ///< AMCL's health after its last update
 };
 
@@ -303,7 +303,7 @@ class RobotNode {
   };
   std::optional<Yield> yield_;
   bool yield_requested_ = false;
-  std::vector<std::uint8_t> yield_seen_;    ///< passing-place search scratch
+  std::vector<std::uint8_t> yield_seen_;  ///< passing-place search scratch
   std::vector<std::uint32_t> yield_queue_;
   core::Nanoseconds last_pose_publish_{std::numeric_limits<std::int64_t>::min()};
   NodeState state_ = NodeState::idle;
