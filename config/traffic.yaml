@@ -21,3 +21,5 @@ control_socket: ""              # for `amr ctl`; empty = $XDG_RUNTIME_DIR or /tm
 arbiter:
   ageing_per_s: 0.1             # priority gained per second of waiting (no starvation)
   contention_window_s: 0.0      # requests this close together are decided by priority
+  restart_grace_s: 3.0          # after a start grant nothing until the robots reported (docs/traffic.md)
+  max_waited_s: 600.0           # cap on a re-sent request's claimed wait (rebuilds queue order)

@@ -55,6 +55,10 @@ TEST(TrafficConfig, ShippedDefaultLoads) {
   EXPECT_EQ(c.comm.transport, "local");
   EXPECT_TRUE(c.relay_on_pose) << "each pose relayed at once by default";
   EXPECT_DOUBLE_EQ(c.relay_max_rate_hz, 0.0);
+  // The file shows the restart keys with the compiled-in defaults.
+  const TrafficConfig defaults;
+  EXPECT_DOUBLE_EQ(c.arbiter.restart_grace_s, defaults.arbiter.restart_grace_s);
+  EXPECT_DOUBLE_EQ(c.arbiter.max_waited_s, defaults.arbiter.max_waited_s);
 }
 
 TEST(FleetRelay, KeepsLostRobotsMarkedAndIgnoresOlderPoses) {
