@@ -131,6 +131,18 @@ bool RobotNode::rear_blocked(const core::Grid<std::uint8_t>& costs, const core::
                              options_.config.planning.lethal_cost)) {
     return true;
   }
+  // Backing up travels against the heading: on a one-way lane that is driving against it.
+  if (lanes_) {
+    const core::LaneRule rule = costmap::lane_rule_of(options_.config.costmap);
+    for (const core::Pose2& p : rear_path_) {
+      if (const auto c = lanes_->geometry().world_to_cell(p.position())) {
+        if (core::lane_pixel_cost(pose.yaw + core::kPi, lanes_->at(*c), rule) >=
+            core::kLethalCost) {
+          return true;
+        }
+      }
+    }
+  }
   // The centre line alone lets the body back into another robot: a fleet disc's ramp stays
   // below the inscribed cost right up to its edge. Check the body's disc at each sample.
   const core::GridGeometry& g = costs.geometry();
