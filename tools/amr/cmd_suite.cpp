@@ -66,7 +66,7 @@ int run_suite_command(std::span<const std::string> argv) {
   if (const auto f = args.get("filter")) {
     try {
       o.filter.emplace(*f);
-    } catch (const std::regex_error& e) {
+    } catch (const std::invalid_argument& e) {
       throw tools::UsageError("--filter: not a regular expression: " + std::string(e.what()));
     }
   }

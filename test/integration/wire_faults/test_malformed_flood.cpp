@@ -6,11 +6,11 @@
 // header (`00 07`) killed amr-traffic-server (uncaught BadParamException). Domains 220-231.
 #include <gtest/gtest.h>
 
+#include <cctype>
 #include <chrono>
 #include <map>
 #include <mutex>
 #include <random>
-#include <regex>
 #include <thread>
 
 #include "amr/comm/dds_ports.hpp"
@@ -127,18 +127,45 @@ std::vector<Target> amrd_targets() {
        test::serialized<msg::LaserScanPubSubType>(scan)}};
 }
 
+// Plain string search, not std::regex: GCC 12 reports -Wmaybe-uninitialized inside <regex>
+// in the sanitizer build (-O2), an error with -Werror.
+
+/// The decimal number at `pos` in `text`, or -1 when there is none.
+long long number_at(const std::string& text, std::size_t pos) {
+  std::size_t end = pos;
+  while (end < text.size() && std::isdigit(static_cast<unsigned char>(text[end])) != 0) {
+    ++end;
+  }
+  return end == pos ? -1 : std::stoll(text.substr(pos, end - pos));
+}
+
 /// "rt/ticket  reader=amr_traffic_server  malformed=N" in the server's status: N, or -1.
 long long server_malformed(const std::string& status, const std::string& topic) {
-  const std::regex line(topic + "  reader=\\S+  malformed=(\\d+)");
-  std::smatch m;
-  return std::regex_search(status, m, line) ? std::stoll(m[1]) : -1;
+  const std::string head = topic + "  reader=";
+  for (std::size_t at = status.find(head); at != std::string::npos;
+       at = status.find(head, at + 1)) {
+    const std::size_t reader_end = status.find_first_of(" \n", at + head.size());
+    if (reader_end == std::string::npos || reader_end == at + head.size()) {
+      continue;
+    }
+    const std::string tail = "  malformed=";
+    if (status.compare(reader_end, tail.size(), tail) == 0) {
+      return number_at(status, reader_end + tail.size());
+    }
+  }
+  return -1;
 }
 
 /// "rt/map 123, rt/lane_mask 4" (RobotStatus::malformed): the count of `topic`, or -1.
 long long status_malformed(const std::string& summary, const std::string& topic) {
-  const std::regex item("(^|, )" + topic + " (\\d+)");
-  std::smatch m;
-  return std::regex_search(summary, m, item) ? std::stoll(m[2]) : -1;
+  const std::string item = topic + " ";
+  for (std::size_t at = summary.find(item); at != std::string::npos;
+       at = summary.find(item, at + 1)) {
+    if (at == 0 || summary.compare(at - 2, 2, ", ") == 0) {
+      return number_at(summary, at + item.size());
+    }
+  }
+  return -1;
 }
 
 class MalformedFlood : public ::testing::Test {

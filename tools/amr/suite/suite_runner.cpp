@@ -151,8 +151,7 @@ core::Result<std::vector<sim::SuiteResult>> run_suite(const SuiteOptions& o) {
     return core::make_error(core::ErrorCode::parse_error, e.what());
   }
   if (o.filter) {
-    std::erase_if(entries,
-                  [&](const sim::SuiteEntry& e) { return !std::regex_search(e.name, *o.filter); });
+    std::erase_if(entries, [&](const sim::SuiteEntry& e) { return !o.filter->matches(e.name); });
   }
   if (entries.empty()) {
     return core::make_error(core::ErrorCode::invalid_argument,

@@ -3,11 +3,11 @@
 #include <filesystem>
 #include <functional>
 #include <optional>
-#include <regex>
 #include <string>
 #include <vector>
 
 #include "amr/sim/fleet_suite.hpp"
+#include "name_filter.hpp"
 
 namespace amr::tools {
 
@@ -17,7 +17,7 @@ struct SuiteOptions {
   std::filesystem::path robot_config;  ///< robot.yaml every scenario runs with
   std::filesystem::path cache_dir;     ///< single-robot times, keyed by scenario and binary
   int jobs = 1;                        ///< `amr sim` processes at once
-  std::optional<std::regex> filter;    ///< only scenarios whose name matches (search)
+  std::optional<NameFilter> filter;    ///< only scenarios whose name matches (search)
   /// Run nothing: score what out_dir already holds (an interrupted or earlier run), single-
   /// robot times from out_dir/<name>/alone/<robot>/metrics.json.
   bool score_only = false;
