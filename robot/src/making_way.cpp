@@ -64,12 +64,20 @@ std::optional<double> RobotNode::preferred_heading(const core::Pose2& pose) cons
   return std::nullopt;
 }
 
-NodeState RobotNode::waiting_state(const planning::NavDecision& d, const core::Pose2& pose) {
+NodeState RobotNode::waiting_state(core::Nanoseconds now, const planning::NavDecision& d,
+                                   const core::Pose2& pose) {
   if (d.state != planning::NavState::waiting) {
     return NodeState::recovering;
   }
   waiting_for_ = robot_blocking(pose);
-  if (!waiting_for_.empty() && !yield_) {
+  if (waiting_for_ != blocked_by_ || now - blocked_last_seen_ > core::from_seconds(1.0)) {
+    blocked_by_ = waiting_for_;
+    blocked_since_ = now;
+  }
+  blocked_last_seen_ = now;
+  // Not at once: an idle robot in the way makes way by itself after a few seconds
+  // (idle_make_way), and backing off from it would only take this robot out of its sight.
+  if (!waiting_for_.empty() && !yield_ && now - blocked_since_ >= core::from_seconds(6.0)) {
     // Mutual blocking (the other robot stands still too, e.g. head-on in an aisle): one of
     // the two must make way, or both wait for ever. The one that yields is decided by a rule
     // both robots evaluate the same way.
@@ -119,17 +127,131 @@ void RobotNode::start_yield(core::Nanoseconds now, const core::Pose2& pose) {
   }
 }
 
-bool RobotNode::yield_over(core::Nanoseconds now) const {
+bool RobotNode::yield_over(core::Nanoseconds now, const core::Pose2& pose,
+                           const core::Pose2& goal) {
+  if (now - yield_->since > core::from_seconds(60.0)) {
+    return true;  // waited as long as a wait step cycle
+  }
+  if (now < next_yield_check_) {
+    return false;
+  }
+  next_yield_check_ = now + core::from_seconds(1.0);
   const FleetView view = fleet_view_.read();
   for (std::size_t i = 0; i < view.count; ++i) {
     const FleetView::Entry& e = view.robots[i];
     if (yield_->other == e.id.data()) {
-      // It moved on (a metre from where it stood), or waited as long as a wait step cycle.
-      return core::distance(e.pose.position(), yield_->other_pose.position()) >= 1.0 ||
-             now - yield_->since > core::from_seconds(60.0);
+      // It has moved on (a metre from where it stood), and the live route to the goal is open
+      // again: it is by, not just following this robot out of the aisle. An idle robot goes
+      // back to where it stood only once the other is clear of that too.
+      const bool moved_on =
+          core::distance(e.pose.position(), yield_->other_pose.position()) >= 1.0 &&
+          (!idle_home_ || core::distance(e.pose.position(), idle_home_->position()) >=
+                              2.0 + e.radius_m + options_.config.costmap.robot_radius_m);
+      return moved_on && live_route_open(pose, goal);
     }
   }
   return true;  // gone from /multi_robot
+}
+
+bool RobotNode::live_route_open(const core::Pose2& from, const core::Pose2& goal) {
+  const costmap::SnapshotHandle snapshot = global_.costmap->acquire();
+  if (!snapshot || snapshot->version() == 0) {
+    return false;
+  }
+  planning::PlanRequest request;
+  request.start = from;
+  request.goal = goal;
+  request.costs = &snapshot->costs();
+  if (lanes_ && lanes_->geometry().same_as(snapshot->costs().geometry())) {
+    request.lanes = &*lanes_;
+  }
+  request.regions = region_views_;
+  planning::PlanStatus status = planner_.plan(request, probe_plan_);
+  if (status == planning::PlanStatus::no_path) {
+    if (const auto escape = nearest_traversable(snapshot->costs(), from, 0.6)) {
+      request.start = *escape;
+      status = planner_.plan(request, probe_plan_);
+    }
+  }
+  return status == planning::PlanStatus::ok;
+}
+
+void RobotNode::note_fleet_motion(core::Nanoseconds now) {
+  const FleetView view = fleet_view_.read();
+  for (std::size_t i = 0; i < view.count; ++i) {
+    if (view.robots[i].speed_m_s >= 0.05) {
+      last_moved_[view.robots[i].id.data()] = now;
+    }
+  }
+}
+
+bool RobotNode::idle_make_way(core::Nanoseconds now, const core::Pose2& pose) {
+  const FleetView view = fleet_view_.read();
+  const double own =
+      options_.config.costmap.robot_radius_m + options_.config.costmap.footprint_padding_m;
+  // A robot waiting for another stops about the blocked-path look-ahead short of it.
+  const double reach = options_.config.planning.recovery.blocked_lookahead_m + own + 0.5;
+  std::string waiting;
+  for (std::size_t i = 0; i < view.count && waiting.empty(); ++i) {
+    const FleetView::Entry& e = view.robots[i];
+    const auto moved = last_moved_.find(e.id.data());
+    // Came to a stop near us lately: waiting for us, or parked at its own goal beside us (then
+    // making way once costs a minute). A robot that has stood there all along is not waiting
+    // for us, and two idle robots never push each other about.
+    if (e.speed_m_s >= 0.05 || moved == last_moved_.end() ||
+        now - moved->second > core::from_seconds(20.0) ||
+        std::hypot(pose.x - e.pose.x, pose.y - e.pose.y) > reach + e.radius_m) {
+      continue;
+    }
+    waiting.assign(e.id.data());
+  }
+  if (waiting != idle_facing_) {
+    idle_facing_ = waiting;
+    idle_facing_since_ = now;
+    return false;
+  }
+  // A few seconds: a robot that pauses on its way past is not waiting for us.
+  if (waiting.empty() || now - idle_facing_since_ < core::from_seconds(3.0)) {
+    return false;
+  }
+  idle_facing_since_ = now;  // no passing place now: look again in a few seconds
+  last_moved_.erase(waiting);
+  waiting_for_ = waiting;
+  start_yield(now, pose);
+  if (!yield_) {
+    return false;
+  }
+  idle_home_ = pose;
+  idle_step_ = MissionStep{MissionStep::Kind::go_to, pose, 0.0};
+  step_started_ = false;
+  state_ = NodeState::waiting_for_robot;
+  return true;
+}
+
+void RobotNode::end_idle_make_way(core::Nanoseconds now) {
+  idle_home_.reset();
+  idle_facing_.clear();
+  yield_.reset();
+  yield_requested_ = false;
+  step_started_ = false;
+  have_plan_ = false;
+  dwa_.reset();
+  recovery_.reset();
+  state_ = NodeState::idle;
+  command(now, {});
+}
+
+bool RobotNode::open_around(const core::Grid<std::uint8_t>& costs, core::Cell c, int r) {
+  const core::GridGeometry& g = costs.geometry();
+  for (int dy = -r; dy <= r; ++dy) {
+    for (int dx = -r; dx <= r; ++dx) {
+      const core::Cell q{c.x + dx, c.y + dy};
+      if (dx * dx + dy * dy <= r * r && (!g.in_bounds(q) || costs.at(q) != core::kFreeCost)) {
+        return false;
+      }
+    }
+  }
+  return true;
 }
 
 std::optional<core::Pose2> RobotNode::passing_place(const core::Grid<std::uint8_t>& costs,
@@ -154,6 +276,10 @@ std::optional<core::Pose2> RobotNode::passing_place(const core::Grid<std::uint8_
   const core::Vec2 dir{(b.x - a.x) / len, (b.y - a.y) / len};
   const core::Vec2 heading{std::cos(other.pose.yaw), std::sin(other.pose.yaw)};
   const auto reach = static_cast<int>(6.0 / g.resolution_m);
+  // Room to turn round in the passing place: a spot tucked into the corner of an aisle mouth
+  // is one the DWA cannot leave towards the aisle again.
+  const auto clear_cells = static_cast<int>(std::ceil(own / g.resolution_m));
+  const double keep_off = own + other.radius_m + 0.3;
   yield_seen_.assign(costs.size(), 0);
   yield_queue_.clear();
   yield_queue_.push_back(static_cast<std::uint32_t>(g.index(*start)));
@@ -169,7 +295,7 @@ std::optional<core::Pose2> RobotNode::passing_place(const core::Grid<std::uint8_
       in_region = in_region || r.in_inflation_region(p);
     }
     if (across >= off_axis && core::distance(p, a) >= 1.0 && costs.at(c) == core::kFreeCost &&
-        !in_region) {
+        !in_region && open_around(costs, c, clear_cells)) {
       return core::Pose2{p.x, p.y, pose.yaw};
     }
     for (const core::Cell n : {core::Cell{c.x + 1, c.y}, core::Cell{c.x - 1, c.y},
@@ -178,7 +304,10 @@ std::optional<core::Pose2> RobotNode::passing_place(const core::Grid<std::uint8_
         continue;
       }
       const std::size_t i = g.index(n);
-      if (yield_seen_[i] != 0 || costs[i] >= options_.config.planning.lethal_cost) {
+      // Never squeeze past the other robot: making way on its side of it means meeting it
+      // again in the mouth of the aisle.
+      if (yield_seen_[i] != 0 || costs[i] >= options_.config.planning.lethal_cost ||
+          core::distance(g.cell_center(n), a) < keep_off) {
         continue;
       }
       yield_seen_[i] = 1;

@@ -58,6 +58,7 @@ bool RobotNode::make_plan(const core::Pose2& from, const core::Pose2& goal) {
     request.lanes = &*lanes_;
   }
   request.regions = region_views_;
+  plan_on_static_ = false;
   planning::PlanStatus status = planner_.plan(request, plan_);
   if (status == planning::PlanStatus::no_path) {
     // The robot may stand in an inscribed cell (pushed there by a recovery, or a fleet robot
@@ -69,6 +70,12 @@ bool RobotNode::make_plan(const core::Pose2& from, const core::Pose2& goal) {
     }
   }
   goal_unreachable_ = status == planning::PlanStatus::goal_outside_map;
+  if (status != planning::PlanStatus::ok && global_.layers.obstacle != nullptr) {
+    // Clear-costmap recovery: lidar marks the robot cannot see again (another robot that
+    // passed behind a wall) would block the route forever; real obstacles come back with the
+    // next scan.
+    global_.layers.obstacle->request_clear();
+  }
   if (status == planning::PlanStatus::no_path || status == planning::PlanStatus::goal_blocked) {
     // Blocked for now, or for good? Judged on what cannot move: a route that exists on the
     // static map with keep-outs (and lanes) is only blocked by robots, a held region's
@@ -89,16 +96,20 @@ bool RobotNode::make_plan(const core::Pose2& from, const core::Pose2& goal) {
       goal_unreachable_ = fixed_status == planning::PlanStatus::no_path ||
                           fixed_status == planning::PlanStatus::goal_blocked ||
                           fixed_status == planning::PlanStatus::goal_outside_map;
+      if (fixed_status == planning::PlanStatus::ok && !static_plan_.poses.empty()) {
+        // Only robots (or a new obstacle) are in the way: follow the static route up to them
+        // rather than wait where the robot is. Standing in front of the one that blocks, it
+        // is seen (an idle robot makes way, a mutual block is resolved); far off, it is not.
+        plan_ = static_plan_;
+        plan_on_static_ = true;
+        status = planning::PlanStatus::ok;
+        last_problem_ = "route to (" + std::to_string(goal.x) + ", " + std::to_string(goal.y) +
+                        ") blocked by robots: following the static route up to them";
+      }
     }
   }
   replan_result_ = status;
   if (status != planning::PlanStatus::ok) {
-    // Clear-costmap recovery: lidar marks the robot cannot see again (another robot that
-    // passed behind a wall) would block the route forever; real obstacles come back with the
-    // next scan.
-    if (global_.layers.obstacle != nullptr) {
-      global_.layers.obstacle->request_clear();
-    }
     last_problem_ = "no plan to (" + std::to_string(goal.x) + ", " + std::to_string(goal.y) +
                     "): " + std::string(planning::to_string(status));
     have_plan_ = false;
@@ -175,6 +186,12 @@ bool RobotNode::rear_blocked(const core::Grid<std::uint8_t>& costs, const core::
 }
 
 void RobotNode::fail_step(core::Nanoseconds now, const planning::NavDecision& d) {
+  if (idle_home_) {
+    // Not a mission step: the way back to where the robot stood idle. It stays where it is.
+    last_problem_ = "not back where it stood idle: " + std::string(planning::to_string(d.fail));
+    end_idle_make_way(now);
+    return;
+  }
   ++failed_steps_;
   state_ = NodeState::failed;
   const MissionStep& step = mission_[step_];
@@ -197,9 +214,11 @@ void RobotNode::next_step(core::Nanoseconds now) {
 void RobotNode::run_mission(core::Nanoseconds now, const core::Pose2& pose,
                             const core::Twist2& velocity) {
   const control::ControlOutputs out = controller_.outputs();
-  if (step_ >= mission_.size()) {
+  note_fleet_motion(now);
+  if (step_ >= mission_.size() && !idle_home_) {
     state_ = NodeState::idle;
     command(now, {});
+    (void)idle_make_way(now, pose);
     return;
   }
   const bool can_drive = out.state == control::SafetyState::ready ||
@@ -211,7 +230,8 @@ void RobotNode::run_mission(core::Nanoseconds now, const core::Pose2& pose,
     command(now, {});
     return;
   }
-  const MissionStep& step = mission_[step_];
+  // Idle and making way: a go-to back to where the robot stood, outside the mission.
+  const MissionStep& step = idle_home_ ? idle_step_ : mission_[step_];
   if (step.kind == MissionStep::Kind::dwell) {
     if (!step_started_) {
       step_started_ = true;
@@ -239,13 +259,13 @@ void RobotNode::run_mission(core::Nanoseconds now, const core::Pose2& pose,
   const double time_s = core::to_seconds(now);
   // A plan to a stand-in for a blocked goal (another robot stands on it): plan again every
   // second, so the route reaches the real goal once it is free.
-  if (have_plan_ && plan_.goal_substituted && now >= next_plan_try_) {
+  if (have_plan_ && (plan_.goal_substituted || plan_on_static_) && now >= next_plan_try_) {
     have_plan_ = false;
   }
   if (yield_requested_ && !yield_) {
     start_yield(now, pose);
   }
-  if (yield_ && yield_->arrived && yield_over(now)) {
+  if (yield_ && yield_over(now, pose, step.goal)) {
     yield_.reset();  // the other robot has gone by: back to the real goal
     have_plan_ = false;
     next_plan_try_ = now;
@@ -254,6 +274,8 @@ void RobotNode::run_mission(core::Nanoseconds now, const core::Pose2& pose,
   if (!have_plan_ && now >= next_plan_try_) {
     if (!make_plan(pose, yield_ ? yield_->spot : step.goal)) {
       next_plan_try_ = now + core::from_seconds(1.0);
+    } else if (plan_on_static_) {
+      next_plan_try_ = now + core::from_seconds(2.0);
     } else if (plan_.goal_substituted) {
       next_plan_try_ = now + core::from_seconds(1.0);
       last_problem_ =
@@ -274,7 +296,7 @@ void RobotNode::run_mission(core::Nanoseconds now, const core::Pose2& pose,
       fail_step(now, d);
       return;
     }
-    state_ = d.use_dwa ? NodeState::planning : waiting_state(d, pose);
+    state_ = d.use_dwa ? NodeState::planning : waiting_state(now, d, pose);
     command(now, d.use_dwa ? core::Twist2{} : d.cmd);
     return;
   }
@@ -370,6 +392,9 @@ void RobotNode::run_mission(core::Nanoseconds now, const core::Pose2& pose,
   tick.dwa = result.status;
   tick.replan = std::exchange(replan_result_, std::nullopt);
   tick.rear_blocked = rear_blocked(local_costs, pose);
+  if (yield_ && distance(pose, yield_->spot) < 0.4) {
+    yield_->arrived = true;  // close enough to the passing place to hold there
+  }
   const bool waiting = decision.state != planning::RegionEntryState::clear;
   // Standing before a region on purpose, at the stand-in of an occupied goal or in a passing
   // place: not stuck.
@@ -394,7 +419,7 @@ void RobotNode::run_mission(core::Nanoseconds now, const core::Pose2& pose,
     next_plan_try_ = now;
   }
   if (!d.use_dwa) {
-    state_ = waiting_state(d, pose);
+    state_ = waiting_state(now, d, pose);
     command(now, d.cmd);
     return;
   }
@@ -404,6 +429,10 @@ void RobotNode::run_mission(core::Nanoseconds now, const core::Pose2& pose,
       yield_->arrived = true;  // in the passing place: hold until the other robot is by
       state_ = NodeState::waiting_for_robot;
       waiting_for_ = yield_->other;
+      return;
+    }
+    if (!waiting && idle_home_) {
+      end_idle_make_way(now);  // back where it stood idle (or beside it, when that is taken)
       return;
     }
     if (!waiting && plan_.goal_substituted) {

@@ -176,6 +176,10 @@ void RobotNode::set_mission(Mission mission) {
   step_ = 0;
   step_started_ = false;
   have_plan_ = false;
+  yield_.reset();
+  yield_requested_ = false;
+  idle_home_.reset();
+  idle_facing_.clear();
 }
 
 std::string RobotNode::send_tickets(const std::vector<traffic::Ticket>& tickets) {

@@ -7,6 +7,7 @@
 #include <mutex>
 #include <optional>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include "amr/comm/ports.hpp"
@@ -214,13 +215,26 @@ class RobotNode {
   void fail_step(core::Nanoseconds now, const planning::NavDecision& d);
   /// The node state for a recovery decision: a recovery step, or waiting (for whom); asks to
   /// make way when the robot it waits for stands still too and this robot is the one to yield.
-  NodeState waiting_state(const planning::NavDecision& d, const core::Pose2& pose);
+  NodeState waiting_state(core::Nanoseconds now, const planning::NavDecision& d,
+                          const core::Pose2& pose);
   /// True when `me` makes way for `other` in a mutual block (both evaluate the same rule).
   static bool yields_to(const std::string& me, const std::string& other) noexcept;
   /// Finds a passing place and plans there instead of the goal.
   void start_yield(core::Nanoseconds now, const core::Pose2& pose);
-  /// In the passing place: the other robot has gone by (or waited too long for it).
-  bool yield_over(core::Nanoseconds now) const;
+  /// Making way: the other robot has gone by (or this one waited too long for it).
+  bool yield_over(core::Nanoseconds now, const core::Pose2& pose, const core::Pose2& goal);
+  /// A route to `goal` on the live global costmap (robots included) exists; plans into
+  /// probe_plan_, leaves the followed plan alone.
+  bool live_route_open(const core::Pose2& from, const core::Pose2& goal);
+  /// Mission done: a robot standing still close by and facing this one for a few seconds is
+  /// waiting for it (an idle robot parked in an aisle would block it for ever). Makes way to
+  /// a passing place and, once that robot is by, goes back (idle_home_). True: it started.
+  bool idle_make_way(core::Nanoseconds now, const core::Pose2& pose);
+  /// Planning thread, every tick: when each fleet robot was last seen moving.
+  void note_fleet_motion(core::Nanoseconds now);
+  void end_idle_make_way(core::Nanoseconds now);
+  /// Every cell within `r` cells of `c` is free (no inflation either).
+  static bool open_around(const core::Grid<std::uint8_t>& costs, core::Cell c, int r);
   std::optional<core::Pose2> passing_place(const core::Grid<std::uint8_t>& costs,
                                            const core::Pose2& pose, const FleetView::Entry& other);
   bool rear_blocked(const core::Grid<std::uint8_t>& costs, const core::Pose2& pose);
@@ -277,7 +291,10 @@ class RobotNode {
   bool step_started_ = false;
   core::Nanoseconds dwell_until_{0};
   planning::GlobalPlan plan_;
-  planning::GlobalPlan static_plan_;  ///< the static route check's plan (not followed)
+  planning::GlobalPlan static_plan_;  ///< the static route check's plan
+  planning::GlobalPlan probe_plan_;   ///< live_route_open()'s scratch plan
+  core::Nanoseconds next_yield_check_{0};
+  bool plan_on_static_ = false;  ///< plan_ is static_plan_: robots block the live route
   bool have_plan_ = false;
   std::size_t plan_cursor_ = 0;
   bool was_held_back_ = false;  ///< the entry guard held the robot before a region last cycle
@@ -303,11 +320,19 @@ class RobotNode {
   };
   std::optional<Yield> yield_;
   bool yield_requested_ = false;
+  std::optional<core::Pose2> idle_home_;  ///< idle, making way: where it stood
+  MissionStep idle_step_;                 ///< idle, making way: the go-to back to idle_home_
+  std::string idle_facing_;               ///< idle: the robot that stopped near this one
+  std::unordered_map<std::string, core::Nanoseconds> last_moved_;  ///< note_fleet_motion()
+  core::Nanoseconds idle_facing_since_{0};
   std::vector<std::uint8_t> yield_seen_;  ///< passing-place search scratch
   std::vector<std::uint32_t> yield_queue_;
   core::Nanoseconds last_pose_publish_{std::numeric_limits<std::int64_t>::min()};
   NodeState state_ = NodeState::idle;
   std::string waiting_for_;
+  std::string blocked_by_;              ///< the robot waited for, as waiting_state() last found it
+  core::Nanoseconds blocked_since_{0};  ///< since when, without a break
+  core::Nanoseconds blocked_last_seen_{0};  ///< the last waiting_state() call
   std::size_t failed_steps_ = 0;
   std::string last_problem_;
   planning::DwaStatus last_dwa_ = planning::DwaStatus::ok;
