@@ -195,6 +195,42 @@ void GlobalPlanner::side_wait_spot(const PlanRequest& request, const core::Regio
   }
 }
 
+bool GlobalPlanner::reachable_beside(const PlanRequest& request, const core::Region& region,
+                                     const GlobalPlan& plan, const RegionStop& stop,
+                                     core::Vec2 spot) const {
+  const core::Grid<std::uint8_t>& costs = *request.costs;
+  const double step = 0.5 * costs.resolution_m();
+  const auto free_way = [&](core::Vec2 a, core::Vec2 b) {
+    const int n = std::max(1, static_cast<int>(std::ceil(core::distance(a, b) / step)));
+    for (int i = 0; i <= n; ++i) {
+      const core::Vec2 p = a + (static_cast<double>(i) / n) * (b - a);
+      const auto c = costs.value_at(p);
+      if (!c || *c >= params_.lethal_cost || *c == core::kUnknownCost ||
+          region.in_inflation_region(p)) {
+        return false;
+      }
+    }
+    return true;
+  };
+  // From the path poses up to the stop, walking back 6 m at most (a tenth of a metre apart).
+  double walked = 0.0;
+  double since_check = 1.0;
+  for (std::size_t k = stop.stop_index + 1; k-- > 0 && walked <= 6.0;) {
+    if (k + 1 <= stop.stop_index) {
+      const double d = core::distance(plan.poses[k].position(), plan.poses[k + 1].position());
+      walked += d;
+      since_check += d;
+    }
+    if (since_check >= 0.1) {
+      since_check = 0.0;
+      if (free_way(plan.poses[k].position(), spot)) {
+        return true;
+      }
+    }
+  }
+  return false;
+}
+
 void GlobalPlanner::find_region_stops(const PlanRequest& request, GlobalPlan& out) const {
   if (params_.region_policy != RegionPolicy::stop) {
     return;
@@ -237,10 +273,13 @@ void GlobalPlanner::find_region_stops(const PlanRequest& request, GlobalPlan& ou
     stop.stop_pose = poses[stop.stop_index];
     // A configured wait point replaces the path point: the one nearest the entry, outside
     // the inflation region, facing the entry.
+    // Only one the robot can reach from its side of the region: a straight traversable way
+    // from the path before the stop that stays out of the region. The nearest to the entry
+    // may lie in an alcove of another arm, reached only across the region.
     const core::Vec2 entry_point = poses[entry].position();
     double best = std::numeric_limits<double>::infinity();
     for (const core::Vec2& w : region.wait_points) {
-      if (region.in_inflation_region(w)) {
+      if (region.in_inflation_region(w) || !reachable_beside(request, region, out, stop, w)) {
         continue;
       }
       const double d = core::distance(w, entry_point);

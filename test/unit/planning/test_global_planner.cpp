@@ -321,6 +321,33 @@ TEST(GlobalPlanner, RegionStopUsesTheNearestWaitPoint) {
   EXPECT_DOUBLE_EQ(plan.region_stops[0].stop_pose.y, 2.8);
 }
 
+TEST(GlobalPlanner, AWaitPointReachedOnlyAcrossTheRegionIsNotUsed) {
+  // The wait point nearest the entry, (5, 1), lies in an alcove under the region walled off
+  // from the approach: reached only across the region (a junction's alcove of another arm).
+  // The robot waits at the farther one on its own side.
+  auto costs = free_costmap(200, 120, 0.05);  // 10 m x 6 m
+  test::add_box(costs, 3.4, 0.0, 3.6, 2.0);
+  core::Region region = make_region(4.0, 2.0, 6.0, 4.0, 0.4);
+  region.wait_points = {{5.0, 1.0}, {2.0, 5.0}};
+  const std::vector<RegionView> views{{&region, false}};
+  GlobalPlanner planner;
+  GlobalPlan plan;
+  PlanRequest request{{0.5, 3.0, 0.0}, {9.5, 3.0, 0.0}, &costs, nullptr, views};
+  ASSERT_EQ(planner.plan(request, plan), PlanStatus::ok);
+  ASSERT_EQ(plan.region_stops.size(), 1U);
+  const RegionStop& stop = plan.region_stops.front();
+  ASSERT_TRUE(stop.at_wait_point);
+  EXPECT_DOUBLE_EQ(stop.stop_pose.x, 2.0);
+  EXPECT_DOUBLE_EQ(stop.stop_pose.y, 5.0);
+
+  // Without the wall the alcove is reached from the approach: the nearer one is used.
+  auto open = free_costmap(200, 120, 0.05);
+  request.costs = &open;
+  ASSERT_EQ(planner.plan(request, plan), PlanStatus::ok);
+  ASSERT_EQ(plan.region_stops.size(), 1U);
+  EXPECT_DOUBLE_EQ(plan.region_stops.front().stop_pose.x, 5.0);
+}
+
 TEST(GlobalPlanner, WithoutWaitPointsTheRobotWaitsBesideItsPathNotInTheMouth) {
   // A 6 m wide hall before a corridor region: the stop target moves a body width off the
   // path's axis, so the robot coming out of the region along that axis finds it free.

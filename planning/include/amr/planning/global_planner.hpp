@@ -89,6 +89,10 @@ class GlobalPlanner {
   void side_wait_spot(const PlanRequest& request, const core::Region& region,
                       const GlobalPlan& plan, RegionStop& stop) const;
   void find_region_stops(const PlanRequest& request, GlobalPlan& out) const;
+  /// `spot` is reached from the path at or before the stop by a straight traversable line
+  /// that stays out of `region`'s inflation region.
+  bool reachable_beside(const PlanRequest& request, const core::Region& region,
+                        const GlobalPlan& plan, const RegionStop& stop, core::Vec2 spot) const;
 
   // Cost helpers (see GlobalPlannerParams). kBlocked marks a cell that cannot be entered.
   // Inline with a per-parameter-set table: the search asks up to three times per neighbour.
