@@ -417,6 +417,12 @@ void RobotNode::run_mission(core::Nanoseconds now, const core::Pose2& pose,
   if (d.request_replan) {
     have_plan_ = false;
     next_plan_try_ = now;
+    // The local half of the clear-costmap recovery: marks of a robot that passed through a
+    // door the lidar sees only at a slant never clear, and block the path for ever. Real
+    // obstacles are marked again by the next scan.
+    if (local_.layers.obstacle != nullptr) {
+      local_.layers.obstacle->request_clear();
+    }
   }
   if (!d.use_dwa) {
     state_ = waiting_state(now, d, pose);
