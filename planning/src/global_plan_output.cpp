@@ -242,8 +242,24 @@ void GlobalPlanner::find_region_stops(const PlanRequest& request, GlobalPlan& ou
       continue;
     }
     const core::Region& region = *view.region;
+    // A plan that starts in the region's inflation region and leaves it belongs to a robot
+    // on its way out (it re-planned just after its release): that stretch needs no ticket,
+    // and waiting inside would block the region. Starting in the margin and heading into the
+    // polygon is the way in, and keeps its stop.
+    std::size_t first = 0;
+    bool crosses_polygon = false;
+    while (first < poses.size() && region.in_inflation_region(poses[first].position())) {
+      crosses_polygon =
+          crosses_polygon || region.hull.signed_distance(poses[first].position()) <= 0.0;
+      ++first;
+    }
+    const bool starts_inside =
+        !poses.empty() && region.hull.signed_distance(poses.front().position()) <= 0.0;
+    if (first == poses.size() || (crosses_polygon && !starts_inside)) {
+      first = 0;
+    }
     std::size_t entry = poses.size();
-    for (std::size_t k = 0; k < poses.size(); ++k) {
+    for (std::size_t k = first; k < poses.size(); ++k) {
       if (region.in_inflation_region(poses[k].position())) {
         entry = k;
         break;

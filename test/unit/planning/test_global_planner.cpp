@@ -321,6 +321,30 @@ TEST(GlobalPlanner, RegionStopUsesTheNearestWaitPoint) {
   EXPECT_DOUBLE_EQ(plan.region_stops[0].stop_pose.y, 2.8);
 }
 
+TEST(GlobalPlanner, APlanLeavingTheRegionsMarginHasNoStop) {
+  // Just out of the region (x 4..6, margin 0.4) on its way to the left, the robot re-plans
+  // from inside the margin: no ticket for a region it is leaving. Turned back towards the
+  // region from the same spot, it stops as before.
+  auto costs = free_costmap(200, 60, 0.05);
+  const core::Region region = make_region(4.0, 0.0, 6.0, 3.0, 0.4);
+  const std::vector<RegionView> views{{&region, false}};
+  GlobalPlanner planner;
+  GlobalPlan plan;
+  PlanRequest leaving{{3.8, 1.5, 3.14159}, {0.5, 1.5, 3.14159}, &costs, nullptr, views};
+  ASSERT_EQ(planner.plan(leaving, plan), PlanStatus::ok);
+  EXPECT_TRUE(region.in_inflation_region(plan.poses.front().position()));
+  EXPECT_TRUE(plan.region_stops.empty());
+
+  // Released while its centre was still just inside: out, not a wait inside.
+  PlanRequest released{{4.05, 1.5, 3.14159}, {0.5, 1.5, 3.14159}, &costs, nullptr, views};
+  ASSERT_EQ(planner.plan(released, plan), PlanStatus::ok);
+  EXPECT_TRUE(plan.region_stops.empty());
+
+  PlanRequest entering{{3.8, 1.5, 0.0}, {9.5, 1.5, 0.0}, &costs, nullptr, views};
+  ASSERT_EQ(planner.plan(entering, plan), PlanStatus::ok);
+  EXPECT_EQ(plan.region_stops.size(), 1U);
+}
+
 TEST(GlobalPlanner, AWaitPointReachedOnlyAcrossTheRegionIsNotUsed) {
   // The wait point nearest the entry, (5, 1), lies in an alcove under the region walled off
   // from the approach: reached only across the region (a junction's alcove of another arm).
