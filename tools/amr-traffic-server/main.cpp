@@ -25,20 +25,24 @@ extern "C" void on_signal(int sig) {
 }
 
 constexpr const char* kUsage =
-    "usage: amr-traffic-server --config FILE\n"
+    "usage: amr-traffic-server --config FILE [--log-tickets]\n"
     "  Publishes map, masks and regions, relays poses, grants regions by ticket.\n"
+    "  --log-tickets: one stderr line per ticket and per timed grant, with the server's time.\n"
     "  SIGHUP or `amr ctl reload` republishes changed files.\n";
 
 }  // namespace
 
 int main(int argc, char** argv) {
   std::string config_path;
+  bool log_tickets = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--config" && i + 1 < argc) {
       config_path = argv[++i];
     } else if (a.rfind("--config=", 0) == 0) {
       config_path = a.substr(9);
+    } else if (a == "--log-tickets") {
+      log_tickets = true;
     } else if (a == "--help" || a == "-h") {
       std::cout << kUsage;
       return 0;
@@ -81,6 +85,7 @@ int main(int argc, char** argv) {
     }
     amr::core::SteadyClock clock;
     amr::tools::TrafficServerNode node(config, sources, **port, clock);
+    node.set_log_tickets(log_tickets);
     if (auto s = node.start(); !s) {
       std::cerr << "amr-traffic-server: " << s.error().message << "\n";
       return 1;

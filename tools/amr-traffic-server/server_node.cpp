@@ -12,6 +12,7 @@
 
 #include "amr/comm/wire_health.hpp"
 #include "amr/traffic/ticket_identity.hpp"
+#include "ticket_log.hpp"
 
 namespace amr::tools {
 namespace {
@@ -241,6 +242,10 @@ void TrafficServerNode::expire_pending_identities() {
 void TrafficServerNode::on_ticket(const traffic::Ticket& t) {
   watch(t.robot_id);
   const auto replies = arbiter_->handle(t);
+  if (log_tickets_) {
+    std::cerr << "amr-traffic-server: "
+              << ticket_log_line(core::to_seconds(clock_->now() - started_at_), t, replies) << "\n";
+  }
   for (const auto& r : replies) {
     if (r.status == traffic::ReplyStatus::denied) {
       std::cerr << "amr-traffic-server: denied " << traffic::to_string(t.action) << " of "
@@ -328,6 +333,10 @@ void TrafficServerNode::tick() {
   const auto ripe = arbiter_->tick();
   log_grace(grace);
   if (!ripe.empty()) {
+    if (log_tickets_) {
+      std::cerr << "amr-traffic-server: "
+                << tick_log_line(core::to_seconds(now - started_at_), ripe) << "\n";
+    }
     send(ripe);
     publish_region_state_if_changed();
   }

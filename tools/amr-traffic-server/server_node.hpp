@@ -53,6 +53,9 @@ class TrafficServerNode {
   const traffic::RegionArbiter& arbiter() const noexcept { return *arbiter_; }
   const traffic::FleetRelay& relay() const noexcept { return relay_; }
   std::uint64_t epoch() const noexcept { return epoch_; }
+  /// Logs every ticket, and every grant the arbiter's timer makes, to stderr with the time
+  /// since start (`--log-tickets`; off by default: a busy site sends many tickets).
+  void set_log_tickets(bool on) noexcept { log_tickets_ = on; }
 
  private:
   void post(std::function<void()> event);
@@ -93,6 +96,7 @@ class TrafficServerNode {
   core::Nanoseconds next_relay_{0};                ///< heartbeat due
   core::Nanoseconds next_capped_relay_{0};         ///< earliest event-driven relay under the cap
   bool relay_pending_ = false;                     ///< a pose waits for the capped relay
+  bool log_tickets_ = false;
   int wake_fd_ = -1;
   std::mutex events_mutex_;
   std::deque<std::function<void()>> events_;

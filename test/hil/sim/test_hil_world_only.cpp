@@ -22,6 +22,8 @@
 #include "amr/test_support/child_process.hpp"
 #include "amr/test_support/temp_dir.hpp"
 #include "amr/traffic/control_channel.hpp"
+#include "amr/traffic/traffic_config.hpp"
+#include "server_ticket_log.hpp"
 
 namespace amr {
 namespace {
@@ -108,7 +110,11 @@ TEST_P(HilWorldOnly, TwoAmrdProcessesRunTheScenarioOnVcanThroughTheTrafficServer
   ASSERT_EQ(commands.size(), 3U) << sim.output();
   ASSERT_NE(commands[0][0].find("amr-traffic-server"), std::string::npos);
 
-  Process server(commands[0], dir.path() / "server.log");
+  // Every ticket in the server's log with the server's time: when the two requests reached
+  // the arbiter decides what the region's order must be (below).
+  auto server_argv = commands[0];
+  server_argv.push_back("--log-tickets");
+  Process server(server_argv, dir.path() / "server.log");
   const std::string socket = (out / "launch" / "traffic.sock").string();
   ASSERT_TRUE(
       wait_until([&] { return traffic::control_request(socket, "status", 200ms).ok(); }, 60s))
@@ -156,9 +162,34 @@ TEST_P(HilWorldOnly, TwoAmrdProcessesRunTheScenarioOnVcanThroughTheTrafficServer
   for (const auto& [region, r] : m.at("regions").items()) {
     EXPECT_LE(r.at("max_occupancy").get<int>(), 1) << region;
   }
-  if (scenario_name == "narrow_path") {  // the paper's experiment 4: B passes first
-    EXPECT_EQ(m.at("regions").at("narrow").at("entries"), json::array({"amr_b", "amr_a"}))
-        << m.dump(2);
+  if (scenario_name == "narrow_path") {
+    // The paper's experiment 4: B (priority 2) passes first. That holds only if B's request
+    // reached the arbiter within the contention window after A's (or before it): a request
+    // alone for a free region is granted once the window has passed, whatever its priority.
+    // The window comes from the launch file the server read; both times from its ticket log.
+    const double window =
+        traffic::load_traffic_config(out / "launch" / "traffic.yaml").arbiter.contention_window_s;
+    const auto t_a = hil::first_request_s(server.output(), "narrow", "amr_a");
+    const auto t_b = hil::first_request_s(server.output(), "narrow", "amr_b");
+    ASSERT_TRUE(t_a && t_b) << "no reserve of narrow by both robots in the server's log\n"
+                            << logs();
+    const json entries = m.at("regions").at("narrow").at("entries");
+    const auto granted = hil::grant_order(server.output(), "narrow");
+    // Always: robots enter in the order they were granted, each once (no double grant).
+    EXPECT_EQ(entries, json(granted)) << m.dump(2) << logs();
+    // 10 ms below the window: the log's stamp is taken just after the arbiter's own.
+    const bool contended = *t_b - *t_a < window - 0.01;
+    std::printf(
+        "narrow_path: reserve of narrow at A %.3f s, B %.3f s (B - A = %.3f s, window %.2f s): "
+        "%s; grants %s\n",
+        *t_a, *t_b, *t_b - *t_a, window,
+        contended ? "contended, priority decides" : "not contended, first come",
+        json(granted).dump().c_str());
+    if (contended) {
+      EXPECT_EQ(entries, json::array({"amr_b", "amr_a"})) << m.dump(2) << logs();
+    } else {
+      EXPECT_EQ(entries.size(), 2U) << m.dump(2);
+    }
   }
   EXPECT_GT(fs::file_size(out / "final.png"), 1000U);
 
