@@ -64,4 +64,23 @@ inline std::vector<std::string> grant_order(const std::string& log, const std::s
   return out;
 }
 
+/// [s since the server started] of the first line saying `granted REGION to ROBOT`.
+inline std::optional<double> grant_time_s(const std::string& log, const std::string& region,
+                                          const std::string& robot) {
+  const std::string needle = "granted " + region + " to " + robot;
+  std::istringstream in(log);
+  for (std::string line; std::getline(in, line);) {
+    const auto t = line.find("ticket t=");
+    const auto p = line.find(needle);
+    if (t == std::string::npos || p == std::string::npos) {
+      continue;
+    }
+    const char end = p + needle.size() < line.size() ? line[p + needle.size()] : ';';
+    if (end == ';' || end == ' ') {
+      return std::strtod(line.c_str() + t + 9, nullptr);
+    }
+  }
+  return std::nullopt;
+}
+
 }  // namespace amr::hil
