@@ -109,13 +109,26 @@ Shell sh(const std::string& command) {
   return r;
 }
 
+/// iproute2's tc by path: busybox's sh (popen's /bin/sh in the VM) runs its own tc applet,
+/// which has no netem, in preference to PATH.
+std::string tc() {
+  for (const char* p : {"/usr/sbin/tc", "/sbin/tc", "/usr/bin/tc"}) {
+    std::error_code ec;
+    const auto target = fs::canonical(p, ec);
+    if (!ec && target.filename() != "busybox") {
+      return target.string();
+    }
+  }
+  return "tc";
+}
+
 std::size_t line_count(const Process& drive) {
   return drive_lines(drive.output()).size();
 }
 
 /// "Sent N pkt ... dropped D" of the netem qdisc on vcan0.
 std::pair<long, long> netem_counts() {
-  const auto r = sh("tc -s qdisc show dev vcan0");
+  const auto r = sh(tc() + " -s qdisc show dev vcan0");
   long bytes = -1, sent = -1, dropped = -1;
   const auto s = r.output.find("Sent ");
   if (s != std::string::npos) {
@@ -152,7 +165,7 @@ TEST(HilCanFrameLoss, FivePercentLossIsCountedStopsTheRobotAndRecoversOnRequest)
   ASSERT_FALSE(await(drive, {"-> stopping"}, at, 0ms)) << drive.output();
 
   // --- 5 % of all frames on vcan0 lost (SYNC, PDOs, heartbeats, both directions) ---------
-  const auto added = sh("tc qdisc add dev vcan0 root netem loss 5%");
+  const auto added = sh(tc() + " qdisc add dev vcan0 root netem loss 5%");
   ASSERT_EQ(added.status, 0) << added.output;
   const auto t_loss = std::chrono::steady_clock::now();
   const std::size_t loss_from = line_count(drive);
@@ -167,7 +180,7 @@ TEST(HilCanFrameLoss, FivePercentLossIsCountedStopsTheRobotAndRecoversOnRequest)
   EXPECT_GT(dropped, 0) << "netem dropped nothing: is vcan's echo on (AMR_HIL_VCAN_ECHO=1)?";
 
   // --- clean bus, but no recovery without a request; then one request --------------------
-  const auto removed = sh("tc qdisc del dev vcan0 root");
+  const auto removed = sh(tc() + " qdisc del dev vcan0 root");
   ASSERT_EQ(removed.status, 0) << removed.output;
   ::usleep(1500000);
   std::size_t probe = at;
