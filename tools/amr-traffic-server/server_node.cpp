@@ -335,7 +335,7 @@ void TrafficServerNode::tick() {
   if (!ripe.empty()) {
     if (log_tickets_) {
       std::cerr << "amr-traffic-server: "
-                << tick_log_line(core::to_seconds(now - started_at_), ripe) << "\n";
+                << event_log_line(core::to_seconds(now - started_at_), "tick", ripe) << "\n";
     }
     send(ripe);
     publish_region_state_if_changed();
@@ -468,6 +468,12 @@ std::string TrafficServerNode::control(const std::string& request) {
     auto replies = arbiter_->operator_release(arg);
     if (!replies) {
       return "error " + replies.error().message + "\n";
+    }
+    if (log_tickets_) {
+      std::cerr << "amr-traffic-server: "
+                << event_log_line(core::to_seconds(clock_->now() - started_at_),
+                                  "operator release " + arg, *replies)
+                << "\n";
     }
     send(*replies);
     publish_region_state_if_changed();

@@ -49,8 +49,9 @@ std::string ticket_log_line(double t_s, const traffic::Ticket& t,
          ": " + effects(replies);
 }
 
-std::string tick_log_line(double t_s, const std::vector<traffic::TicketReply>& replies) {
-  return stamp(t_s) + "tick: " + effects(replies);
+std::string event_log_line(double t_s, const std::string& what,
+                           const std::vector<traffic::TicketReply>& replies) {
+  return stamp(t_s) + what + ": " + effects(replies);
 }
 
 }  // namespace amr::tools

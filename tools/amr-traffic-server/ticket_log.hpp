@@ -15,8 +15,10 @@ namespace amr::tools {
 std::string ticket_log_line(double t_s, const traffic::Ticket& ticket,
                             const std::vector<traffic::TicketReply>& replies);
 
-/// A grant (or queue change) the arbiter's timer decided, without a ticket:
+/// What the arbiter decided without a ticket: on its timer ("tick") or for an operator
+/// ("operator release narrow"):
 ///   ticket t=12.845 tick: granted narrow to amr_b
-std::string tick_log_line(double t_s, const std::vector<traffic::TicketReply>& replies);
+std::string event_log_line(double t_s, const std::string& what,
+                           const std::vector<traffic::TicketReply>& replies);
 
 }  // namespace amr::tools
