@@ -92,6 +92,7 @@ WorldOnlyFleet::WorldOnlyFleet(FleetOptions options) : options_(std::move(option
         << "journal: " << (dir() / "arbiter.journal").string() << "\n";
   }
   if (fs::exists(out() / "launch" / "regions.yaml")) {
+    // Margins are in the file; 0.5 m (radius 0.3 + 0.2) only for a region without one.
     regions_ = config::load_regions_file(out() / "launch" / "regions.yaml", 0.5);
   }
   socket_ = (out() / "launch" / "traffic.sock").string();
