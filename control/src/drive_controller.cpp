@@ -61,8 +61,15 @@ void DriveController::apply(core::Nanoseconds now, firmware_if::CycleStatus stat
     if (!odometry_started_) {
       odometry_.reset({}, left.position_counts, right.position_counts);
       odometry_started_ = true;
-    } else {
-      odometry_.update(left.position_counts, right.position_counts, dt);
+      last_odometry_ = now;
+    } else if (status != firmware_if::CycleStatus::degraded) {
+      // Not on a cycle that missed a TPDO: that module's position is stale, so its wheel
+      // would read 0 now and the whole gap next cycle over one period (with 5 % CAN frame
+      // loss, 0.75 m/s for 0.3, and a false turn). The next complete cycle integrates the
+      // gap over the time it spans.
+      odometry_.update(left.position_counts, right.position_counts,
+                       core::to_seconds(now - last_odometry_));
+      last_odometry_ = now;
     }
   }
   tpdo_missing_cycles_ =

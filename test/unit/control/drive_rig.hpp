@@ -8,7 +8,7 @@ namespace amr::control::testing {
 /// The drive controller on the firmware_if lockstep bench: driver + two emulated modules on a
 /// VirtualCanBus, stepped on a simulated clock (deterministic, no threads).
 struct DriveRig {
-  DriveRig() : controller(*bench.driver, wheels(), control()) {}
+  explicit DriveRig(config::ControlConfig c = control()) : controller(*bench.driver, wheels(), c) {}
 
   static config::WheelsConfig wheels() { return {}; }
   static config::ControlConfig control() { return {}; }

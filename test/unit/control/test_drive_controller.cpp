@@ -53,6 +53,37 @@ TEST(DriveController, BootsDrivesAndIntegratesOdometry) {
   EXPECT_EQ(rig.controller.outputs().bus, firmware_if::CycleStatus::ok);
 }
 
+// 5 % of the frames the driver should hear are lost (the HIL fault campaign's CAN loss row
+// saw the odometry read 0.75 m/s at 0.3 there): the speed stays the true one on every cycle,
+// and the distance too. The miss limit is out of the way; the supervisor's stop is tested
+// in test_safety_supervisor and in the HIL row.
+TEST(DriveController, OdometryIgnoresCyclesThatMissedATpdo) {
+  config::ControlConfig c = DriveRig::control();
+  c.tpdo_miss_limit = 1000;
+  DriveRig rig(c);
+  drive_to_half_a_metre_per_second(rig);
+  rig.bench.driver_port->set_loss_rate(0.05);
+  const double x0 = rig.controller.outputs().odometry.pose.x;
+  const std::int32_t left0 = rig.bench.emulators[0]->snapshot().position_counts;
+  const std::int32_t right0 = rig.bench.emulators[1]->snapshot().position_counts;
+  int degraded = 0;
+  double worst_v = 0.0, worst_w = 0.0;
+  for (int i = 0; i < 400; ++i) {
+    rig.command(0.5, 0.0);
+    rig.cycle();
+    const auto out = rig.controller.outputs();
+    degraded += out.bus == firmware_if::CycleStatus::degraded ? 1 : 0;
+    worst_v = std::max(worst_v, std::abs(out.odometry.velocity.v - 0.5));
+    worst_w = std::max(worst_w, std::abs(out.odometry.velocity.w));
+  }
+  EXPECT_GT(degraded, 10) << "the loss did not bite";
+  EXPECT_LT(worst_v, 0.03) << "odometry speed off by " << worst_v << " m/s";
+  EXPECT_LT(worst_w, 0.05) << "odometry turn rate " << worst_w << " rad/s on a straight line";
+  // Up to one missed cycle's travel not yet integrated at the end.
+  EXPECT_NEAR(rig.controller.outputs().odometry.pose.x - x0, true_distance_m(rig, left0, right0),
+              0.5 * 0.01 * 4);
+}
+
 TEST(DriveController, StaleCommandStopsAtTheDecelerationLimitAndIsNotAFault) {
   DriveRig rig;
   drive_to_half_a_metre_per_second(rig);

@@ -85,6 +85,7 @@ class DriveController {
   firmware_if::CycleStatus begin_status_ = firmware_if::CycleStatus::not_booted;
   core::Nanoseconds cycle_start_{0};
   core::Nanoseconds last_cycle_{0};
+  core::Nanoseconds last_odometry_{0};  ///< the last cycle whose positions were integrated
   int tpdo_missing_cycles_ = 0;
   int recovery_cycles_left_ = 0;  // a recovery request stays pending while modules reset
   std::uint64_t cycles_ = 0;
