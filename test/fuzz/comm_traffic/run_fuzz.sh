@@ -20,7 +20,8 @@ fi
 bin="$out/fuzz_message_handlers"
 mapfile -t sources < <(ls "$src"/core/src/*.cpp "$src"/config/src/*.cpp "$src"/traffic/src/*.cpp)
 sources+=("$src/comm/src/converters.cpp" "$src/comm/src/topics.cpp" "$src/comm/src/wire_health.cpp"
-          "$src/tools/amr-traffic-server/server_node.cpp" "$out/gen/amr/msg/amr_msgs.cxx"
+          "$src/tools/amr-traffic-server/server_node.cpp" "$src/tools/amr-traffic-server/ticket_log.cpp"
+          "$out/gen/amr/msg/amr_msgs.cxx"
           "$src/test/fuzz/comm_traffic/fuzz_message_handlers.cpp")
 launcher=()
 command -v ccache >/dev/null && launcher=(ccache)

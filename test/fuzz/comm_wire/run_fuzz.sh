@@ -21,7 +21,8 @@ fi
 bin="$out/fuzz_raw_payloads"
 mapfile -t sources < <(ls "$src"/core/src/*.cpp "$src"/config/src/*.cpp "$src"/traffic/src/*.cpp \
                           "$src"/comm/src/*.cpp)
-sources+=("$src/tools/amr-traffic-server/server_node.cpp" "$out/gen/amr/msg/amr_msgs.cxx"
+sources+=("$src/tools/amr-traffic-server/server_node.cpp" "$src/tools/amr-traffic-server/ticket_log.cpp"
+          "$out/gen/amr/msg/amr_msgs.cxx"
           "$out/gen/amr/msg/amr_msgsPubSubTypes.cxx"
           "$src/test/fuzz/comm_wire/fuzz_raw_payloads.cpp")
 launcher=()
