@@ -489,6 +489,33 @@ Options parse(std::span<const std::string> argv) {
   return o;
 }
 
+/// The robots whose poses the server watches from its start (its restart grace waits for
+/// each): exactly the ones this run publishes. With amrd in the grant runs that is amrd and
+/// the observer; a listed robot that never reports would hold grants back for the whole grace.
+std::string watched_robots(const Options& o) {
+  if (!o.amrd_robot) {
+    return kTxRobot;
+  }
+  return std::string(kRxRobot) + ", " + (o.source == Source::grant ? kObserver : kTxRobot);
+}
+
+/// Waits until the server's restart grace is over (every watched robot reported, or the grace
+/// ran out), so that no measured update waits for it.
+void wait_until_granting(const fs::path& socket) {
+  const auto deadline = std::chrono::steady_clock::now() + 20s;
+  for (;;) {
+    auto status = traffic::control_request(socket, "status", 1000ms);
+    if (status && status->find("restart grace") == std::string::npos) {
+      return;
+    }
+    if (std::chrono::steady_clock::now() > deadline) {
+      throw std::runtime_error("the server was still in its restart grace after 20 s: " +
+                               (status ? *status : status.error().message));
+    }
+    std::this_thread::sleep_for(20ms);
+  }
+}
+
 int run_latency(std::span<const std::string> argv) {
   const Options o = parse(argv);
   start_watchdog(o.timeout_s);
@@ -500,8 +527,7 @@ int run_latency(std::span<const std::string> argv) {
   std::string config = "comm: {domain_id: " + std::to_string(o.domain) +
                        ", transport: local}\nrelay_rate_hz: " + std::to_string(o.relay_rate_hz) +
                        "\nrelay_max_rate_hz: " + std::to_string(o.relay_cap_hz) +
-                       "\ncontrol_socket: ctl.sock\nrobots: [" + kTxRobot +
-                       (o.amrd_robot ? std::string(", ") + kRxRobot : std::string()) + "]\n";
+                       "\ncontrol_socket: ctl.sock\nrobots: [" + watched_robots(o) + "]\n";
   if (o.amrd_robot) {
     // amrd starts from the static map: an empty one of the window's size.
     core::Grid<std::uint8_t> free_map(window_geometry());
@@ -549,6 +575,7 @@ int run_latency(std::span<const std::string> argv) {
       inline_rx = std::make_unique<Receiver>(o, comm);
       rx = inline_rx.get();
     }
+    wait_until_granting(socket);
     switch (o.source) {
       case Source::pose:
         m = measure_pose(o, comm, socket, *rx);
