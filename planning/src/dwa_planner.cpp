@@ -43,6 +43,8 @@ void DwaPlanner::reset() noexcept {
   w_sign_ = 0;
   flip_active_ = false;
   latched_ = false;
+  turn_to_.reset();
+  prefer_translation_cycles_ = 0;
 }
 
 AxisLimits DwaPlanner::linear_limits() const noexcept {
@@ -453,8 +455,11 @@ DwaResult DwaPlanner::compute(const DwaInput& input) {
 
   const int v_samples = latched_ ? 1 : p.vx_samples;
   double best = std::numeric_limits<double>::infinity();
+  double best_moving = std::numeric_limits<double>::infinity();
   Sample chosen{};
+  Sample chosen_moving{};
   CriticTerms terms;
+  CriticTerms moving_terms;
   for (int i = 0; i < v_samples; ++i) {
     const double v = latched_ ? result.v_window.nearest_zero()
                               : sample_at(result.v_window, v_samples, i, result.v_window.hi);
@@ -472,11 +477,34 @@ DwaResult DwaPlanner::compute(const DwaInput& input) {
         chosen = s;
         result.terms = terms;
       }
+      if (std::abs(s.v) >= p.trans_stopped_velocity && total < best_moving) {
+        best_moving = total;
+        chosen_moving = s;
+        moving_terms = terms;
+      }
     }
   }
   if (result.admissible == 0) {
+    turn_to_.reset();
     result.status = DwaStatus::no_admissible_trajectory;
     return result;
+  }
+  const bool can_move = best_moving < std::numeric_limits<double>::infinity();
+  if (!latched_ && !can_move && !turn_to_) {
+    turn_to_ = free_heading(input, align, goal);
+    turn_origin_ = input.pose.position();
+    turn_cycles_ = 0;
+  }
+  if (!latched_ && continue_turn(input, result)) {
+    return result;
+  }
+  if (prefer_translation_cycles_ > 0) {
+    --prefer_translation_cycles_;
+    if (can_move) {
+      best = best_moving;
+      chosen = chosen_moving;
+      result.terms = moving_terms;
+    }
   }
   result.status = DwaStatus::ok;
   result.score = best;

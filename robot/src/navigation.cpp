@@ -129,6 +129,27 @@ void RobotNode::refresh_static(core::Nanoseconds now) {
   (void)static_.costmap->update(now);
 }
 
+void RobotNode::keep_regions_on_route() {
+  // A grant is the right to pass through: while the next few metres of the route still lead
+  // into the region, stepping back out of its margin (a recovery back-up at the mouth) keeps
+  // it, or the region goes to the next robot and the one that stood at the mouth blocks it.
+  constexpr double kAheadM = 2.5;
+  const std::size_t n = plan_.poses.size();
+  for (const core::Region& r : regions_) {
+    double along = 0.0;
+    for (std::size_t i = plan_cursor_; i < n && along <= kAheadM; ++i) {
+      if (i > plan_cursor_) {
+        along += core::distance(plan_.poses[i - 1].position(), plan_.poses[i].position());
+      }
+      if (r.in_inflation_region(plan_.poses[i].position())) {
+        const std::lock_guard lock(client_mutex_);
+        client_->keep_for_route(r.id);
+        break;
+      }
+    }
+  }
+}
+
 bool RobotNode::rear_blocked(const core::Grid<std::uint8_t>& costs, const core::Pose2& pose) {
   // The centre line behind the robot over the back-up distance (plus a cell): backing up is
   // blind for the DWA, so the recovery step is cut short before the footprint meets anything.
@@ -313,6 +334,7 @@ void RobotNode::run_mission(core::Nanoseconds now, const core::Pose2& pose,
     }
   }
 
+  keep_regions_on_route();
   const planning::RegionEntryDecision decision = guard_.update(
       pose, [this](std::size_t i) { return i < region_views_.size() && region_views_[i].held; });
   for (const auto& id : std::exchange(pending_region_requests_, {})) {

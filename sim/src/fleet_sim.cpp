@@ -12,6 +12,7 @@
 #include "amr/robot/robot_node.hpp"
 #include "amr/sim/lockstep.hpp"
 #include "amr/sim/run_pictures.hpp"
+#include "amr/sim/run_trace.hpp"
 #include "amr/sim/sim_robot.hpp"
 
 namespace amr::sim {
@@ -267,6 +268,27 @@ core::Result<Metrics> run_fleet_sim(const Scenario& scenario, const World& world
         pictures.frame(sim_s(now), views);
       },
       milliseconds(7));
+  std::optional<RunTrace> trace;
+  if (options.trace) {
+    try {
+      trace.emplace(*options.trace, robots.size());
+    } catch (const std::runtime_error& e) {
+      return core::make_error(core::ErrorCode::io_error, e.what());
+    }
+    scheduler.add("trace", milliseconds(100), [&](core::Nanoseconds now) {
+      for (std::size_t i = 0; i < robots.size(); ++i) {
+        Robot& r = robots[i];
+        std::vector<std::string> may_enter;
+        for (const auto& reg : world.regions) {
+          if (r.node->region_client().may_enter(reg.id)) {
+            may_enter.push_back(reg.id);
+          }
+        }
+        trace->observe(sim_s(now), i, r.spec->id, r.node->status(), r.hardware->body.pose,
+                       may_enter);
+      }
+    });
+  }
   std::size_t next_snapshot = 0;
   std::vector<double> snapshot_times =
       options.pictures ? options.snapshot_times_s : std::vector<double>{};

@@ -1,6 +1,8 @@
 // amr sim: the fleet simulator on the real code paths (see sim/ and docs/simulator.md).
+#include <algorithm>
 #include <atomic>
 #include <csignal>
+#include <cstdlib>
 #include <fstream>
 #include <iostream>
 
@@ -20,6 +22,7 @@ namespace {
 constexpr const char* kUsage =
     "usage: amr sim --scenario FILE --out DIR [--comm inproc|dds] [--speed X]\n"
     "               [--params dwa.yaml] [--domain N] [--no-video] [--no-pictures] [--quiet]\n"
+    "               [--trace FILE] [--snapshots T1,T2,..]\n"
     "       amr sim --world-only --scenario FILE --out DIR [--can ROBOT=IF,...] [--domain N]\n"
     "               [--robot-overlay FILE] [--ready-timeout S] [--hold] [--no-video]\n"
     "               [--quiet]\n"
@@ -30,6 +33,9 @@ constexpr const char* kUsage =
     "  participants (local profile, domain --domain, default 77), paced at --speed x real time.\n"
     "  --params: a dwa.yaml that replaces every robot's dwa: section (tuning).\n"
     "  --no-pictures: metrics.json only (no final.png, no costmap pictures).\n"
+    "  --snapshots T1,T2,..: sim times of the costmap pictures (default 5,15,30).\n"
+    "  --trace FILE: a line per change of a robot's state, what it waits for, the regions\n"
+    "  it may enter or its newest problem (sim time, true pose): how a run got stuck.\n"
     "  --world-only: only the world; the robots are amrd processes and the traffic server an\n"
     "  amr-traffic-server process (real time, Fast DDS, local profile). Writes their files to\n"
     "  DIR/launch (commands.txt has the command lines) and prints the commands; emulates each\n"
@@ -206,14 +212,14 @@ int run_world_only(const tools::Args& args, const sim::Scenario& scenario, const
 int run_sim(std::span<const std::string> argv) {
   const tools::Args args(argv,
                          {"scenario", "out", "comm", "speed", "params", "domain", "can",
-                          "ready-timeout", "robot-overlay"},
+                          "ready-timeout", "robot-overlay", "trace", "snapshots"},
                          {"no-video", "no-pictures", "quiet", "world-only", "hold"});
   const bool world_only = args.flag("world-only");
   if (world_only) {
     if (args.flag("no-pictures")) {
       throw tools::UsageError("--no-pictures: not with --world-only");
     }
-    for (const char* opt : {"comm", "speed", "params"}) {
+    for (const char* opt : {"comm", "speed", "params", "trace", "snapshots"}) {
       if (args.get(opt)) {
         throw tools::UsageError(std::string("--") + opt +
                                 ": not with --world-only (the robots run in amrd, in real "
@@ -286,6 +292,24 @@ int run_sim(std::span<const std::string> argv) {
   }
   options.video = !args.flag("no-video") && !args.flag("no-pictures");
   options.pictures = !args.flag("no-pictures");
+  if (const auto p = args.get("trace")) {
+    options.trace = *p;
+  }
+  if (args.has("snapshots")) {
+    options.snapshot_times_s.clear();
+    for (const std::string& t : args.list_or("snapshots", {})) {
+      char* end = nullptr;
+      const double v = std::strtod(t.c_str(), &end);
+      if (end == t.c_str() || *end != '\0' || !(v >= 0.0)) {
+        throw tools::UsageError(
+            "--snapshots: expected sim times in s (>= 0) separated by "
+            "commas, got \"" +
+            t + "\"");
+      }
+      options.snapshot_times_s.push_back(v);
+    }
+    std::sort(options.snapshot_times_s.begin(), options.snapshot_times_s.end());
+  }
   if (!args.flag("quiet")) {
     options.progress = [](const std::string& line) { std::cerr << line << "\n"; };
   }

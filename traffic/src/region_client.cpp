@@ -1,6 +1,7 @@
 #include "amr/traffic/region_client.hpp"
 
 #include <algorithm>
+#include <utility>
 
 namespace amr::traffic {
 
@@ -94,7 +95,7 @@ std::vector<Ticket> RegionClient::update(core::Vec2 position, core::Nanoseconds 
     if (e.inside) {
       e.wanted = false;
     }
-    const bool needed = e.inside || e.wanted;
+    const bool needed = e.inside || e.wanted || std::exchange(e.on_route, false);
     const bool overdue = now - e.sent_at >= config_.retry_after;
     switch (e.state) {
       case GrantState::outside:
@@ -125,6 +126,14 @@ std::vector<Ticket> RegionClient::update(core::Vec2 position, core::Nanoseconds 
     }
   }
   return out;
+}
+
+void RegionClient::keep_for_route(std::string_view region_id) noexcept {
+  for (auto& e : entries_) {
+    if (e.region.id == region_id && e.state != GrantState::outside) {
+      e.on_route = true;
+    }
+  }
 }
 
 std::vector<Ticket> RegionClient::request(const std::string& region_id, core::Nanoseconds now) {

@@ -3,6 +3,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -79,6 +80,9 @@ struct DwaResult {
   std::size_t admissible = 0;  ///< trajectories that passed every check
   std::array<std::size_t, kRejectionCount> rejected{};  ///< by reason
   bool near_goal = false;  ///< rotate-to-goal phase (within xy_goal_tolerance)
+  /// Turning in place to a heading from which the robot can move (see DwaPlanner): no
+  /// trajectory with translation was admissible from the current heading.
+  bool turning_to_free_heading = false;
 
   std::size_t rejected_for(Rejection r) const noexcept {
     return rejected[static_cast<std::size_t>(r)];
@@ -103,6 +107,15 @@ std::string describe(const DwaResult& result);
 /// forward_prune_distance along the plan, or the last inside the window). Within xy_goal_tolerance
 /// of the final goal (latched until the goal changes) the robot brakes its translation and rotates
 /// to the goal yaw.
+///
+/// When only turns in place are admissible (the robot faces into something, typically at the
+/// mouth of a passage a little wider than itself, approached at an angle, where every arc from
+/// the current heading clips the corner), the plain critics keep it facing the plan and it
+/// never moves. Then the planner looks for the heading, within +-3 rad in 0.2 rad steps, from
+/// which the best trajectory with translation exists (simulated from rest, scored by the same
+/// critics), turns to it in place and commits to the turn; for 2 s after it, a trajectory with
+/// translation is preferred to a turn back. Like Nav2's rotation shim, but to a heading the
+/// trajectory checks found free, not only to the path's direction.
 ///
 /// compute() is part of the planning loop: after the first cycle on a costmap of a given size
 /// and resolution it allocates nothing and takes no lock. Not thread-safe: one per thread.
@@ -142,6 +155,12 @@ class DwaPlanner {
   bool score(const DwaInput& input, Sample s, bool near_goal, bool align, const core::Pose2& goal,
              DwaResult& result, double& total, CriticTerms& terms) const;
   double oscillation_term(Sample s) const noexcept;
+  /// The heading with the best admissible trajectory with translation from rest (see above).
+  std::optional<double> free_heading(const DwaInput& input, bool align,
+                                     const core::Pose2& goal) const;
+  /// Applies a committed turn to a free heading to `result`; false when there is none (any
+  /// more: reached, timed out, or the robot moved).
+  bool continue_turn(const DwaInput& input, DwaResult& result);
   void remember_motion(const core::Pose2& pose, Sample chosen) noexcept;
 
   config::DwaConfig params_;
@@ -167,6 +186,11 @@ class DwaPlanner {
   // Goal latch (dwa_local_planner's latch_xy_goal_tolerance).
   bool latched_ = false;
   core::Pose2 latched_goal_{};
+  // Turn to a free heading (see above).
+  std::optional<double> turn_to_;
+  core::Vec2 turn_origin_{};
+  int turn_cycles_ = 0;
+  int prefer_translation_cycles_ = 0;
 };
 
 }  // namespace amr::planning

@@ -238,6 +238,7 @@ class RobotNode {
   std::optional<core::Pose2> passing_place(const core::Grid<std::uint8_t>& costs,
                                            const core::Pose2& pose, const FleetView::Entry& other);
   bool rear_blocked(const core::Grid<std::uint8_t>& costs, const core::Pose2& pose);
+  void keep_regions_on_route();
   void command(core::Nanoseconds now, const core::Twist2& twist);
 
   RobotNodeOptions options_;

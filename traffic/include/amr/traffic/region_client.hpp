@@ -4,6 +4,7 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "amr/core/clock.hpp"
@@ -51,6 +52,12 @@ class RegionClient {
   /// has been inside, leaving releases as usual. Returns the reserve to send (none when the
   /// region is unknown or already requested / held).
   std::vector<Ticket> request(const std::string& region_id, core::Nanoseconds now);
+  /// The robot's route ahead enters this region: a grant or request it has is kept through the
+  /// next update() even if the centre has just left the inflation region, because leaving it
+  /// backwards (a recovery back-up, a step aside at the mouth) is not passing through. Holds
+  /// for one update only, so the navigation calls it every cycle its route still leads in;
+  /// a robot that has passed through no longer does, and leaving releases as usual.
+  void keep_for_route(std::string_view region_id) noexcept;
   /// Shutdown: releases every region held or asked for; returns the releases to send.
   std::vector<Ticket> release_all(core::Nanoseconds now);
   /// Feed every `/ticket_reply` (others' replies are ignored).
@@ -81,8 +88,9 @@ class RegionClient {
     std::uint64_t pending_seq = 0;  ///< seq of the last ticket sent for this region
     core::Nanoseconds sent_at{0};
     std::uint32_t place = 0;
-    bool inside = false;  ///< centre in the inflation region at the last update
-    bool wanted = false;  ///< requested from outside (request()); cleared once inside
+    bool inside = false;    ///< centre in the inflation region at the last update
+    bool wanted = false;    ///< requested from outside (request()); cleared once inside
+    bool on_route = false;  ///< keep_for_route() since the last update()
     /// When the current request began (first reserve since outside): re-sent reserves carry
     /// how long they have waited, so a restarted server rebuilds its queue in the old order.
     std::optional<core::Nanoseconds> asked_at = std::nullopt;
