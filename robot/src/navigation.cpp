@@ -130,10 +130,12 @@ void RobotNode::refresh_static(core::Nanoseconds now) {
 }
 
 void RobotNode::keep_regions_on_route() {
-  // A grant is the right to pass through: while the next few metres of the route still lead
+  // A grant is the right to pass through: while the next metres of the route still lead
   // into the region, stepping back out of its margin (a recovery back-up at the mouth) keeps
   // it, or the region goes to the next robot and the one that stood at the mouth blocks it.
-  constexpr double kAheadM = 2.5;
+  // A request or grant whose region the route no longer leads into is handed back
+  // (RegionClientConfig::off_route_release). 6 m covers a wait point's way back to the route.
+  constexpr double kAheadM = 6.0;
   const std::size_t n = plan_.poses.size();
   for (const core::Region& r : regions_) {
     double along = 0.0;

@@ -77,8 +77,8 @@ RobotNode::RobotNode(RobotNodeOptions options, firmware_if::WheelModuleDriver& d
           static_layers(global_layers(local_layers(options_.config.costmap, options_.layers))),
           map.grid.geometry(), false, options_.robot_id)),
       client_(std::make_unique<traffic::RegionClient>(
-          traffic::RegionClientConfig{options_.robot_id, options_.priority,
-                                      core::from_seconds(1.0)},
+          traffic::RegionClientConfig{options_.robot_id, options_.priority, core::from_seconds(1.0),
+                                      core::from_seconds(2.0)},
           std::vector<core::Region>{}, options_.session)),
       planner_(planner_params(options_.config)),
       dwa_(options_.config.dwa, padded_radius(options_.config)),

@@ -95,7 +95,16 @@ std::vector<Ticket> RegionClient::update(core::Vec2 position, core::Nanoseconds 
     if (e.inside) {
       e.wanted = false;
     }
-    const bool needed = e.inside || e.wanted || std::exchange(e.on_route, false);
+    const bool on_route = std::exchange(e.on_route, false);
+    if (!e.wanted || on_route || config_.off_route_release.count() <= 0) {
+      e.off_route_since.reset();
+    } else if (!e.off_route_since) {
+      e.off_route_since = now;
+    } else if (now - *e.off_route_since >= config_.off_route_release) {
+      e.wanted = false;
+      e.off_route_since.reset();
+    }
+    const bool needed = e.inside || e.wanted || on_route;
     const bool overdue = now - e.sent_at >= config_.retry_after;
     switch (e.state) {
       case GrantState::outside:

@@ -264,5 +264,27 @@ TEST(DwaPlanner, NoAllocationPerCycleAfterWarmUp) {
   EXPECT_EQ(test_support::allocations_on_this_thread(), before);
 }
 
+// At the mouth of a passage a little wider than the robot (0.9 m, footprint 0.35 m), reached
+// at an angle close to the corner, every arc from the current heading clips the corner and
+// the critics keep the robot facing the plan: before the turn to a free heading it stood there
+// turning a few degrees for minutes (fleet suite, corridor scenarios). It must get in.
+TEST(DwaPlanner, EntersANarrowPassageReachedAtAnAngleNextToItsCorner) {
+  constexpr double kPadded = 0.35;
+  auto costs = free_costmap(200, 160, 0.05);  // 10 m x 8 m: a wall block with a corridor
+  add_box(costs, 2.0, 0.0, 6.0, 3.55);
+  add_box(costs, 2.0, 4.45, 6.0, 8.0);
+  test::inflate(costs, kPadded, 0.55);
+  const core::Pose2 start{6.25, 3.80, 2.45};  // facing the corridor's far wall, by its corner
+  GlobalPlanner global;
+  GlobalPlan plan;
+  const PlanRequest request{start, {1.0, 4.0, core::kPi}, &costs, nullptr, {}};
+  ASSERT_EQ(global.plan(request, plan), PlanStatus::ok);
+  DwaPlanner planner(config::DwaConfig{}, kPadded);
+  const DriveLog log = drive(planner, costs, plan.poses, start, 600, true);
+  EXPECT_TRUE(log.reached) << describe(log.last) << " at " << log.pose.x << ", " << log.pose.y
+                           << ", " << log.pose.yaw;
+  EXPECT_GE(log.min_clearance_m, kPadded);
+}
+
 }  // namespace
 }  // namespace amr::planning

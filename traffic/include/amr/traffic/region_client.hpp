@@ -19,6 +19,13 @@ struct RegionClientConfig {
   std::int32_t priority = 0;
   /// [ns] an unanswered reserve or release is sent again (with a new seq) after this long.
   core::Nanoseconds retry_after{core::from_seconds(1.0)};
+  /// A request made from outside (request()) stands while the robot stays outside. With this
+  /// set, it stands only while keep_for_route() says the route leads in: once that has not
+  /// been said for this long, the request (or grant) is handed back. A robot whose new plan
+  /// goes around the region, that makes way elsewhere or whose mission ended would otherwise
+  /// hold it for ever, and every other robot would wait for it. 0 = off (clients that hold a
+  /// region from outside on purpose, like `amr latency`'s observer).
+  core::Nanoseconds off_route_release{0};
 };
 
 /// Where the robot stands with one region.
@@ -91,6 +98,8 @@ class RegionClient {
     bool inside = false;    ///< centre in the inflation region at the last update
     bool wanted = false;    ///< requested from outside (request()); cleared once inside
     bool on_route = false;  ///< keep_for_route() since the last update()
+    /// Since when the route has not led in (off_route_release), while wanted.
+    std::optional<core::Nanoseconds> off_route_since = std::nullopt;
     /// When the current request began (first reserve since outside): re-sent reserves carry
     /// how long they have waited, so a restarted server rebuilds its queue in the old order.
     std::optional<core::Nanoseconds> asked_at = std::nullopt;
