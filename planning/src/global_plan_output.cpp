@@ -183,7 +183,7 @@ void GlobalPlanner::side_wait_spot(const PlanRequest& request, const core::Regio
       for (const double side : {1.0, -1.0}) {
         const core::Vec2 spot =
             on_axis.position() + side * (params_.wait_offset_m + extra) * normal;
-        if (outside_regions(spot) && free_way(on_axis.position(), spot)) {
+        if (outside_regions(spot) && !taken(request, spot) && free_way(on_axis.position(), spot)) {
           const core::Vec2 entry = plan.poses[stop.entry_index].position();
           stop.stop_pose = {spot.x, spot.y, std::atan2(entry.y - spot.y, entry.x - spot.x)};
           stop.stop_index = k;
@@ -193,6 +193,15 @@ void GlobalPlanner::side_wait_spot(const PlanRequest& request, const core::Regio
       }
     }
   }
+}
+
+bool GlobalPlanner::taken(const PlanRequest& request, core::Vec2 spot) {
+  for (const Occupant& o : request.occupants) {
+    if (core::distance(o.position, spot) < o.clearance_m) {
+      return true;
+    }
+  }
+  return false;
 }
 
 bool GlobalPlanner::reachable_beside(const PlanRequest& request, const core::Region& region,
@@ -295,7 +304,8 @@ void GlobalPlanner::find_region_stops(const PlanRequest& request, GlobalPlan& ou
     const core::Vec2 entry_point = poses[entry].position();
     double best = std::numeric_limits<double>::infinity();
     for (const core::Vec2& w : region.wait_points) {
-      if (region.in_inflation_region(w) || !reachable_beside(request, region, out, stop, w)) {
+      if (region.in_inflation_region(w) || taken(request, w) ||
+          !reachable_beside(request, region, out, stop, w)) {
         continue;
       }
       const double d = core::distance(w, entry_point);

@@ -84,13 +84,74 @@ NodeState RobotNode::waiting_state(core::Nanoseconds now, const planning::NavDec
     const FleetView view = fleet_view_.read();
     for (std::size_t i = 0; i < view.count; ++i) {
       const FleetView::Entry& e = view.robots[i];
+      // The holder of a region never makes way for a robot queued for it: that robot makes
+      // way (make_way_for_holder), and both backing off would leave the mouth empty for ever.
       if (waiting_for_ == e.id.data() && e.speed_m_s < 0.05 &&
-          yields_to(options_.robot_id, waiting_for_)) {
+          yields_to(options_.robot_id, waiting_for_) && !queued_for_my_region(waiting_for_)) {
         yield_requested_ = true;
       }
     }
   }
   return waiting_for_.empty() ? NodeState::waiting_for_route : NodeState::waiting_for_robot;
+}
+
+bool RobotNode::queued_for_my_region(const std::string& other) const {
+  for (const traffic::RegionStatus& s : region_state_) {
+    if (s.holder == options_.robot_id &&
+        std::find(s.queue.begin(), s.queue.end(), other) != s.queue.end()) {
+      return true;
+    }
+  }
+  return false;
+}
+
+void RobotNode::make_way_for_holder(core::Nanoseconds now, const core::Pose2& pose,
+                                    std::string_view region_id) {
+  // Held back before a region whose holder has stopped close by, still outside it: this robot
+  // most likely stands where the holder has to pass (the mouth of an aisle or corridor, the
+  // way out of a wait point). The holder cannot go round it and will not make way for it
+  // (queued_for_my_region), so after a few seconds this robot steps aside, keeping its place
+  // in the queue, and comes back once the holder has moved on (yield_over).
+  std::string facing;
+  const core::Region* region = nullptr;
+  for (const core::Region& r : regions_) {
+    region = r.id == region_id ? &r : region;
+  }
+  std::string_view holder;
+  for (const traffic::RegionStatus& s : region_state_) {
+    if (s.region_id == region_id && !s.holder_lost) {
+      holder = s.holder;
+    }
+  }
+  if (region != nullptr && !holder.empty() && holder != options_.robot_id) {
+    const double own =
+        options_.config.costmap.robot_radius_m + options_.config.costmap.footprint_padding_m;
+    const double reach = options_.config.planning.recovery.blocked_lookahead_m + own + 0.5;
+    const FleetView view = fleet_view_.read();
+    for (std::size_t i = 0; i < view.count; ++i) {
+      const FleetView::Entry& e = view.robots[i];
+      if (holder == e.id.data() && e.speed_m_s < 0.05 &&
+          !region->in_inflation_region(e.pose.position()) &&
+          core::distance(pose.position(), e.pose.position()) <= reach + e.radius_m) {
+        facing.assign(e.id.data());
+      }
+    }
+  }
+  if (facing != holder_facing_) {
+    holder_facing_ = facing;
+    holder_facing_since_ = now;
+    return;
+  }
+  if (facing.empty() || now - holder_facing_since_ < core::from_seconds(3.0)) {
+    return;
+  }
+  holder_facing_since_ = now;  // no passing place now: look again in a few seconds
+  waiting_for_ = facing;
+  start_yield(now, pose);
+  if (yield_) {
+    yield_->keep_region.assign(region_id);
+    last_problem_ += " (the holder of region " + std::string(region_id) + ")";
+  }
 }
 
 bool RobotNode::yields_to(const std::string& me, const std::string& other) noexcept {

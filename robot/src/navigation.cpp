@@ -58,6 +58,15 @@ bool RobotNode::make_plan(const core::Pose2& from, const core::Pose2& goal) {
     request.lanes = &*lanes_;
   }
   request.regions = region_views_;
+  {
+    const FleetView view = fleet_view_.read();
+    const double own =
+        options_.config.costmap.robot_radius_m + options_.config.costmap.footprint_padding_m;
+    for (std::size_t i = 0; i < view.count; ++i) {
+      occupants_[i] = {view.robots[i].pose.position(), view.robots[i].radius_m + own};
+    }
+    request.occupants = {occupants_.data(), view.count};
+  }
   plan_on_static_ = false;
   planning::PlanStatus status = planner_.plan(request, plan_);
   if (status == planning::PlanStatus::no_path) {
@@ -137,6 +146,10 @@ void RobotNode::keep_regions_on_route() {
   // (RegionClientConfig::off_route_release). 6 m covers a wait point's way back to the route.
   constexpr double kAheadM = 6.0;
   const std::size_t n = plan_.poses.size();
+  if (yield_ && !yield_->keep_region.empty()) {
+    const std::lock_guard lock(client_mutex_);
+    client_->keep_for_route(yield_->keep_region);
+  }
   for (const core::Region& r : regions_) {
     double along = 0.0;
     for (std::size_t i = plan_cursor_; i < n && along <= kAheadM; ++i) {
@@ -360,6 +373,13 @@ void RobotNode::run_mission(core::Nanoseconds now, const core::Pose2& pose,
     return;
   }
   was_held_back_ = held_back;
+  if (held_back && !yield_) {
+    make_way_for_holder(now, pose, decision.region_id);
+    if (yield_) {
+      command(now, {});
+      return;
+    }
+  }
   // An uncertain estimate (docs/localization.md "Health"): the true position may be metres
   // from the estimate, so a region the robot does not hold is kept 3 sigma further away than
   // the stop point, and the robot drives at half speed until the estimate is good again.

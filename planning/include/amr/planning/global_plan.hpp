@@ -70,6 +70,12 @@ struct GlobalPlan {
   }
 };
 
+/// Another robot where it stands now: a wait spot closer than `clearance_m` to it is taken.
+struct Occupant {
+  core::Vec2 position{};
+  double clearance_m = 0.0;  ///< [m] its radius plus the planning robot's
+};
+
 /// One planning query. The grids are borrowed for the call only.
 struct PlanRequest {
   core::Pose2 start{};
@@ -77,6 +83,10 @@ struct PlanRequest {
   const core::Grid<std::uint8_t>* costs = nullptr;   ///< Nav2 cost values, required
   const core::Grid<std::uint16_t>* lanes = nullptr;  ///< lane mask, same geometry, optional
   std::span<const RegionView> regions{};
+  /// Other robots: wait points and side spots they stand on are not chosen (a plan on the
+  /// static map, which shows no robots, would send the robot to one and it would stop short
+  /// of it, in the region's mouth).
+  std::span<const Occupant> occupants{};
 };
 
 }  // namespace amr::planning

@@ -91,6 +91,7 @@ class GlobalPlanner {
   void find_region_stops(const PlanRequest& request, GlobalPlan& out) const;
   /// `spot` is reached from the path at or before the stop by a straight traversable line
   /// that stays out of `region`'s inflation region.
+  static bool taken(const PlanRequest& request, core::Vec2 spot);
   bool reachable_beside(const PlanRequest& request, const core::Region& region,
                         const GlobalPlan& plan, const RegionStop& stop, core::Vec2 spot) const;
 

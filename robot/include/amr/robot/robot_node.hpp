@@ -239,6 +239,9 @@ class RobotNode {
                                            const core::Pose2& pose, const FleetView::Entry& other);
   bool rear_blocked(const core::Grid<std::uint8_t>& costs, const core::Pose2& pose);
   void keep_regions_on_route();
+  void make_way_for_holder(core::Nanoseconds now, const core::Pose2& pose,
+                           std::string_view region_id);
+  bool queued_for_my_region(const std::string& other) const;
   void command(core::Nanoseconds now, const core::Twist2& twist);
 
   RobotNodeOptions options_;
@@ -318,14 +321,19 @@ class RobotNode {
     core::Pose2 other_pose{};  ///< where it stood when this robot started to make way
     core::Nanoseconds since{0};
     bool arrived = false;
+    /// Making way for the holder of the region this robot waits for: its request is kept.
+    std::string keep_region;
   };
   std::optional<Yield> yield_;
+  std::array<planning::Occupant, FleetView::kMax> occupants_{};  ///< make_plan(): the fleet
   bool yield_requested_ = false;
   std::optional<core::Pose2> idle_home_;  ///< idle, making way: where it stood
   MissionStep idle_step_;                 ///< idle, making way: the go-to back to idle_home_
   std::string idle_facing_;               ///< idle: the robot that stopped near this one
   std::unordered_map<std::string, core::Nanoseconds> last_moved_;  ///< note_fleet_motion()
   core::Nanoseconds idle_facing_since_{0};
+  std::string holder_facing_;  ///< held back: the stopped holder of that region near this robot
+  core::Nanoseconds holder_facing_since_{0};
   std::vector<std::uint8_t> yield_seen_;  ///< passing-place search scratch
   std::vector<std::uint32_t> yield_queue_;
   core::Nanoseconds last_pose_publish_{std::numeric_limits<std::int64_t>::min()};
