@@ -26,6 +26,9 @@ void RunTrace::observe(double t_s, std::size_t i, const std::string& id,
     key << (k ? " " : "") << may_enter[k];
   }
   key << "]";
+  if (st.local_planner != "ok") {
+    key << " dwa: " << st.local_planner;
+  }
   if (!st.last_problem.empty()) {
     key << " | " << st.last_problem;
   }
