@@ -321,6 +321,38 @@ TEST(GlobalPlanner, RegionStopUsesTheNearestWaitPoint) {
   EXPECT_DOUBLE_EQ(plan.region_stops[0].stop_pose.y, 2.8);
 }
 
+// A wait point another robot stands on is not chosen: the next one is, and with every one
+// taken the robot waits beside its path (a plan on the static map, which shows no robots, sent
+// the robot to an occupied wait point and it stopped short of it, in the region's mouth).
+TEST(GlobalPlanner, AWaitPointAnotherRobotStandsOnIsNotChosen) {
+  auto costs = free_costmap(200, 60, 0.05);
+  core::Region region = make_region(4.0, 0.0, 6.0, 3.0, 0.4);
+  region.wait_points = {{1.0, 2.5}, {3.0, 2.8}, {8.0, 2.8}};
+  const std::vector<RegionView> views{{&region, false}};
+  GlobalPlannerParams params;
+  params.wait_offset_m = 0.7;
+  GlobalPlanner planner(params);
+  GlobalPlan plan;
+  PlanRequest request{{0.5, 1.0, 0.0}, {9.5, 1.0, 0.0}, &costs, nullptr, views};
+  const std::vector<Occupant> one{{{3.1, 2.7}, 0.65}};
+  request.occupants = one;
+  ASSERT_EQ(planner.plan(request, plan), PlanStatus::ok);
+  ASSERT_EQ(plan.region_stops.size(), 1U);
+  EXPECT_TRUE(plan.region_stops[0].at_wait_point);
+  EXPECT_DOUBLE_EQ(plan.region_stops[0].stop_pose.x, 1.0);
+  EXPECT_DOUBLE_EQ(plan.region_stops[0].stop_pose.y, 2.5);
+
+  const std::vector<Occupant> both{{{3.1, 2.7}, 0.65}, {{1.0, 2.4}, 0.65}};
+  request.occupants = both;
+  ASSERT_EQ(planner.plan(request, plan), PlanStatus::ok);
+  ASSERT_EQ(plan.region_stops.size(), 1U);
+  const core::Vec2 spot = plan.region_stops[0].stop_pose.position();
+  for (const Occupant& o : both) {
+    EXPECT_GE(core::distance(spot, o.position), o.clearance_m);
+  }
+  EXPECT_FALSE(region.in_inflation_region(spot));
+}
+
 TEST(GlobalPlanner, APlanLeavingTheRegionsMarginHasNoStop) {
   // Just out of the region (x 4..6, margin 0.4) on its way to the left, the robot re-plans
   // from inside the margin: no ticket for a region it is leaving. Turned back towards the
