@@ -96,7 +96,46 @@ core::Status check_loads(const std::filesystem::path& file, Load load) {
   return {};
 }
 
+// The comm section a process's YAML gets: the domain, the profile, and for "network" its
+// addresses as a list.
+void write_comm(YAML::Node node, int domain_id, const config::CommConfig& comm) {
+  node["domain_id"] = domain_id;
+  node["transport"] = comm.transport;
+  if (!comm.interfaces.empty()) {
+    YAML::Node list(YAML::NodeType::Sequence);
+    for (const std::string& i : comm.interfaces) {
+      list.push_back(i);
+    }
+    list.SetStyle(YAML::EmitterStyle::Flow);
+    node["interfaces"] = list;
+  }
+}
+
 }  // namespace
+
+core::Result<config::CommConfig> launch_comm(const LaunchOptions& options, bool server) {
+  config::CommConfig c;
+  c.domain_id = options.domain_id;
+  c.transport = options.transport;
+  if (options.transport == "local") {
+    if (!options.interfaces.empty() || !options.server_interfaces.empty()) {
+      return core::Error{core::ErrorCode::invalid_argument,
+                         "transport local: interfaces are for transport network only"};
+    }
+    return c;
+  }
+  if (options.transport != "network") {
+    return core::Error{core::ErrorCode::invalid_argument,
+                       "transport: expected local or network, got \"" + options.transport + "\""};
+  }
+  if (options.interfaces.empty()) {
+    return core::Error{core::ErrorCode::invalid_argument,
+                       "transport network: expected the robots' IPv4 addresses (interfaces)"};
+  }
+  c.interfaces =
+      server && !options.server_interfaces.empty() ? options.server_interfaces : options.interfaces;
+  return c;
+}
 
 core::Result<std::map<std::string, std::string>> parse_can_map(const std::string& text,
                                                                const Scenario& scenario) {
@@ -144,6 +183,11 @@ core::Result<Launch> write_launch_files(const Scenario& scenario, const LaunchOp
     return io_error(options.dir, "cannot create: " + ec.message());
   }
   const std::filesystem::path dir = std::filesystem::absolute(options.dir);
+  const auto server_comm = launch_comm(options, true);
+  const auto robot_comm = launch_comm(options, false);
+  if (!server_comm || !robot_comm) {
+    return server_comm ? robot_comm.error() : server_comm.error();
+  }
   Launch launch;
   YAML::Node overlay;
   if (!options.robot_overlay.empty()) {
@@ -159,8 +203,7 @@ core::Result<Launch> write_launch_files(const Scenario& scenario, const LaunchOp
 
   // The traffic server: the scenario's files, the relay event-driven as on a real site.
   YAML::Node traffic;
-  traffic["comm"]["domain_id"] = options.domain_id;
-  traffic["comm"]["transport"] = "local";
+  write_comm(traffic["comm"], options.domain_id, *server_comm);
   traffic["map"] = std::filesystem::absolute(scenario.map).string();
   if (scenario.prohibition_mask) {
     traffic["prohibition_mask"] = std::filesystem::absolute(*scenario.prohibition_mask).string();
@@ -227,8 +270,7 @@ core::Result<Launch> write_launch_files(const Scenario& scenario, const LaunchOp
       merge_over(cfg, overlay);
     }
     cfg["can"]["interface"] = can->second;
-    cfg["comm"]["domain_id"] = options.domain_id;
-    cfg["comm"]["transport"] = "local";
+    write_comm(cfg["comm"], options.domain_id, *robot_comm);
     YAML::Node layers(YAML::NodeType::Sequence);
     for (const std::string& l : scenario.layers) {
       layers.push_back(l);

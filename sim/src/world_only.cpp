@@ -124,6 +124,13 @@ core::Result<Metrics> run_world_only(const Scenario& scenario, const World& worl
   lo.domain_id = options.domain_id;
   lo.can = options.can;
   lo.robot_overlay = options.robot_overlay;
+  lo.transport = options.transport;
+  lo.interfaces = options.interfaces;
+  lo.server_interfaces = options.server_interfaces;
+  auto sim_comm = launch_comm(lo, false);
+  if (!sim_comm) {
+    return sim_comm.error();
+  }
   auto launch = write_launch_files(scenario, lo);
   if (!launch) {
     return launch.error();
@@ -187,10 +194,7 @@ core::Result<Metrics> run_world_only(const Scenario& scenario, const World& worl
     }
   } physics_join{physics_stop, physics};
 
-  config::CommConfig comm;
-  comm.domain_id = options.domain_id;
-  comm.transport = "local";
-  auto port = comm::make_dds_operator_port(comm, "amr_sim_world");
+  auto port = comm::make_dds_operator_port(*sim_comm, "amr_sim_world");
   if (!port) {
     return core::make_error(port.error().code, "DDS: " + port.error().message);
   }
@@ -273,13 +277,23 @@ core::Result<Metrics> run_world_only(const Scenario& scenario, const World& worl
     std::this_thread::sleep_for(100ms);
   }
 
+  std::ofstream trace;
+  if (!options.truth_trace.empty()) {
+    trace.open(options.truth_trace);
+    if (!trace) {
+      return core::make_error(core::ErrorCode::io_error,
+                              options.truth_trace.string() + ": cannot write the truth trace");
+    }
+    trace.setf(std::ios::fixed);
+    trace.precision(4);
+  }
   MetricsRecorder recorder(metrics_inputs(scenario.name, world));
   RunPictures pictures(world, options.out_dir, options.video && options.pictures);
 
   const SteadyTime t0 = std::chrono::steady_clock::now();
   SteadyTime last = t0;
   SteadyTime next = t0;
-  double next_scan_s = 0.0, next_frame_s = 0.0, next_progress_s = 0.0;
+  double next_scan_s = 0.0, next_frame_s = 0.0, next_progress_s = 0.0, next_flush_s = 0.5;
   bool time_limit_hit = false;
   std::vector<RobotSample> samples(robots.size());
   while (true) {
@@ -333,6 +347,18 @@ core::Result<Metrics> run_world_only(const Scenario& scenario, const World& worl
       all_done = all_done && r.sequencer->done();
     }
     recorder.record(t, dt, samples);
+    if (trace.is_open()) {
+      const auto mono_ns =
+          std::chrono::duration_cast<std::chrono::nanoseconds>(now.time_since_epoch()).count();
+      for (const RobotSample& s : samples) {
+        trace << mono_ns << ' ' << s.id << ' ' << s.pose.x << ' ' << s.pose.y << ' ' << s.pose.yaw
+              << ' ' << s.speed_m_s << '\n';
+      }
+      if (t >= next_flush_s) {
+        next_flush_s += 0.5;
+        trace.flush();
+      }
+    }
     pictures.record(t, samples);
     if (t >= next_scan_s) {
       next_scan_s += 0.1;
@@ -386,6 +412,9 @@ core::Result<Metrics> run_world_only(const Scenario& scenario, const World& worl
     }
   }
 
+  if (trace.is_open()) {
+    trace.close();
+  }
   const Metrics metrics = recorder.finish(
       seconds_between(wall_start, std::chrono::steady_clock::now()), time_limit_hit);
   std::ofstream(options.out_dir / "metrics.json") << to_json(metrics) << "\n";

@@ -22,7 +22,8 @@ constexpr const char* kUsage =
     "               [--params dwa.yaml] [--domain N] [--no-video] [--no-pictures] [--quiet]\n"
     "       amr sim --world-only --scenario FILE --out DIR [--can ROBOT=IF,...] [--domain N]\n"
     "               [--robot-overlay FILE] [--ready-timeout S] [--hold] [--no-video]\n"
-    "               [--quiet]\n"
+    "               [--transport local|network --interfaces IP,... [--server-interfaces IP,...]]\n"
+    "               [--truth-trace FILE] [--quiet]\n"
     "  Runs a scenario: the traffic server and every robot (RobotNode: control loop and CAN\n"
     "  driver against emulated wheel modules, AMCL on simulated lidar, layered costmaps, A*,\n"
     "  DWA, region tickets). Writes DIR/metrics.json, final.png, costmap_<robot>_<t>.png and\n"
@@ -37,7 +38,13 @@ constexpr const char* kUsage =
     "  publishes its lidar on /<robot>/scan, sends its plan as goals and writes the same\n"
     "  outputs. --robot-overlay: a partial robot.yaml merged over each robot's config.\n"
     "  --hold: after the run keep modules and lidar up until SIGINT/SIGTERM, so the\n"
-    "  robots can be stopped cleanly first. Needs vcan: scripts/hil-vm provides it.\n";
+    "  robots can be stopped cleanly first. Needs vcan: scripts/hil-vm provides it.\n"
+    "  --transport: the DDS profile of the simulator and of every launch file (default local:\n"
+    "  shared memory + UDP on 127.0.0.1); network: UDPv4 on --interfaces (the simulator's and\n"
+    "  the robots' IPv4 addresses) and, for the server, --server-interfaces (default: the same),\n"
+    "  e.g. a server in a network namespace of its own behind a veth pair.\n"
+    "  --truth-trace: every true pose (10 ms steps) as \"<steady_ns> <robot> <x> <y> <yaw> "
+    "<v>\".\n";
 
 std::atomic<bool> g_stop{false};
 void on_stop_signal(int) {
@@ -173,6 +180,17 @@ int run_world_only(const tools::Args& args, const sim::Scenario& scenario, const
   o.can = std::move(*can);
   o.ready_timeout_s = ready_timeout;
   o.robot_overlay = args.get_or("robot-overlay", "");
+  o.transport = args.get_or("transport", "local");
+  o.interfaces = args.list_or("interfaces", {});
+  o.server_interfaces = args.list_or("server-interfaces", {});
+  o.truth_trace = args.get_or("truth-trace", "");
+  sim::LaunchOptions check;
+  check.transport = o.transport;
+  check.interfaces = o.interfaces;
+  check.server_interfaces = o.server_interfaces;
+  if (auto c = sim::launch_comm(check, true); !c) {
+    throw tools::UsageError("--transport: " + c.error().message);
+  }
   o.video = !args.flag("no-video");
   o.hold = args.flag("hold");
   o.stop = &g_stop;
@@ -204,10 +222,11 @@ int run_world_only(const tools::Args& args, const sim::Scenario& scenario, const
 }
 
 int run_sim(std::span<const std::string> argv) {
-  const tools::Args args(argv,
-                         {"scenario", "out", "comm", "speed", "params", "domain", "can",
-                          "ready-timeout", "robot-overlay"},
-                         {"no-video", "no-pictures", "quiet", "world-only", "hold"});
+  const tools::Args args(
+      argv,
+      {"scenario", "out", "comm", "speed", "params", "domain", "can", "ready-timeout",
+       "robot-overlay", "transport", "interfaces", "server-interfaces", "truth-trace"},
+      {"no-video", "no-pictures", "quiet", "world-only", "hold"});
   const bool world_only = args.flag("world-only");
   if (world_only) {
     if (args.flag("no-pictures")) {
@@ -221,7 +240,8 @@ int run_sim(std::span<const std::string> argv) {
       }
     }
   } else {
-    for (const char* opt : {"can", "ready-timeout", "robot-overlay"}) {
+    for (const char* opt : {"can", "ready-timeout", "robot-overlay", "transport", "interfaces",
+                            "server-interfaces", "truth-trace"}) {
       if (args.get(opt)) {
         throw tools::UsageError(std::string("--") + opt + ": only with --world-only");
       }

@@ -9,7 +9,9 @@
 # host's clock, a loaded host once made these runs lose TPDOs and modules and fail; now load
 # only makes them take longer on the wall clock (hence the long timeouts).
 # The fault campaign (test_hil_faults, label `faults`, docs/reliability.md) runs the same
-# fleet and kills or disturbs its processes.
+# fleet and kills or disturbs its processes; test_hil_network_faults puts the server in a
+# network namespace of its own behind a veth pair (network profile) and disturbs that link
+# with netem.
 if(AMR_SANITIZER STREQUAL "asan" OR AMR_SANITIZER STREQUAL "tsan")
   return()
 endif()
@@ -27,7 +29,8 @@ add_dependencies(amr_hil_world_only_fleet amr amrd amr-traffic-server)
 
 add_executable(test_hil_world_only test_hil_world_only.cpp)
 add_executable(test_hil_faults test_hil_faults.cpp)
-foreach(t test_hil_world_only test_hil_faults)
+add_executable(test_hil_network_faults test_hil_network_faults.cpp)
+foreach(t test_hil_world_only test_hil_faults test_hil_network_faults)
   set_target_properties(${t} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
   target_link_libraries(${t} PRIVATE amr_hil_world_only_fleet amr_hal amr_traffic
                         amr_firmware_if amr_warnings GTest::gtest GTest::gtest_main)
@@ -58,4 +61,12 @@ foreach(f ServerKilledWhileARegionIsHeldRestartsFromItsJournal
                    --bins "amr amrd amr-traffic-server" $<TARGET_FILE:test_hil_faults>)
   set_tests_properties(hil_faults_${f} PROPERTIES LABELS "hil;faults" TIMEOUT 1800
     RUN_SERIAL TRUE ENVIRONMENT "${hil_env};GTEST_FILTER=HilFaults.${f}")
+endforeach()
+# The network rows: the server behind a veth with netem (the guest's veth, sch_netem, ip, tc).
+foreach(f LossAndDelayBetweenRobotsAndServer PartitionWhileARegionIsHeldAndAnotherRobotWaits)
+  add_test(NAME hil_faults_network_${f}
+           COMMAND ${CMAKE_SOURCE_DIR}/scripts/hil-vm --build-dir ${CMAKE_BINARY_DIR}
+                   --bins "amr amrd amr-traffic-server" $<TARGET_FILE:test_hil_network_faults>)
+  set_tests_properties(hil_faults_network_${f} PROPERTIES LABELS "hil;faults" TIMEOUT 1800
+    RUN_SERIAL TRUE ENVIRONMENT "${hil_env};GTEST_FILTER=HilNetworkFaults.${f}")
 endforeach()

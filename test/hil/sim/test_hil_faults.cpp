@@ -13,6 +13,7 @@
 #include "amr/firmware_if/canopen.hpp"
 #include "amr/firmware_if/cia402.hpp"
 #include "amr/hal/socket_can_bus.hpp"
+#include "fault_checks.hpp"
 #include "server_ticket_log.hpp"
 #include "world_only_fleet.hpp"
 
@@ -23,54 +24,8 @@ using namespace std::chrono_literals;
 using nlohmann::json;
 using Clock = std::chrono::steady_clock;
 
-// As the real-time scenario tests (test_hil_world_only.cpp), but the modules' heartbeat
-// consumer at 3 periods of the master's heartbeat: the limit the amrd fault checks.
-constexpr int kHeartbeatMs = 250;
-constexpr const char* kOverlay =
-    "control: {rate_hz: 50, tpdo_miss_limit: 50, lock_memory: false}\n"
-    "can: {heartbeat_producer_ms: 250, heartbeat_consumer_ms: 750}\n"
-    "amcl: {min_particles: 100, max_particles: 500}\n";
-
-int count(const std::string& text, const std::string& needle) {
-  int n = 0;
-  for (auto p = text.find(needle); p != std::string::npos; p = text.find(needle, p + 1)) {
-    ++n;
-  }
-  return n;
-}
-
-/// Waits until some robot holds `region` and its pose (as the server has it) is inside the
-/// polygon; returns its id ("" on timeout).
-std::string wait_for_holder_inside(WorldOnlyFleet& f, const std::string& region,
-                                   std::chrono::seconds timeout) {
-  std::string who;
-  const core::Region* r = f.region(region);
-  if (r == nullptr) {
-    return who;
-  }
-  (void)wait_until(
-      [&] {
-        const auto h = f.holder(region);
-        if (!h || h->empty()) {
-          return false;
-        }
-        const auto s = f.robot_status(*h);
-        if (s && r->contains(s->position)) {
-          who = *h;
-          return true;
-        }
-        return false;
-      },
-      timeout);
-  return who;
-}
-
-std::string other_robot(const WorldOnlyFleet& f, const std::string& id) {
-  return f.robot_ids().at(0) == id ? f.robot_ids().at(1) : f.robot_ids().at(0);
-}
-
 TEST(HilFaults, ServerKilledWhileARegionIsHeldRestartsFromItsJournal) {
-  FleetOptions o{"narrow_path", 151, kOverlay, true};
+  FleetOptions o{"narrow_path", 151, kFaultOverlay, true, false, ""};
   WorldOnlyFleet f(o);
   ASSERT_TRUE(f.start());
   const std::string holder = wait_for_holder_inside(f, "narrow", 240s);
@@ -191,7 +146,7 @@ std::optional<std::uint32_t> sdo_read(hal::SocketCanBus& bus, std::uint8_t node,
 }
 
 TEST(HilFaults, AmrdKilledInsideARegionStopsItsWheelsAndTheRegionStaysBlocked) {
-  FleetOptions o{"narrow_path", 152, kOverlay, false};
+  FleetOptions o{"narrow_path", 152, kFaultOverlay, false, false, ""};
   WorldOnlyFleet f(o);
   ASSERT_TRUE(f.start());
   BusWatch bus0("vcan0"), bus1("vcan1");

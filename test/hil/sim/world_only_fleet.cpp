@@ -40,7 +40,57 @@ std::vector<std::vector<std::string>> command_lines(const fs::path& file) {
   return out;
 }
 
+/// iproute2's binary `name` (ip, tc): busybox has applets of both without netns or netem,
+/// and scripts/hil-vm packs the real ones under their host paths.
+std::string iproute2(const std::string& name) {
+  for (const char* dir : {"/usr/sbin/", "/usr/bin/", "/sbin/", "/bin/"}) {
+    std::error_code ec;
+    const fs::path p = fs::canonical(fs::path(dir) / name, ec);
+    if (!ec && p.filename() != "busybox") {
+      return p.string();
+    }
+  }
+  return name;
+}
+
+std::vector<std::string> in_server_netns(std::vector<std::string> argv) {
+  argv.insert(argv.begin(), {iproute2("ip"), "netns", "exec", kServerNetns});
+  return argv;
+}
+
+/// The robots' end and the server's end of the veth: tc's argv for `args` on each.
+std::vector<std::vector<std::string>> tc_on_both_ends(const std::vector<std::string>& args,
+                                                      bool with_dev_after_first = true) {
+  std::vector<std::vector<std::string>> out;
+  for (const char* dev : {kRobotVeth, kServerVeth}) {
+    std::vector<std::string> argv{iproute2("tc")};
+    for (std::size_t i = 0; i < args.size(); ++i) {
+      argv.push_back(args[i]);
+      if (i == 1 && with_dev_after_first) {  // "qdisc replace" -> "qdisc replace dev X"
+        argv.push_back("dev");
+        argv.push_back(dev);
+      }
+    }
+    out.push_back(dev == std::string(kServerVeth) ? in_server_netns(std::move(argv))
+                                                  : std::move(argv));
+  }
+  return out;
+}
+
 }  // namespace
+
+std::pair<int, std::string> run_command(const std::vector<std::string>& argv, const fs::path& log) {
+  Process p(argv, log);
+  if (!p.started()) {
+    return {-1, "cannot start " + argv.front()};
+  }
+  const int rc = p.wait_for(30s);
+  std::string line;
+  for (const auto& a : argv) {
+    line += (line.empty() ? "" : " ") + a;
+  }
+  return {rc, line + ": " + p.output()};
+}
 
 bool wait_until(const std::function<bool()>& pred, std::chrono::milliseconds timeout) {
   const auto until = std::chrono::steady_clock::now() + timeout;
@@ -59,6 +109,50 @@ double seconds_since(std::chrono::steady_clock::time_point t) {
 
 WorldOnlyFleet::WorldOnlyFleet(FleetOptions options) : options_(std::move(options)) {}
 
+WorldOnlyFleet::~WorldOnlyFleet() {
+  // Processes first (their destructors kill what still runs), then the namespace: deleting it
+  // deletes the server's end of the veth and with it the robots' end.
+  robots_.clear();
+  sim_.reset();
+  server_.reset();
+  if (netns_made_) {
+    (void)run_command({iproute2("ip"), "netns", "delete", kServerNetns}, dir() / "netns-del.log");
+  }
+}
+
+namespace {
+
+/// The veth pair between the robots' namespace (this one) and the server's, each end with its
+/// address and a multicast route (Fast DDS's discovery multicast, on the veth only).
+::testing::AssertionResult make_server_netns(const fs::path& dir) {
+  const std::string ip = iproute2("ip");
+  const std::string ns = kServerNetns;
+  const std::vector<std::vector<std::string>> steps{
+      {ip, "netns", "add", ns},
+      {ip, "link", "add", kRobotVeth, "type", "veth", "peer", "name", kServerVeth},
+      {ip, "link", "set", kServerVeth, "netns", ns},
+      {ip, "addr", "add", std::string(kRobotAddress) + "/24", "dev", kRobotVeth},
+      {ip, "link", "set", kRobotVeth, "up"},
+      {ip, "route", "add", "224.0.0.0/4", "dev", kRobotVeth},
+      in_server_netns({ip, "addr", "add", std::string(kServerAddress) + "/24", "dev", kServerVeth}),
+      in_server_netns({ip, "link", "set", kServerVeth, "up"}),
+      in_server_netns({ip, "link", "set", "lo", "up"}),
+      in_server_netns({ip, "route", "add", "224.0.0.0/4", "dev", kServerVeth}),
+  };
+  int n = 0;
+  for (const auto& argv : steps) {
+    const auto [rc, out] = run_command(argv, dir / ("netns" + std::to_string(++n) + ".log"));
+    if (rc != 0) {
+      return ::testing::AssertionFailure()
+             << "setting up the server's network namespace: " << out << " (exit " << rc
+             << "); this needs root, veth and iproute2: the HIL VM";
+    }
+  }
+  return ::testing::AssertionSuccess();
+}
+
+}  // namespace
+
 ::testing::AssertionResult WorldOnlyFleet::start() {
   std::signal(SIGPIPE, SIG_IGN);
   for (const char* i : {"vcan0", "vcan1"}) {
@@ -72,12 +166,37 @@ WorldOnlyFleet::WorldOnlyFleet(FleetOptions options) : options_(std::move(option
   const fs::path scenario =
       test_support::source_dir() / "config" / "scenarios" / (options_.scenario + ".yaml");
   const fs::path overlay = dir_.write("robot_overlay.yaml", options_.overlay_yaml);
-  sim_ = std::make_unique<Process>(
-      std::vector<std::string>{bin("amr").string(), "sim", "--world-only", "--scenario",
-                               scenario.string(), "--out", out().string(), "--domain",
-                               std::to_string(options_.domain), "--robot-overlay", overlay.string(),
-                               "--hold", "--no-video", "--ready-timeout", "300"},
-      dir() / "sim.log");
+  std::vector<std::string> sim_argv{bin("amr").string(),
+                                    "sim",
+                                    "--world-only",
+                                    "--scenario",
+                                    scenario.string(),
+                                    "--out",
+                                    out().string(),
+                                    "--domain",
+                                    std::to_string(options_.domain),
+                                    "--robot-overlay",
+                                    overlay.string(),
+                                    "--hold",
+                                    "--no-video",
+                                    "--ready-timeout",
+                                    "300",
+                                    "--truth-trace",
+                                    (dir() / "truth.txt").string()};
+  if (options_.server_netns) {
+    netns_made_ = true;  // from the first step on: the destructor deletes what there is
+    if (auto r = make_server_netns(dir()); !r) {
+      return r;
+    }
+    if (!options_.netem.empty()) {
+      if (auto r = netem(options_.netem); !r) {
+        return r;
+      }
+    }
+    sim_argv.insert(sim_argv.end(), {"--transport", "network", "--interfaces", kRobotAddress,
+                                     "--server-interfaces", kServerAddress});
+  }
+  sim_ = std::make_unique<Process>(sim_argv, dir() / "sim.log");
   if (!wait_until([&] { return contains(*sim_, "world up") || sim_->wait_for(0ms) >= 0; }, 60s) ||
       !contains(*sim_, "world up")) {
     return ::testing::AssertionFailure() << "no world:\n" << sim_->output();
@@ -99,6 +218,9 @@ WorldOnlyFleet::WorldOnlyFleet(FleetOptions options) : options_(std::move(option
   // Every ticket in the server's log with the server's time (tests read it).
   server_argv_ = commands[0];
   server_argv_.push_back("--log-tickets");
+  if (options_.server_netns) {
+    server_argv_ = in_server_netns(server_argv_);  // `ip netns exec` execs it: same pid
+  }
   if (auto r = restart_server(); !r) {
     return r;
   }
@@ -254,6 +376,69 @@ const core::Region* WorldOnlyFleet::region(const std::string& id) const {
     }
   }
   return nullptr;
+}
+
+std::vector<TruthPose> WorldOnlyFleet::truth() const {
+  std::vector<TruthPose> out;
+  std::ifstream in(dir() / "truth.txt");
+  for (std::string line; std::getline(in, line);) {
+    std::istringstream words(line);
+    long long ns = 0;
+    TruthPose p;
+    double yaw = 0.0;
+    if (words >> ns >> p.robot >> p.position.x >> p.position.y >> yaw >> p.speed_m_s) {
+      p.t = std::chrono::steady_clock::time_point(std::chrono::nanoseconds(ns));
+      out.push_back(std::move(p));
+    }
+  }
+  return out;
+}
+
+::testing::AssertionResult WorldOnlyFleet::netem(const std::string& spec) {
+  std::vector<std::string> args{"qdisc", spec.empty() ? "del" : "replace", "root"};
+  if (!spec.empty()) {
+    args.push_back("netem");
+    std::istringstream words(spec);
+    for (std::string w; words >> w;) {
+      args.push_back(w);
+    }
+  }
+  int n = 0;
+  for (const auto& argv : tc_on_both_ends(args)) {
+    const auto [rc, out] = run_command(argv, dir() / ("tc" + std::to_string(++n) + ".log"));
+    if (rc != 0) {
+      return ::testing::AssertionFailure() << out << " (exit " << rc << ")";
+    }
+  }
+  return ::testing::AssertionSuccess();
+}
+
+std::string WorldOnlyFleet::netem_stats() const {
+  std::string all;
+  int n = 0;
+  for (const auto& argv : tc_on_both_ends({"-s", "qdisc", "show"}, false)) {
+    std::vector<std::string> a = argv;
+    a.push_back("dev");
+    a.push_back(n == 0 ? kRobotVeth : kServerVeth);
+    all += run_command(a, dir() / ("tc-stats" + std::to_string(++n) + ".log")).second + "\n";
+  }
+  return all;
+}
+
+std::pair<long, long> WorldOnlyFleet::netem_dropped_sent() const {
+  // " Sent 852 bytes 10 pkt (dropped 0, overlimits 0 requeues 0)", once per qdisc.
+  long dropped = 0, sent = 0;
+  const std::string stats = netem_stats();
+  for (auto p = stats.find(" Sent "); p != std::string::npos; p = stats.find(" Sent ", p + 1)) {
+    std::istringstream words(stats.substr(p));
+    std::string w_sent, w_bytes, w_pkt, w_dropped;
+    long bytes = 0, pkts = 0, drops = 0;
+    if (words >> w_sent >> bytes >> w_bytes >> pkts >> w_pkt >> w_dropped >> drops) {
+      sent += pkts;
+      dropped += drops;
+    }
+  }
+  return {dropped, sent};
 }
 
 std::string WorldOnlyFleet::logs() const {

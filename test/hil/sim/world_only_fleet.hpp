@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "amr/core/region.hpp"
@@ -31,6 +32,31 @@ struct FleetOptions {
   int domain = 150;
   std::string overlay_yaml;  ///< merged over each robot's robot.yaml (--robot-overlay)
   bool journal = false;      ///< the server keeps an arbiter journal (DIR/arbiter.journal)
+  /// The network fault rows: the server runs in a network namespace of its own
+  /// (kServerNetns), joined to the robots' (the test's) by a veth pair, kRobotAddress <->
+  /// kServerAddress, and every process uses the `network` profile on its end of it; so
+  /// robot <-> server traffic crosses the veth as UDP, where netem acts (on one host and in
+  /// one namespace Fast DDS would carry it over shared memory). Robots and world talk among
+  /// themselves as before (shared memory; multicast discovery loops back locally). Only in
+  /// the HIL VM: it needs root, veth and netem.
+  bool server_netns = false;
+  /// With server_netns: a netem spec ("loss 10% delay 50ms") set on both ends of the veth
+  /// before any process starts, for the whole run; "" none.
+  std::string netem;
+};
+
+inline constexpr const char* kServerNetns = "amr_srv";
+inline constexpr const char* kRobotVeth = "amr_r";   ///< the robots' end
+inline constexpr const char* kServerVeth = "amr_s";  ///< the server's end, in kServerNetns
+inline constexpr const char* kRobotAddress = "10.77.0.1";
+inline constexpr const char* kServerAddress = "10.77.0.2";
+
+/// One true pose from the simulator's truth trace (amr sim --truth-trace).
+struct TruthPose {
+  std::chrono::steady_clock::time_point t;
+  std::string robot;
+  core::Vec2 position;
+  double speed_m_s = 0.0;
 };
 
 /// One robot's line in the server's `amr ctl status`.
@@ -42,6 +68,9 @@ struct StatusRobot {
 class WorldOnlyFleet {
  public:
   explicit WorldOnlyFleet(FleetOptions options);
+  ~WorldOnlyFleet();
+  WorldOnlyFleet(const WorldOnlyFleet&) = delete;
+  WorldOnlyFleet& operator=(const WorldOnlyFleet&) = delete;
   /// The world, then the server, then the robots; returns once every amrd is ready.
   ::testing::AssertionResult start();
   /// Waits for the simulator's "run finished" (every plan done, or the time limit).
@@ -74,6 +103,15 @@ class WorldOnlyFleet {
   const core::Region* region(const std::string& id) const;
   const std::filesystem::path& dir() const { return dir_.path(); }
   std::filesystem::path out() const { return dir_.path() / "out"; }
+  /// Every true pose the simulator has written so far (10 ms steps, oldest first).
+  std::vector<TruthPose> truth() const;
+  /// With server_netns: `tc qdisc replace ... root netem SPEC` on both ends of the veth (each
+  /// direction gets SPEC); an empty SPEC deletes the qdiscs (a clean link).
+  ::testing::AssertionResult netem(const std::string& spec);
+  /// With server_netns: `tc -s qdisc show` of both ends (packets sent and dropped).
+  std::string netem_stats() const;
+  /// Packets netem dropped and sent on both ends together, from netem_stats().
+  std::pair<long, long> netem_dropped_sent() const;
   /// All processes' output, for failure messages.
   std::string logs() const;
 
@@ -90,6 +128,11 @@ class WorldOnlyFleet {
   int server_runs_ = 0;
   std::string socket_;
   std::vector<core::Region> regions_;
+  bool netns_made_ = false;
 };
+
+/// Runs argv to its end (30 s at most); its exit status (-1: still running) and output.
+std::pair<int, std::string> run_command(const std::vector<std::string>& argv,
+                                        const std::filesystem::path& log);
 
 }  // namespace amr::hil

@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include "amr/config/comm_config.hpp"
+
 #include "amr/core/result.hpp"
 #include "amr/sim/scenario.hpp"
 
@@ -24,6 +26,15 @@ struct LaunchOptions {
   /// rate for an emulated machine); the scenario's layers, radius, interface and domain still
   /// win. Empty: none.
   std::filesystem::path robot_overlay;
+  /// DDS transport profile of every process (DESIGN.md, comm.transport): "local" (default:
+  /// shared memory + UDP on 127.0.0.1) or "network" (UDPv4 on the interfaces below, + shared
+  /// memory between processes of one host).
+  std::string transport = "local";
+  /// For "network": the IPv4 addresses the robots (and the simulator) use; required.
+  std::vector<std::string> interfaces;
+  /// For "network": the traffic server's addresses; empty: `interfaces` (one host). A
+  /// server in a network namespace of its own (the network fault tests) has another address.
+  std::vector<std::string> server_interfaces;
 };
 
 struct RobotLaunch {
@@ -51,6 +62,11 @@ core::Result<Launch> write_launch_files(const Scenario& scenario, const LaunchOp
 
 /// "amr_a=vcan0,amr_b=vcan1" -> map; an empty text gives robot i the interface vcan<i>.
 /// Errors name the entry and what was expected (every robot once, no unknown robot).
+/// The comm section of the simulator's own participant and the robots' (`server` false) or the
+/// traffic server's (`server` true) under `options`; an error when "network" has no addresses
+/// or the profile is neither "local" nor "network".
+core::Result<config::CommConfig> launch_comm(const LaunchOptions& options, bool server);
+
 core::Result<std::map<std::string, std::string>> parse_can_map(const std::string& text,
                                                                const Scenario& scenario);
 

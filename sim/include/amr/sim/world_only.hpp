@@ -5,6 +5,7 @@
 #include <functional>
 #include <map>
 #include <string>
+#include <vector>
 
 #include "amr/core/result.hpp"
 #include "amr/sim/launch_files.hpp"
@@ -20,6 +21,16 @@ struct WorldOnlyOptions {
   std::map<std::string, std::string> can;  ///< robot id -> SocketCAN interface
   std::filesystem::path robot_overlay;     ///< LaunchOptions::robot_overlay
   double ready_timeout_s = 120.0;          ///< for every robot to boot, localize and take goals
+  /// DDS profile of the simulator's participant and of the launch files (LaunchOptions):
+  /// "local" (default) or "network" with the robots' and the server's IPv4 addresses.
+  std::string transport = "local";
+  std::vector<std::string> interfaces;         ///< LaunchOptions::interfaces
+  std::vector<std::string> server_interfaces;  ///< LaunchOptions::server_interfaces
+  /// When set: every true pose of the run, one line per robot and 10 ms step,
+  /// "<steady_ns> <robot> <x> <y> <yaw> <v>" ([ns] of std::chrono::steady_clock, i.e.
+  /// CLOCK_MONOTONIC, which other processes of the machine share; [m], [rad], [m/s]), flushed
+  /// every 0.5 s. Tests check against it what happened while they disturbed the run.
+  std::filesystem::path truth_trace;
   bool pictures = true;
   bool video = true;
   /// The launch files are written; start the server and the robots now (the caller prints
