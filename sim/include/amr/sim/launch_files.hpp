@@ -31,10 +31,10 @@ struct LaunchOptions {
   /// memory between processes of one host).
   std::string transport = "local";
   /// For "network": the IPv4 addresses the robots (and the simulator) use; required.
-  std::vector<std::string> interfaces;
+  std::vector<std::string> interfaces{};
   /// For "network": the traffic server's addresses; empty: `interfaces` (one host). A
   /// server in a network namespace of its own (the network fault tests) has another address.
-  std::vector<std::string> server_interfaces;
+  std::vector<std::string> server_interfaces{};
 };
 
 struct RobotLaunch {
