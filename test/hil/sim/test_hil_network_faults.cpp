@@ -41,6 +41,7 @@ struct Window {
   int samples = 0;
   int inside = 0;  ///< samples with its centre inside the region polygon
   double distance_m = 0.0;
+  std::optional<Clock::time_point> entered;  ///< first sample inside
   std::optional<Clock::time_point> left;     ///< first sample outside, after one inside
   std::optional<Clock::time_point> stopped;  ///< start of the first 0.5 s below 0.02 m/s
 };
@@ -58,6 +59,9 @@ Window window(const std::vector<TruthPose>& truth, const std::string& robot,
     ++w.samples;
     const bool inside = region.contains(p.position);
     w.inside += inside ? 1 : 0;
+    if (inside && !w.entered) {
+      w.entered = p.t;
+    }
     if (was_inside && !inside && !w.left) {
       w.left = p.t;
     }
@@ -201,22 +205,31 @@ TEST(HilNetworkFaults, PartitionWhileARegionIsHeldAndAnotherRobotWaits) {
   const auto truth = f.truth();
   const Window h = window(truth, holder, *narrow, t_cut, t_heal);
   const Window w = window(truth, waiter, *narrow, t_cut, t_heal);
+  const auto end = Clock::now();
+  const Window h_after = window(truth, holder, *narrow, t_heal, end);
+  const Window w_after = window(truth, waiter, *narrow, t_heal, end);
   const auto since_cut = [&](const std::optional<Clock::time_point>& t) {
     return t ? seconds(*t - t_cut) : -1.0;
+  };
+  const auto since_heal = [&](const std::optional<Clock::time_point>& t) {
+    return t ? seconds(*t - t_heal) : -1.0;
   };
   std::printf(
       "fault partition (netem loss 100%% both ends) %.2f s: %s held narrow (inside), %s waited; "
       "server kept %s as holder in %d of %d polls; server marked %s LOST after %.2f s, %s after "
       "%.2f s (-1: not within the partition); %s in the partition: %.2f m driven, left the "
       "region after %.2f s, stopped after %.2f s (-1: not); %s: %d of %d true poses inside, "
-      "%.2f m driven; after healing: both alive after %.2f s, %s granted after %.2f s; grants "
-      "of narrow before %d, after %d; grant order %s; metrics %s\n",
+      "%.2f m driven; after healing: both alive after %.2f s, %s out of the region (true pose) "
+      "after %.2f s, %s granted after %.2f s (first status poll showing it), inside after %.2f "
+      "s; grants of narrow before %d, after %d; grant order %s; metrics %s\n",
       partition_s, holder.c_str(), waiter.c_str(), holder.c_str(), kept, polls, holder.c_str(),
       holder_lost_s.value_or(-1.0), waiter.c_str(), waiter_lost_s.value_or(-1.0), holder.c_str(),
       h.distance_m, since_cut(h.left), since_cut(h.stopped), waiter.c_str(), w.inside, w.samples,
-      w.distance_m, alive_s.value_or(-1.0), waiter.c_str(), waiter_granted_s.value_or(-1.0),
-      grants_before, count(log, "granted narrow to "),
-      json(grant_order(log, "narrow")).dump().c_str(), m.dump().c_str());
+      w.distance_m, alive_s.value_or(-1.0), holder.c_str(),
+      h.left ? seconds(*h.left - t_heal) : since_heal(h_after.left), waiter.c_str(),
+      waiter_granted_s.value_or(-1.0), since_heal(w_after.entered), grants_before,
+      count(log, "granted narrow to "), json(grant_order(log, "narrow")).dump().c_str(),
+      m.dump().c_str());
   // The waiting robot never enters without its grant (true poses, throughout the partition).
   EXPECT_GT(w.samples, 0) << "no true poses of " << waiter << " in the partition";
   EXPECT_EQ(w.inside, 0) << waiter << " entered narrow during the partition";
@@ -227,6 +240,11 @@ TEST(HilNetworkFaults, PartitionWhileARegionIsHeldAndAnotherRobotWaits) {
       << " polls\n"
       << f.logs();
   EXPECT_GT(h.samples, 0);
+  // Nor afterwards before the holder is out (true poses: the holder's exit comes first).
+  if (w_after.entered && (h.left || h_after.left)) {
+    EXPECT_GT(*w_after.entered, h.left ? *h.left : *h_after.left)
+        << waiter << " entered before " << holder << " was out";
+  }
   // After healing: both heard again, the waiting robot granted, both finish.
   EXPECT_TRUE(alive_s.has_value()) << f.logs();
   EXPECT_TRUE(waiter_granted_s.has_value()) << f.logs();
