@@ -146,7 +146,9 @@ TEST(HilNetworkFaults, LossAndDelayBetweenRobotsAndServer) {
 TEST(HilNetworkFaults, PartitionWhileARegionIsHeldAndAnotherRobotWaits) {
   FleetOptions o{"narrow_path", 154, kFaultOverlay, false, true, ""};
   WorldOnlyFleet f(o);
+  const auto t_start = Clock::now();
   ASSERT_TRUE(f.start()) << f.logs();
+  const double ready_s = seconds_since(t_start);  // on the clean veth
   const core::Region* narrow = f.region("narrow");
   ASSERT_NE(narrow, nullptr);
   const std::string holder = wait_for_holder_inside(f, "narrow", 240s);
@@ -215,17 +217,18 @@ TEST(HilNetworkFaults, PartitionWhileARegionIsHeldAndAnotherRobotWaits) {
     return t ? seconds(*t - t_heal) : -1.0;
   };
   std::printf(
-      "fault partition (netem loss 100%% both ends) %.2f s: %s held narrow (inside), %s waited; "
+      "fault partition (netem loss 100%% both ends) %.2f s (robots ready %.1f s after start, "
+      "clean veth): %s held narrow (inside), %s waited; "
       "server kept %s as holder in %d of %d polls; server marked %s LOST after %.2f s, %s after "
       "%.2f s (-1: not within the partition); %s in the partition: %.2f m driven, left the "
       "region after %.2f s, stopped after %.2f s (-1: not); %s: %d of %d true poses inside, "
       "%.2f m driven; after healing: both alive after %.2f s, %s out of the region (true pose) "
       "after %.2f s, %s granted after %.2f s (first status poll showing it), inside after %.2f "
       "s; grants of narrow before %d, after %d; grant order %s; metrics %s\n",
-      partition_s, holder.c_str(), waiter.c_str(), holder.c_str(), kept, polls, holder.c_str(),
-      holder_lost_s.value_or(-1.0), waiter.c_str(), waiter_lost_s.value_or(-1.0), holder.c_str(),
-      h.distance_m, since_cut(h.left), since_cut(h.stopped), waiter.c_str(), w.inside, w.samples,
-      w.distance_m, alive_s.value_or(-1.0), holder.c_str(),
+      partition_s, ready_s, holder.c_str(), waiter.c_str(), holder.c_str(), kept, polls,
+      holder.c_str(), holder_lost_s.value_or(-1.0), waiter.c_str(), waiter_lost_s.value_or(-1.0),
+      holder.c_str(), h.distance_m, since_cut(h.left), since_cut(h.stopped), waiter.c_str(),
+      w.inside, w.samples, w.distance_m, alive_s.value_or(-1.0), holder.c_str(),
       h.left ? seconds(*h.left - t_heal) : since_heal(h_after.left), waiter.c_str(),
       waiter_granted_s.value_or(-1.0), since_heal(w_after.entered), grants_before,
       count(log, "granted narrow to "), json(grant_order(log, "narrow")).dump().c_str(),
