@@ -225,7 +225,8 @@ namespace {
     return r;
   }
   for (std::size_t i = 1; i < commands.size(); ++i) {
-    const auto& argv = commands[i];
+    auto argv = commands[i];
+    argv.insert(argv.end(), options_.amrd_args.begin(), options_.amrd_args.end());
     for (std::size_t k = 0; k + 1 < argv.size(); ++k) {
       if (argv[k] == "--robot") {
         robot_ids_.push_back(argv[k + 1]);

@@ -43,6 +43,8 @@ struct FleetOptions {
   /// With server_netns: a netem spec ("loss 10% delay 50ms") set on both ends of the veth
   /// before any process starts, for the whole run; "" none.
   std::string netem;
+  /// Appended to every amrd command line (e.g. {"--map-timeout-s", "240"}).
+  std::vector<std::string> amrd_args{};
 };
 
 inline constexpr const char* kServerNetns = "amr_srv";
