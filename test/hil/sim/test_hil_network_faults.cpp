@@ -105,7 +105,7 @@ TEST(HilNetworkFaults, LossAndDelayBetweenRobotsAndServer) {
   FleetOptions o{"narrow_path", 153, kFaultOverlay, false, true, "loss 10% delay 50ms"};
   // amrd waits 30 s for /map by default. The 51 KB map goes out as UDP datagrams that the
   // veth's 1500-byte MTU cuts into ~35 IP fragments, all of which must arrive: at 10 % loss
-  // one try in ~40 does (0.9^35), Fast DDS repairs every 100 ms, and once in three runs that
+  // one try in ~40 does (0.9^35), Fast DDS repairs every 100 ms, and in one run of six that
   // took longer than 30 s and amrd gave up (docs/reliability.md). The row is about the
   // region protocol under loss: the robots wait for their map as long as it takes, and the
   // test reports how long that was.
