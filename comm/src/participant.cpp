@@ -21,6 +21,8 @@ namespace rtps = eprosima::fastrtps::rtps;
 namespace {
 
 constexpr std::uint32_t kInitialPeersRange = 32;  // participants per host and domain
+/// [bytes] 1500-byte Ethernet MTU minus IP and UDP headers, rounded down.
+constexpr std::uint32_t kNetworkMaxMessageSize = 1400;
 
 /// Fast DDS 2.9 delivers builtin liveliness (WLP) messages between two participants of one
 /// process directly (intra-process), and each participant's event thread does so while holding
@@ -223,6 +225,12 @@ core::Result<dds::DomainParticipantQos> participant_qos(const config::CommConfig
     for (const auto& iface : config.interfaces) {
       udp->interfaceWhiteList.push_back(iface);
     }
+    // Datagrams within one Ethernet frame: a sample larger than this is cut into RTPS
+    // fragments, each repaired on its own when lost. With the default (64 KB datagrams cut by
+    // IP into ~35 fragments) one lost IP fragment loses the whole datagram; at 10 % loss the
+    // 51 KB map got through about 1 try in 40 and a robot waited up to 128 s for it (fault
+    // campaign, docs/reliability.md).
+    udp->maxMessageSize = kNetworkMaxMessageSize;
     q.transport().user_transports.push_back(shm_transport());
     q.transport().user_transports.push_back(udp);
   } else {

@@ -38,7 +38,7 @@ struct FleetSimOptions {
   bool video = true;
   std::vector<double> snapshot_times_s{5.0, 15.0, 30.0};  ///< per-robot costmap pictures
   std::function<void(const std::string& line)> progress;  ///< one status line now and then
-  std::optional<std::filesystem::path> trace;  ///< RunTrace file (`amr sim --trace`)
+  std::optional<std::filesystem::path> trace;             ///< RunTrace file (`amr sim --trace`)
 };
 
 /// Runs a scenario to its end (every robot's plan finished) or its time limit and writes the
