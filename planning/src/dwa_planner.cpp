@@ -25,6 +25,8 @@ double sample_at(const VelocityRange& range, int samples, int i, double single) 
          (range.hi - range.lo) * static_cast<double>(i) / static_cast<double>(samples - 1);
 }
 
+constexpr double kTrappedDistanceM = 100.0;  // [m] distance terms of a rollout ending trapped
+
 bool traversable(std::uint8_t cost) noexcept {
   return cost < core::kInscribedCost;
 }
@@ -327,11 +329,18 @@ bool DwaPlanner::score(const DwaInput& input, Sample s, bool near_goal, bool ali
     terms.rotate_to_goal = std::abs(core::shortest_angular_distance(end_yaw, goal.yaw));
   } else {
     const std::size_t end = geo.index(cell);
-    if (path_dist_[end] == kUnreachable || goal_dist_[end] == kUnreachable) {
+    const bool end_reachable = path_dist_[end] != kUnreachable && goal_dist_[end] != kUnreachable;
+    if (!end_reachable && !start_trapped) {
       return reject(Rejection::unreachable);
     }
-    terms.path_distance = res * static_cast<double>(path_dist_[end]);
-    terms.goal_distance = res * static_cast<double>(goal_dist_[end]);
+    // A trapped start lies in the inscribed band, which the wavefront does not enter: a turn
+    // on the spot or an escape step ends there too. Admissible (it gets no closer, see above),
+    // but worse than any rollout that ends where the plan can be reached, so the robot turns
+    // only when it cannot get out, and then to a heading it can get out by (free_heading).
+    terms.path_distance =
+        end_reachable ? res * static_cast<double>(path_dist_[end]) : kTrappedDistanceM;
+    terms.goal_distance =
+        end_reachable ? res * static_cast<double>(goal_dist_[end]) : kTrappedDistanceM;
     if (align) {
       const double ahead = p.forward_point_distance * inv_res;
       const core::Cell f{static_cast<int>(std::floor(x + ahead * c)),
@@ -395,6 +404,22 @@ DwaResult DwaPlanner::compute(const DwaInput& input) {
             costs.at(q) != core::kUnknownCost) {
           away_.x -= off.x;
           away_.y -= off.y;
+        }
+      }
+      if (away_.x == 0.0 && away_.y == 0.0) {
+        // Inscribed with nothing lethal on the ring: it is nearer, inside the footprint or
+        // just beyond the ring (a lidar mark a cell off the wall), and every rollout would be
+        // a collision from its first step. Away from the lethal cells within two cells more.
+        const int reach = static_cast<int>(std::ceil(robot_radius_m_ / geo.resolution_m)) + 2;
+        for (int dy = -reach; dy <= reach; ++dy) {
+          for (int dx = -reach; dx <= reach; ++dx) {
+            const core::Cell q{c0->x + dx, c0->y + dy};
+            if (dx * dx + dy * dy <= reach * reach && geo.in_bounds(q) &&
+                costs.at(q) >= core::kLethalCost && costs.at(q) != core::kUnknownCost) {
+              away_.x -= dx;
+              away_.y -= dy;
+            }
+          }
         }
       }
       trapped_ = away_.x != 0.0 || away_.y != 0.0;

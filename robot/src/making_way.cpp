@@ -193,6 +193,11 @@ bool RobotNode::yield_over(core::Nanoseconds now, const core::Pose2& pose,
   if (now - yield_->since > core::from_seconds(60.0)) {
     return true;  // waited as long as a wait step cycle
   }
+  for (const planning::RegionView& v : region_views_) {
+    if (v.held && v.region != nullptr && v.region->id == yield_->keep_region) {
+      return true;  // made way for the holder, and now the region is this robot's: go
+    }
+  }
   if (now < next_yield_check_) {
     return false;
   }
