@@ -264,6 +264,22 @@ TEST(DwaPlanner, NoAllocationPerCycleAfterWarmUp) {
   EXPECT_EQ(test_support::allocations_on_this_thread(), before);
 }
 
+// A lidar mark just inside the footprint, none on its ring: the robot is trapped all the same
+// and gets out. Before, no rollout was admissible (not even a turn): every one was a collision
+// from its first step, and the robot waited for the recovery's back-up.
+TEST(DwaPlanner, EscapesFromAMarkInsideItsFootprintWithNoneOnItsRing) {
+  constexpr double kPadded = 0.35;
+  auto costs = free_costmap(120, 120, 0.05);
+  add_box(costs, 3.26, 2.96, 3.29, 2.99);  // one cell, 0.28 m ahead of the robot's centre
+  test::inflate(costs, kPadded, 0.55);
+  const core::Pose2 start{3.0, 3.0, 0.0};
+  ASSERT_GE(costs.at(*costs.geometry().world_to_cell(start.position())), core::kInscribedCost);
+  const auto path = straight_path({3.0, 3.0}, {0.5, 3.0, core::kPi});
+  DwaPlanner planner(config::DwaConfig{}, kPadded);
+  const DriveLog log = drive(planner, costs, path, start, 400);
+  EXPECT_TRUE(log.reached) << describe(log.last) << " at " << log.pose.x << ", " << log.pose.y;
+}
+
 // At the mouth of a passage a little wider than the robot (0.9 m, footprint 0.35 m), reached
 // at an angle close to the corner, every arc from the current heading clips the corner and
 // the critics keep the robot facing the plan: before the turn to a free heading it stood there
