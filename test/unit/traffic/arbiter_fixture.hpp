@@ -6,6 +6,7 @@
 #include "amr/core/clock.hpp"
 #include "amr/core/region.hpp"
 #include "amr/traffic/region_arbiter.hpp"
+#include "amr/traffic/ticket.hpp"
 
 namespace amr::traffic::testing {
 
@@ -29,6 +30,23 @@ inline Ticket reserve(const std::string& robot, std::vector<std::string> regions
 inline Ticket release(const std::string& robot, std::vector<std::string> regions, std::uint64_t seq,
                       std::uint64_t session = 1) {
   return Ticket{robot, std::move(regions), TicketAction::release, session, seq, 0};
+}
+
+/// Positions relative to region "a" of three_regions() (x 0..2, margin 0.5).
+inline constexpr core::Vec2 kFar{-5.0, 1.0};       ///< outside "a" and its margin
+inline constexpr core::Vec2 kInMargin{-0.3, 1.0};  ///< in the inflation region, not the hull
+inline constexpr core::Vec2 kInside{1.0, 1.0};
+
+/// The server's answer to `t` (the client matches robot, session and seq).
+inline TicketReply reply_to(const Ticket& t, ReplyStatus status, std::uint32_t place = 0) {
+  TicketReply r;
+  r.robot_id = t.robot_id;
+  r.region_ids = t.region_ids;
+  r.session = t.session;
+  r.seq = t.seq;
+  r.status = status;
+  r.queue_place = place;
+  return r;
 }
 
 }  // namespace amr::traffic::testing

@@ -8,22 +8,11 @@ namespace amr::traffic {
 namespace {
 
 using std::chrono::milliseconds;
+using testing::kFar;
+using testing::kInMargin;
+using testing::kInside;
+using testing::reply_to;
 using testing::three_regions;
-
-constexpr core::Vec2 kFar{-5.0, 1.0};       // outside "a" and its margin
-constexpr core::Vec2 kInMargin{-0.3, 1.0};  // in the inflation region of "a", not the hull
-constexpr core::Vec2 kInside{1.0, 1.0};
-
-TicketReply reply_to(const Ticket& t, ReplyStatus status, std::uint32_t place = 0) {
-  TicketReply r;
-  r.robot_id = t.robot_id;
-  r.region_ids = t.region_ids;
-  r.session = t.session;
-  r.seq = t.seq;
-  r.status = status;
-  r.queue_place = place;
-  return r;
-}
 
 class RegionClientTest : public ::testing::Test {
  protected:

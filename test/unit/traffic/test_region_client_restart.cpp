@@ -10,10 +10,9 @@ namespace amr::traffic {
 namespace {
 
 using std::chrono::milliseconds;
+using testing::kInMargin;
+using testing::kInside;
 using testing::three_regions;
-
-constexpr core::Vec2 kInMargin{-0.3, 1.0};  // in the inflation region of "a", not the hull
-constexpr core::Vec2 kInside{1.0, 1.0};
 
 TicketReply reply_to(const Ticket& t, ReplyStatus status, std::uint64_t epoch,
                      ReplyReason reason = ReplyReason::none) {

@@ -10,21 +10,12 @@ namespace amr::traffic {
 namespace {
 
 using std::chrono::milliseconds;
+using testing::kFar;
+using testing::kInMargin;
+using testing::reply_to;
 using testing::three_regions;
 
-constexpr core::Vec2 kFar{-5.0, 1.0};       // outside "a" and its margin
-constexpr core::Vec2 kInMargin{-0.3, 1.0};  // in the inflation region of "a", not the hull
-constexpr core::Vec2 kJustOut{-0.8, 1.0};   // a back-up's length out of the margin
-
-TicketReply reply_to(const Ticket& t, ReplyStatus status) {
-  TicketReply r;
-  r.robot_id = t.robot_id;
-  r.region_ids = t.region_ids;
-  r.session = t.session;
-  r.seq = t.seq;
-  r.status = status;
-  return r;
-}
+constexpr core::Vec2 kJustOut{-0.8, 1.0};  // a back-up's length out of the margin
 
 RegionClient robot_client() {
   return RegionClient{RegionClientConfig{"amr_a", 3, milliseconds(500), milliseconds(2000)},

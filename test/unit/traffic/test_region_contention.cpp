@@ -10,7 +10,10 @@ namespace amr::traffic {
 namespace {
 
 using std::chrono::milliseconds;
+using testing::kInMargin;
+using testing::kInside;
 using testing::release;
+using testing::reply_to;
 using testing::reserve;
 using testing::three_regions;
 
@@ -70,19 +73,7 @@ TEST(ContentionWindow, ALoneRequestWaitsOnlyTheWindow) {
   EXPECT_EQ(arbiter.holder_of("b"), "r1");
 }
 
-TicketReply reply_to(const Ticket& t, ReplyStatus status) {
-  TicketReply r;
-  r.robot_id = t.robot_id;
-  r.region_ids = t.region_ids;
-  r.session = t.session;
-  r.seq = t.seq;
-  r.status = status;
-  return r;
-}
-
 constexpr core::Vec2 kWaitPoint{-2.0, 1.0};  // outside "a" and its 0.5 m margin
-constexpr core::Vec2 kInMargin{-0.3, 1.0};
-constexpr core::Vec2 kInside{1.0, 1.0};
 
 TEST(RegionRequest, AskedFromAWaitPointTheRequestStandsUntilTheRobotHasBeenInside) {
   RegionClient client({"amr_a", 1, milliseconds(500)}, three_regions(), 9);
