@@ -500,6 +500,7 @@ void RegionArbiter::begin_grace(const std::vector<std::string>& expected_robots)
   }
   grace_ = true;
   grace_until_ = clock_->now() + core::from_seconds(config_.restart_grace_s);
+  grace_hard_until_ = clock_->now() + core::from_seconds(2.0 * config_.restart_grace_s);
   std::set<std::string> expected(expected_robots.begin(), expected_robots.end());
   for (const auto& [region, holder] : state_.holders) {
     expected.insert(holder);
@@ -516,7 +517,23 @@ std::vector<std::string> RegionArbiter::grace_waiting_for() const {
 bool RegionArbiter::grace_over() const {
   // Nobody named (no robot list, nothing restored): the whole grace, for robots we cannot
   // know of.
-  return clock_->now() >= grace_until_ || (grace_named_ && grace_expected_.empty());
+  const auto now = clock_->now();
+  if (now >= grace_hard_until_) {
+    return true;
+  }
+  // A robot that asked but whose pose has not come yet may be inside a region it held before
+  // the restart (without a robot list, its pose reader is matched only after its first
+  // ticket, which takes a while on a loaded host): granting now could hand that region to a
+  // second robot.
+  const bool unplaced_asker =
+      std::any_of(state_.queue.begin(), state_.queue.end(), [&](const Waiter& w) {
+        const auto r = state_.robots.find(w.robot_id);
+        return r != state_.robots.end() && r->second.alive && !r->second.position;
+      });
+  if (unplaced_asker) {
+    return false;
+  }
+  return now >= grace_until_ || (grace_named_ && grace_expected_.empty());
 }
 
 void RegionArbiter::adopt_by_position(const std::string& robot_id, core::Vec2 position) {

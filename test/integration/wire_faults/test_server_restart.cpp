@@ -139,8 +139,11 @@ TEST_P(ServerRestart, KillNineWhileHeldAndQueuedNeitherDoubleGrantsNorDeadlocks)
   }
   EXPECT_TRUE(denied) << "no stale_epoch denial for a ticket addressed to epoch " << old_epoch;
 
-  // The holder is never queued for its own region (robot_process would drive on regardless:
-  // it checks grants only at the hull, so the server's state is what shows it).
+  // The holder is never queued for its own region once the server knows where it is
+  // (robot_process would drive on regardless: it checks grants only at the hull, so the
+  // server's state is what shows it). Before ra's pose has come (the server watches ra only
+  // from its first ticket on), ra's re-assertion is just a request, and the grace waits for
+  // that pose before it grants anything.
   std::string queued_holder;
   const auto give_up = std::chrono::steady_clock::now() + 40s;
   while (!ra->wait_line("done", 100ms) && std::chrono::steady_clock::now() < give_up) {
@@ -151,8 +154,9 @@ TEST_P(ServerRestart, KillNineWhileHeldAndQueuedNeitherDoubleGrantsNorDeadlocks)
     }
     const std::string line = s.substr(at, s.find('\n', at) - at);
     const std::string queue = line.substr(line.find("queue=[") + 7);
-    if (queue.find("ra") != std::string::npos && queued_holder.empty()) {
-      queued_holder = line;
+    const bool ra_placed = s.find("\n  ra  x=") != std::string::npos;
+    if (ra_placed && queue.find("ra") != std::string::npos && queued_holder.empty()) {
+      queued_holder = s;
     }
   }
   EXPECT_TRUE(queued_holder.empty()) << "the holder queued for its own region: " << queued_holder;

@@ -106,6 +106,54 @@ TEST(ArbiterRestart, WithoutNamedRobotsTheWholeGraceRunsThenQueuedRequestsAreSer
   EXPECT_EQ(arbiter.holder_of("b"), "r1");
 }
 
+// The CI failure of test_integration_server_restart under load: the holder's re-assertion and a
+// waiter's request came before the holder's pose (the server matches a pose reader only after a
+// robot's first ticket); had the grace run out then, the waiter would have got the region the
+// holder was still in.
+TEST(ArbiterRestart, TheGraceWaitsForThePoseOfEveryRobotThatAskedUpToTwiceItsLength) {
+  core::SimClock clock;
+  RegionArbiter arbiter(with_grace(2.0), three_regions(), clock);
+  arbiter.begin_grace({});
+  Ticket waiter = reserve("waiter", {"a"}, 1, 9);
+  waiter.waited = core::from_seconds(5.0);
+  EXPECT_EQ(arbiter.handle(waiter)[0].status, ReplyStatus::queued);
+  EXPECT_EQ(arbiter.handle(reserve("holder", {"a"}, 1))[0].status, ReplyStatus::queued);
+  (void)arbiter.update_robot_position("waiter", {5.0, 1.0});
+  clock.advance(core::from_seconds(2.5));
+  EXPECT_TRUE(arbiter.tick().empty()) << "granted while the holder's pose was on the way";
+  EXPECT_TRUE(arbiter.in_grace());
+  EXPECT_FALSE(arbiter.holder_of("a"));
+  // The holder's pose: inside a. It holds a, its own request is granted, the grace is over.
+  const auto heard = arbiter.update_robot_position("holder", {1.0, 1.0});
+  EXPECT_FALSE(arbiter.in_grace());
+  EXPECT_EQ(arbiter.holder_of("a"), "holder");
+  bool holder_granted = false;
+  for (const auto& r : heard) {
+    EXPECT_FALSE(r.robot_id == "waiter" && r.status == ReplyStatus::granted);
+    holder_granted = holder_granted || (r.robot_id == "holder" && r.status == ReplyStatus::granted);
+  }
+  EXPECT_TRUE(holder_granted);
+  EXPECT_EQ(arbiter.region_states()[0].queue, std::vector<std::string>{"waiter"});
+}
+
+TEST(ArbiterRestart, ARobotThatAsksAndNeverReportsHoldsTheGraceBackOnlyToTwiceItsLength) {
+  core::SimClock clock;
+  RegionArbiter arbiter(with_grace(2.0), three_regions(), clock);
+  arbiter.begin_grace({});
+  EXPECT_EQ(arbiter.handle(reserve("silent", {"a"}, 1))[0].status, ReplyStatus::queued);
+  EXPECT_EQ(arbiter.handle(reserve("r2", {"b"}, 1))[0].status, ReplyStatus::queued);
+  (void)arbiter.update_robot_position("r2", {5.0, 1.0});
+  clock.advance(core::from_seconds(3.9));
+  EXPECT_TRUE(arbiter.tick().empty());
+  EXPECT_TRUE(arbiter.in_grace());
+  clock.advance(core::from_seconds(0.2));
+  const auto served = arbiter.tick();
+  EXPECT_FALSE(arbiter.in_grace());
+  EXPECT_EQ(served.size(), 2U);
+  EXPECT_EQ(arbiter.holder_of("a"), "silent");
+  EXPECT_EQ(arbiter.holder_of("b"), "r2");
+}
+
 TEST(ArbiterRestart, ARobotInsideARegionHeldByTheJournalsHolderDoesNotTakeIt) {
   MemoryJournalStorage storage;
   core::SimClock clock;

@@ -28,7 +28,9 @@ struct ArbiterConfig {
   /// robot has reported its pose: a robot whose centre is inside a region then counts as its
   /// holder, so a restart without journaled state cannot hand a region to a second robot while
   /// the one that held it is still inside. Requests meanwhile are queued (reason restarting);
-  /// a robot's request for regions it already holds is granted at once. 0 = no grace.
+  /// a robot's request for regions it already holds is granted at once. The grace also waits
+  /// for the pose of every robot that asks (the holder of a region may be among them), up to
+  /// twice this long. 0 = no grace.
   double restart_grace_s = 0.0;
   /// [s] the most of a re-sent request's `Ticket::waited` that counts towards its age (a
   /// request re-sent after a restart keeps its place; a wild value cannot jump the queue by
@@ -169,6 +171,9 @@ class RegionArbiter {
   bool grace_ = false;
   bool grace_named_ = false;  ///< someone to hear from: the grace may end early
   core::Nanoseconds grace_until_{0};
+  /// The grace outlasts grace_until_ while a robot that asked has not reported its pose, but
+  /// never this: a robot that asks and never reports cannot hold every grant back.
+  core::Nanoseconds grace_hard_until_{0};
   std::vector<std::string> grace_expected_;  ///< sorted; erased as each is heard from
   std::vector<std::string> notes_;
 };
