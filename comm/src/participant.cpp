@@ -14,6 +14,8 @@
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
 
+#include "shm_unicast.hpp"
+
 namespace amr::comm {
 namespace dds = eprosima::fastdds::dds;
 namespace rtps = eprosima::fastrtps::rtps;
@@ -207,13 +209,19 @@ core::Result<dds::DomainParticipantQos> participant_qos(const config::CommConfig
   udp->sendBufferSize = 4U * 1024U * 1024U;
   udp->receiveBufferSize = 4U * 1024U * 1024U;
 
+  const auto shm = shm_transport();
+  // User data: shared memory on a port of this participant's own (shm_unicast.hpp: why), UDP on
+  // the well-known port of its participant id (port 0), on every allowed interface.
+  auto& user_unicast = q.wire_protocol().default_unicast_locator_list;
+  user_unicast.push_back(fresh_shm_unicast_locator(*shm));
   if (config.transport == "local") {
     udp->interfaceWhiteList.emplace_back("127.0.0.1");
-    q.transport().user_transports.push_back(shm_transport());
+    q.transport().user_transports.push_back(shm);
     q.transport().user_transports.push_back(udp);
     rtps::Locator_t loopback;
     parse_ipv4("127.0.0.1", loopback);
     loopback.port = 0;  // 0: the well-known port of each participant id
+    user_unicast.push_back(loopback);
     builtin.metatrafficUnicastLocatorList.push_back(loopback);
     builtin.initialPeersList.push_back(loopback);
     // An empty multicast list with a unicast one set: no multicast at all.
@@ -231,8 +239,12 @@ core::Result<dds::DomainParticipantQos> participant_qos(const config::CommConfig
     // 51 KB map got through about 1 try in 40 and a robot waited up to 128 s for it (fault
     // campaign, docs/reliability.md).
     udp->maxMessageSize = kNetworkMaxMessageSize;
-    q.transport().user_transports.push_back(shm_transport());
+    q.transport().user_transports.push_back(shm);
     q.transport().user_transports.push_back(udp);
+    rtps::Locator_t any;
+    parse_ipv4("0.0.0.0", any);  // every whitelisted interface, as Fast DDS's default would
+    any.port = 0;
+    user_unicast.push_back(any);
   } else {
     return bad("transport", "expected local or network, got \"" + config.transport + "\"");
   }

@@ -2,6 +2,7 @@
 
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+#include <fastrtps/utils/IPLocator.h>
 
 #include "amr/comm/participant.hpp"
 #include "amr/comm/qos.hpp"
@@ -63,6 +64,41 @@ TEST(ParticipantQos, LocalProfileIsSharedMemoryAndLoopbackUnicastOnly) {
   EXPECT_TRUE(b.metatrafficMulticastLocatorList.empty());
   ASSERT_EQ(b.initialPeersList.size(), 1U);
   ASSERT_EQ(b.metatrafficUnicastLocatorList.size(), 1U);
+}
+
+// A restarted process must not take its dead predecessor's shared-memory port
+// (comm/src/shm_unicast.hpp), and a default-numbered participant cannot have ours.
+TEST(ParticipantQos, EveryParticipantGetsASharedMemoryPortNoDefaultNumberedOneUses) {
+  config::CommConfig c;
+  c.domain_id = 12;
+  const auto first = participant_qos(c, "p");
+  const auto second = participant_qos(c, "q");
+  c.transport = "network";
+  c.interfaces = {"10.0.0.2"};
+  const auto third = participant_qos(c, "r");
+  ASSERT_TRUE(first.ok() && second.ok() && third.ok());
+  std::vector<std::uint32_t> shm_ports;
+  for (const auto* q : {&*first, &*second, &*third}) {
+    const auto& user = q->wire_protocol().default_unicast_locator_list;
+    ASSERT_EQ(user.size(), 2U);
+    const auto& shm = *user.begin();
+    const auto& udp = *(user.begin() + 1);
+    EXPECT_EQ(shm.kind, LOCATOR_KIND_SHM);
+    EXPECT_GT(shm.port, 65535U) << "a port a default-numbered participant could have had";
+    EXPECT_EQ(shm.address[0], 'U') << "Fast DDS's spelling of a unicast shared-memory locator";
+    shm_ports.push_back(shm.port);
+    EXPECT_EQ(udp.kind, LOCATOR_KIND_UDPv4);
+    EXPECT_EQ(udp.port, 0U) << "UDP keeps the well-known port of the participant id";
+  }
+  EXPECT_NE(shm_ports[0], shm_ports[1]);
+  EXPECT_NE(shm_ports[1], shm_ports[2]);
+  EXPECT_EQ(eprosima::fastrtps::rtps::IPLocator::toIPv4string(
+                *(first->wire_protocol().default_unicast_locator_list.begin() + 1)),
+            "127.0.0.1");
+  EXPECT_EQ(eprosima::fastrtps::rtps::IPLocator::toIPv4string(
+                *(third->wire_protocol().default_unicast_locator_list.begin() + 1)),
+            "0.0.0.0")
+      << "network: every whitelisted interface, as Fast DDS's default";
 }
 
 TEST(ParticipantQos, BadProfilesNameTheField) {
