@@ -27,11 +27,12 @@ std::uint32_t shm_port_for(std::uint32_t pid, std::uint32_t sequence) noexcept;
 /// into a segment nobody reads. That matches a CI failure of test_integration_server_restart:
 /// after the restart the new server heard nothing for 40 s from the three robot processes that
 /// had talked to its predecessor, while a participant that had sent nothing before the crash
-/// got through at once. A targeted reproduction (a writer, a reader killed busy or idle,
-/// restarted at once or 2.5 s later) did not fail with the default ports in 24 restarts, so
-/// this is a fix by construction: a port no earlier process used leaves the peers nothing
-/// stale to write to. Cost: the port files of a killed process (about 10 kB) stay in /dev/shm
-/// until `fastdds shm clean`, as its data segment does anyway.
+/// got through at once. Under two CPU hogs that test failed so 1 time in 20 with the default
+/// ports (0 in 12 with these); a targeted reproduction (a writer, a reader killed busy or
+/// idle, restarted at once or 2.5 s later) did not fail in 24 restarts, so this is a fix by
+/// construction: a port no earlier process used leaves the peers nothing stale to write to. Cost:
+/// the port files of a killed process (about 10 kB) stay in /dev/shm until `fastdds shm clean`, as
+/// its data segment does anyway.
 eprosima::fastrtps::rtps::Locator_t fresh_shm_unicast_locator(
     const eprosima::fastdds::rtps::SharedMemTransportDescriptor& shm);
 
