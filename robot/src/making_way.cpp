@@ -3,6 +3,7 @@
 #include <limits>
 #include <string>
 
+#include "amr/core/angles.hpp"
 #include "amr/robot/robot_node.hpp"
 
 // Waiting for other robots: who blocks the way, which way to face, and making way in a mutual
@@ -107,9 +108,11 @@ bool RobotNode::queued_for_my_region(const std::string& other) const {
 
 void RobotNode::make_way_for_holder(core::Nanoseconds now, const core::Pose2& pose,
                                     std::string_view region_id) {
-  // Held back before a region whose holder has stopped close by, still outside it: this robot
-  // most likely stands where the holder has to pass (the mouth of an aisle or corridor, the
-  // way out of a wait point). The holder cannot go round it and will not make way for it
+  // Held back before a region whose holder has stopped close by: this robot most likely
+  // stands where the holder has to pass, on its way in (the mouth of an aisle or corridor, the
+  // way out of a wait point) or on its way out (in front of the mouth, where a robot waiting
+  // on the axis kept the holder in the corridor's margin for 65 s in the generated suite's
+  // corridor_6r_s4_wp). The holder cannot go round it and will not make way for it
   // (queued_for_my_region), so after a few seconds this robot steps aside, keeping its place
   // in the queue, and comes back once the holder has moved on (yield_over).
   std::string facing;
@@ -130,8 +133,16 @@ void RobotNode::make_way_for_holder(core::Nanoseconds now, const core::Pose2& po
     const FleetView view = fleet_view_.read();
     for (std::size_t i = 0; i < view.count; ++i) {
       const FleetView::Entry& e = view.robots[i];
-      if (holder == e.id.data() && e.speed_m_s < 0.05 &&
-          !region->in_inflation_region(e.pose.position()) &&
+      // Outside the region it is on its way in, and may have to pass wherever this robot
+      // stands. Inside (margin or polygon) it is on its way out only if it faces this robot
+      // (within 45 degrees): a holder that stopped in a junction for a robot in another arm
+      // is not kept in by this one, and making way for it there only churned the queue.
+      const core::Vec2 to_me = pose.position() - e.pose.position();
+      const double off_heading =
+          std::abs(core::shortest_angular_distance(e.pose.yaw, std::atan2(to_me.y, to_me.x)));
+      const bool in_its_way =
+          !region->in_inflation_region(e.pose.position()) || off_heading <= 0.25 * core::kPi;
+      if (holder == e.id.data() && e.speed_m_s < 0.05 && in_its_way &&
           core::distance(pose.position(), e.pose.position()) <= reach + e.radius_m) {
         facing.assign(e.id.data());
       }
