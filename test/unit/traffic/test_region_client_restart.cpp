@@ -14,14 +14,10 @@ using testing::kInMargin;
 using testing::kInside;
 using testing::three_regions;
 
+/// The fixture's answer to `t`, from server incarnation `epoch`.
 TicketReply reply_to(const Ticket& t, ReplyStatus status, std::uint64_t epoch,
                      ReplyReason reason = ReplyReason::none) {
-  TicketReply r;
-  r.robot_id = t.robot_id;
-  r.region_ids = t.region_ids;
-  r.session = t.session;
-  r.seq = t.seq;
-  r.status = status;
+  TicketReply r = testing::reply_to(t, status);
   r.reason = reason;
   r.server_epoch = epoch;
   return r;
