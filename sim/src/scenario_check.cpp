@@ -29,7 +29,26 @@ double route_length(const planning::GlobalPlan& plan) {
   return l;
 }
 
+void add_region_load(const planning::GlobalPlan& plan, const core::Region& region,
+                     RegionLoad& load) {
+  bool was_inside = false;
+  for (std::size_t i = 0; i < plan.poses.size(); ++i) {
+    const bool inside = region.in_inflation_region(plan.poses[i].position());
+    if (inside && !was_inside) {
+      ++load.passes;
+    }
+    if (inside && was_inside) {
+      load.length_m += core::distance(plan.poses[i - 1].position(), plan.poses[i].position());
+    }
+    was_inside = inside;
+  }
+}
+
 }  // namespace
+
+double region_turns_s(const RegionLoad& load) {
+  return load.length_m / 0.5 + 5.0 * static_cast<double>(load.passes);
+}
 
 // Only cells on the boundary of a blocked area can be nearest to a free cell, so only they
 // stamp their disc.
@@ -106,6 +125,9 @@ core::Result<ScenarioCheck> check_scenario(const Scenario& s, const ScenarioChec
   const core::Grid<std::uint8_t>* keep = keep_out ? &keep_out->costs : nullptr;
 
   ScenarioCheck check;
+  for (const auto& reg : s.regions) {
+    check.region_load.push_back({reg.id, 0, 0.0});
+  }
   std::map<double, core::Grid<std::uint8_t>> blocked_by_footprint;
   const auto clear_of = [&](const ScenarioRobot& r, core::Vec2 p) -> std::string {
     const double need = options.clearance_margin_m;
@@ -200,6 +222,9 @@ core::Result<ScenarioCheck> check_scenario(const Scenario& s, const ScenarioChec
         all_reached = false;
       } else {
         length += route_length(plan);
+        for (std::size_t n = 0; n < s.regions.size(); ++n) {
+          add_region_load(plan, s.regions[n], check.region_load[n]);
+        }
       }
       from = step.goal;
       last_goal = g;

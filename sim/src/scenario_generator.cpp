@@ -413,16 +413,22 @@ std::string scenario_yaml(const GeneratorOptions& o, const std::string& name,
   return y.str();
 }
 
-/// Generous enough for waiting in turn: twice the slowest robot's route alone at 0.5 m/s plus
-/// its dwells, plus 10 s per robot and a minute to start up and settle.
-double time_limit_of(const std::vector<RobotPlan>& robots, const std::vector<double>& route_m) {
+/// Generous enough for waiting in turn: twice the longer of the slowest robot's route alone
+/// (at 0.5 m/s, plus its dwells) and the busiest exclusive region's turn-by-turn time, plus
+/// 10 s per robot and a minute to start up and settle. A region is passed one robot at a
+/// time, so twelve passes of a corridor take twelve crossings end to end however short each
+/// route is (a 6-robot corridor scenario needed 385 s against 250 s from the routes alone).
+double time_limit_of(const std::vector<RobotPlan>& robots, const ScenarioCheck& check) {
   double slowest = 0.0;
   for (std::size_t i = 0; i < robots.size(); ++i) {
     double dwell = 0.0;
     for (const auto& s : robots[i].steps) {
       dwell += s.dwell_s;
     }
-    slowest = std::max(slowest, route_m[i] / 0.5 + dwell);
+    slowest = std::max(slowest, check.route_length_m[i] / 0.5 + dwell);
+  }
+  for (const RegionLoad& r : check.region_load) {
+    slowest = std::max(slowest, region_turns_s(r));
   }
   return std::ceil((60.0 + 2.0 * slowest + 10.0 * static_cast<double>(robots.size())) / 10.0) *
          10.0;
@@ -530,7 +536,7 @@ core::Result<GeneratedScenario> generate_scenario(const GeneratorOptions& o) {
       }
       return bad(message);
     }
-    limit = time_limit_of(robots, c->route_length_m);
+    limit = time_limit_of(robots, *c);
   }
   return bad("unreachable");
 }

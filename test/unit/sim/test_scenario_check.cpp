@@ -116,5 +116,25 @@ TEST_F(ScenarioCheckTest, RejectsStartsInRegionsAndGoalsThatHoldThem) {
   EXPECT_NE(p[2].find("robots[1] (b): final goal (9.1, 2): too close"), std::string::npos) << p[2];
 }
 
+TEST_F(ScenarioCheckTest, CountsThePassesOfEachRegionAndTheRouteInsideIt) {
+  write_room(false);
+  // mid spans x 4..6 with a 0.5 m margin: 3 m of a route along y = 2 per pass. a passes it
+  // twice (there and back), b once; side, off every route, not at all.
+  const auto s = load(
+      "regions:\n  - {id: mid, polygon: [[4, 0], [6, 0], [6, 4], [4, 4]], margin: 0.5}\n"
+      "  - {id: side, polygon: [[8, 3.5], [9, 3.5], [9, 3.9], [8, 3.9]], margin: 0}\n"
+      "robots:\n  - {id: a, start: [1, 2, 0], plan: [{goto: [9, 2, 0]}, {goto: [1, 2, 0]}]}\n"
+      "  - {id: b, start: [1, 1, 0], plan: [{goto: [9, 1, 0]}]}\n");
+  const auto c = check_scenario(s);
+  ASSERT_TRUE(c) << c.error().message;
+  ASSERT_EQ(c->region_load.size(), 2U);
+  EXPECT_EQ(c->region_load[0].region_id, "mid");
+  EXPECT_EQ(c->region_load[0].passes, 3);
+  EXPECT_NEAR(c->region_load[0].length_m, 9.0, 0.5);
+  EXPECT_NEAR(region_turns_s(c->region_load[0]), 9.0 / 0.5 + 3 * 5.0, 1.0);
+  EXPECT_EQ(c->region_load[1].passes, 0);
+  EXPECT_DOUBLE_EQ(c->region_load[1].length_m, 0.0);
+}
+
 }  // namespace
 }  // namespace amr::sim

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
 #include <sstream>
 
@@ -71,6 +72,26 @@ TEST(ScenarioGenerator, EveryLayoutHoldsTwoToEightRobotsAndPassesItsOwnChecks) {
       }
     }
   }
+}
+
+// Robots pass an exclusive region one at a time: with six robots crossing one corridor twice
+// each, the region's passes end to end, not the longest route, set the time a run needs.
+TEST(ScenarioGenerator, TheTimeLimitAllowsForTheBusiestRegionTakenInTurn) {
+  test_support::TempDir dir;
+  auto g = generate_scenario(options(LayoutKind::corridor, 6, 4, dir.path() / "c"));
+  ASSERT_TRUE(g) << g.error().message;
+  const auto c = check_scenario(g->scenario);
+  ASSERT_TRUE(c) << c.error().message;
+  double busiest = 0.0;
+  double longest_route = 0.0;
+  for (const auto& r : c->region_load) {
+    busiest = std::max(busiest, region_turns_s(r));
+  }
+  for (const double l : c->route_length_m) {
+    longest_route = std::max(longest_route, l);
+  }
+  ASSERT_GT(busiest, longest_route / 0.5 + 20.0) << "the corridor is the bottleneck here";
+  EXPECT_GE(g->scenario.time_limit_s, 60.0 + 2.0 * busiest + 60.0);
 }
 
 TEST(ScenarioGenerator, FeaturesFollowTheOptions) {

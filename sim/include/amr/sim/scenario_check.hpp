@@ -16,11 +16,26 @@ struct ScenarioCheckOptions {
   double clearance_margin_m = 0.2;
 };
 
+/// How much the robots' routes use one exclusive region: robots pass it one at a time, so a
+/// busy region, not the longest route, can set how long a scenario takes.
+struct RegionLoad {
+  std::string region_id;
+  int passes = 0;         ///< route legs that enter its inflation region (polygon + margin)
+  double length_m = 0.0;  ///< [m] route length inside it, over every robot
+};
+
+/// [s] the region's passes end to end: its route length at 0.5 m/s plus 5 s per pass to hand
+/// it over (release, grant, start from the wait point). What the generator's time limit
+/// allows for the busiest region.
+double region_turns_s(const RegionLoad& load);
+
 /// What validate_scenario found, per robot.
 struct ScenarioCheck {
   std::vector<std::string> problems;  ///< "robots[1] (amr_b): plan[2] goto (3, 4): ..."
   /// [m] per robot: the length of its A* route through its goals (0 when a goal failed).
   std::vector<double> route_length_m;
+  /// Per region of the scenario, in its order; counts the routes of reached goals.
+  std::vector<RegionLoad> region_load;
 };
 
 /// Checks a scenario as the generator promises it (and as a user's own file should be):
