@@ -34,3 +34,11 @@ struct Registrar {
 #ident, summary, usage, fn                                       \
     }                                                                  \
   }
+
+/// As above, for a command whose name is not an identifier ("fleet-load").
+#define AMR_REGISTER_COMMAND_NAMED(ident, name, summary, usage, fn)    \
+  static const ::amr::tools::Registrar amr_command_registrar_##ident { \
+    ::amr::tools::Command {                                            \
+      name, summary, usage, fn                                         \
+    }                                                                  \
+  }

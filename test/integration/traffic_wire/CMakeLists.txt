@@ -15,10 +15,15 @@ if(TARGET test_integration_latency_cli)
   add_dependencies(test_integration_latency_cli amrd)  # --robot amrd
   target_compile_definitions(test_integration_latency_cli PRIVATE AMR_AMRD="$<TARGET_FILE:amrd>")
 endif()
+# `amr fleet-load`: the 10-robot smoke of the scale benchmark (docs/scale.md).
+amr_add_test(test_integration_fleet_load_cli SOURCES test_fleet_load_cli.cpp
+             LIBS amr_test_support nlohmann_json::nlohmann_json
+             LABELS integration TIMEOUT 300 NO_GTEST_MAIN)
 amr_add_test(test_integration_server_files SOURCES test_server_files.cpp
              LIBS amr_costmap amr_traffic amr_test_support
              LABELS integration TIMEOUT 300 NO_GTEST_MAIN)
-foreach(test_target test_integration_latency_cli test_integration_server_files)
+foreach(test_target test_integration_latency_cli test_integration_fleet_load_cli
+                    test_integration_server_files)
   if(TARGET ${test_target})  # the tsan build keeps threaded tests only
     add_dependencies(${test_target} amr amr-traffic-server)
     target_compile_definitions(${test_target} PRIVATE
