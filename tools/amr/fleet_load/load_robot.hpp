@@ -37,6 +37,8 @@ class LoadRobot {
                                                          std::string id, int index,
                                                          std::vector<std::string> regions,
                                                          std::uint64_t session);
+  /// Deletes the port (and with it the listeners) before the state they write.
+  ~LoadRobot();
   LoadRobot(const LoadRobot&) = delete;
   LoadRobot& operator=(const LoadRobot&) = delete;
 
