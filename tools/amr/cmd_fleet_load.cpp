@@ -26,7 +26,8 @@ constexpr const char* kUsage =
     "usage: amr fleet-load --robots N[,N...] [--rate-hz 10] [--seconds 20]\n"
     "                      [--tickets-per-s 0.1] [--profile local|discovery[,...]] [--json]\n"
     "                      [--plot FILE.png] [--domain D] [--server PATH] [--discovery-tool PATH]\n"
-    "                      [--relay-max-rate-hz HZ] [--match-timeout S] [--no-netns]\n"
+    "                      [--relay-max-rate-hz HZ] [--match-timeout S]\n"
+    "                      [--min-available-mb MB] [--no-netns]\n"
     "\n"
     "Starts a real amr-traffic-server process and N emulated robot clients in this process,\n"
     "each its own DDS participant as a real robot's amrd is, publishing /<robot>/pose at\n"
@@ -49,7 +50,10 @@ constexpr const char* kUsage =
     "--plot writes each figure against N. As root the whole run re-executes itself in a\n"
     "fresh network namespace (loopback only, private /dev/shm); --no-netns runs on the host\n"
     "loopback. Prints a table, or the DESIGN.md \"Fleet load\" JSON with --json (an object for\n"
-    "one run, a list for a sweep).\n";
+    "one run, a list for a sweep). In a sweep a run that cannot finish (the fleet does not\n"
+    "match within --match-timeout, default 60 s, or MemAvailable falls below\n"
+    "--min-available-mb, default 2048) is a row {\"robots\", \"profile\", \"error\"}; alone it\n"
+    "is an error (exit 1).\n";
 
 /// Runs this command again inside a fresh network namespace with only loopback up and a
 /// tmpfs of its own on /dev/shm (Fast DDS's shared-memory segments stay private and go with
@@ -102,6 +106,11 @@ void print_table(const nlohmann::json& runs) {
   std::cout << "robots profile    ticket_p50 ticket_p99 ticket_max relay_p50 relay_p99  cpu_%  "
                "rss_MiB  kB/s/robot matched_s lost\n";
   for (const auto& r : runs) {
+    if (r.contains("error")) {
+      std::printf("%6d %-10s failed: %s\n", r["robots"].get<int>(),
+                  r["profile"].get<std::string>().c_str(), r["error"].get<std::string>().c_str());
+      continue;
+    }
     std::printf("%6d %-10s %s %s %s %s %s %s %s %s %s %4llu\n", r["robots"].get<int>(),
                 r["profile"].get<std::string>().c_str(),
                 cell(r["ticket_rtt_ms"]["p50"], 10, 2).c_str(),
@@ -116,10 +125,11 @@ void print_table(const nlohmann::json& runs) {
 }
 
 int run_fleet_load(std::span<const std::string> argv) {
-  const Args args(argv,
-                  {"robots", "rate-hz", "seconds", "tickets-per-s", "profile", "plot", "domain",
-                   "server", "discovery-tool", "relay-max-rate-hz", "match-timeout"},
-                  {"json", "no-netns"});
+  const Args args(
+      argv,
+      {"robots", "rate-hz", "seconds", "tickets-per-s", "profile", "plot", "domain", "server",
+       "discovery-tool", "relay-max-rate-hz", "match-timeout", "min-available-mb"},
+      {"json", "no-netns"});
   if (!args.flag("no-netns")) {
     if (const int rc = rerun_in_netns(argv); rc >= 0) {
       return rc;
@@ -144,6 +154,13 @@ int run_fleet_load(std::span<const std::string> argv) {
   }
   base.domain = static_cast<int>(domain);
   base.match_timeout_s = args.number_or("match-timeout", base.match_timeout_s);
+  if (!(base.match_timeout_s > 0.0 && base.match_timeout_s <= 3600.0)) {
+    throw UsageError("--match-timeout: expected a number of seconds in (0, 3600]");
+  }
+  base.min_available_mb = args.number_or("min-available-mb", base.min_available_mb);
+  if (!(base.min_available_mb >= 0.0)) {
+    throw UsageError("--min-available-mb: expected a number >= 0");
+  }
   const fs::path here = fs::read_symlink("/proc/self/exe").parent_path();
   base.server = args.get_or("server", (here / "amr-traffic-server").string());
   if (!fs::exists(base.server)) {
@@ -190,7 +207,18 @@ int run_fleet_load(std::span<const std::string> argv) {
       if (!args.flag("json")) {
         std::cerr << "amr fleet-load: " << n << " robots, " << profile << " ...\n";
       }
-      runs.push_back(fleet_load::run_fleet_load(o));
+      if (counts.size() * profiles.size() == 1) {
+        runs.push_back(fleet_load::run_fleet_load(o));
+        continue;
+      }
+      // In a sweep a run that cannot finish (no match in time, memory) is a row of its own:
+      // where the design stops is a result too.
+      try {
+        runs.push_back(fleet_load::run_fleet_load(o));
+      } catch (const std::exception& e) {
+        std::cerr << "amr fleet-load: " << n << " robots, " << profile << ": " << e.what() << "\n";
+        runs.push_back({{"robots", n}, {"profile", profile}, {"error", e.what()}});
+      }
     }
   }
   if (const auto plot = args.get("plot")) {

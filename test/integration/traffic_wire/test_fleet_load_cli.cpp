@@ -86,6 +86,26 @@ TEST(FleetLoadCli, ASweepOverCountsAndProfilesGivesOneRowEachAndAPlot) {
   EXPECT_EQ(std::string(magic.data(), 4), "\x89PNG");
 }
 
+// A run the machine cannot hold stops with the figure, before the OOM killer picks a victim;
+// in a sweep it is a row of its own. Here the floor is set above any machine's memory.
+TEST(FleetLoadCli, ARunThatWouldExhaustMemoryStopsAndASweepKeepsItsRow) {
+  int status = 0;
+  const std::string out =
+      fleet_load("--robots 2,3 --seconds 1 --min-available-mb 1000000000 --json", status);
+  ASSERT_EQ(status, 0) << out;
+  const auto j = parse_json(out.substr(out.find("\n[") == std::string::npos ? 0 : out.find("\n[")));
+  ASSERT_TRUE(j.is_array()) << out;
+  ASSERT_EQ(j.size(), 2U);
+  for (const auto& row : j) {
+    EXPECT_NE(row.at("error").get<std::string>().find("MemAvailable"), std::string::npos) << row;
+  }
+  EXPECT_EQ(j[1].at("robots").get<int>(), 3);
+  const std::string alone =
+      fleet_load("--robots 2 --seconds 1 --min-available-mb 1000000000", status);
+  EXPECT_EQ(WEXITSTATUS(status), 1) << alone;
+  EXPECT_NE(alone.find("MemAvailable"), std::string::npos) << alone;
+}
+
 TEST(FleetLoadCli, RefusesBadOptionsNamingThem) {
   int status = 0;
   std::string out = fleet_load("--robots 0", status);

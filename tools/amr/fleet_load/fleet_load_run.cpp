@@ -115,7 +115,22 @@ nlohmann::json run_fleet_load(const LoadOptions& o) {
   const auto session = static_cast<std::uint64_t>(realtime_ns());
   std::vector<std::unique_ptr<LoadRobot>> robots;
   const int regions = region_count(o.robots);
+  // Every participant holds discovery state for every other one and a shared-memory segment
+  // of its own: at some N this process would exhaust the machine (swapless: the OOM killer
+  // picks a victim). Stop first, with the figure.
+  const auto guard_memory = [&](const char* when) {
+    const auto avail = mem_available_mb();
+    if (avail && *avail < o.min_available_mb) {
+      throw std::runtime_error("stopped " + std::string(when) + ": MemAvailable " +
+                               std::to_string(static_cast<long>(*avail)) + " MiB < " +
+                               std::to_string(static_cast<long>(o.min_available_mb)) +
+                               " MiB (this process holds " + std::to_string(robots.size()) +
+                               " robot participants, RSS " +
+                               std::to_string(static_cast<long>(own_rss_mb())) + " MiB)");
+    }
+  };
   for (int i = 0; i < o.robots; ++i) {
+    guard_memory("creating robots");
     std::vector<std::string> mine{region_id((i / 4) % regions), region_id((i / 4 + 1) % regions)};
     auto r = LoadRobot::create(comm, robot_id(i), i, std::move(mine), session + i);
     if (!r) {
@@ -129,7 +144,7 @@ nlohmann::json run_fleet_load(const LoadOptions& o) {
   std::atomic<bool> stop{false};
   std::atomic<bool> tickets_on{false};
   std::atomic<std::uint64_t> write_failures{0};
-  std::thread driver([&] {
+  std::jthread driver([&] {
     const auto period = std::chrono::duration<double>(1.0 / o.rate_hz);
     auto next = Clock::now();
     while (!stop.load()) {
@@ -148,9 +163,27 @@ nlohmann::json run_fleet_load(const LoadOptions& o) {
       std::this_thread::sleep_until(next);
     }
   });
+  // Stops the driver before `robots` goes, on every way out (a throw included).
+  struct StopDriver {
+    std::atomic<bool>& stop;
+    std::jthread& driver;
+    ~StopDriver() {
+      stop.store(true);
+      if (driver.joinable()) {
+        driver.join();
+      }
+    }
+  } stop_on_exit{stop, driver};
   const auto stop_driver = [&] {
     stop.store(true);
     driver.join();
+  };
+  const auto wait_watching_memory = [&](std::chrono::duration<double> d, const char* when) {
+    const auto until = Clock::now() + std::chrono::duration_cast<Clock::duration>(d);
+    while (Clock::now() < until) {
+      guard_memory(when);
+      std::this_thread::sleep_for(std::min<Clock::duration>(100ms, until - Clock::now()));
+    }
   };
 
   const auto size = static_cast<std::size_t>(o.robots);
@@ -161,16 +194,16 @@ nlohmann::json run_fleet_load(const LoadOptions& o) {
       for (const auto& r : robots) {
         ok += r->sees_whole_fleet(size) ? 1 : 0;
       }
-      stop_driver();
       throw std::runtime_error(
           std::to_string(ok) + " of " + std::to_string(o.robots) +
           " robots saw the whole fleet after " + std::to_string(o.match_timeout_s) + " s" +
           (server.running() ? "" : "; the server exited:\n" + server.log_tail()));
     }
+    guard_memory("matching");
     std::this_thread::sleep_for(20ms);
   }
   const double matched_s = seconds_since(t0);
-  std::this_thread::sleep_for(1s);  // settle: the first relay burst of discovery is over
+  wait_watching_memory(1s, "settling");  // the first relay burst of discovery is over
 
   for (auto& r : robots) {
     r->start_measuring();
@@ -178,12 +211,12 @@ nlohmann::json run_fleet_load(const LoadOptions& o) {
   tickets_on.store(true);
   const auto cpu0 = read_proc_usage(server.pid());
   const auto m0 = Clock::now();
-  std::this_thread::sleep_for(std::chrono::duration<double>(o.seconds));
+  wait_watching_memory(std::chrono::duration<double>(o.seconds), "measuring");
   const auto cpu1 = read_proc_usage(server.pid());
   const double window_s = seconds_since(m0);
   tickets_on.store(false);
   // The last reserves are released after their second; replies get two seconds.
-  std::this_thread::sleep_for(2s);
+  wait_watching_memory(2s, "waiting for the last replies");
   const double counted_s = seconds_since(m0);
   std::vector<double> rtt;
   std::vector<double> relay;

@@ -15,9 +15,10 @@ struct LoadOptions {
   std::string profile = "local";  ///< local: simple discovery; discovery: Fast DDS discovery server
   int domain = 0;
   double match_timeout_s = 60.0;
-  std::filesystem::path server;     ///< amr-traffic-server binary
-  std::filesystem::path discovery;  ///< fast-discovery-server binary (profile discovery)
-  std::string relay_extra;          ///< extra traffic.yaml lines (e.g. relay_max_rate_hz: 5)
+  double min_available_mb = 2048.0;  ///< a run stops when MemAvailable falls below this
+  std::filesystem::path server;      ///< amr-traffic-server binary
+  std::filesystem::path discovery;   ///< fast-discovery-server binary (profile discovery)
+  std::string relay_extra;           ///< extra traffic.yaml lines (e.g. relay_max_rate_hz: 5)
 };
 
 /// One load run against a fresh amr-traffic-server process: the figures of DESIGN.md's

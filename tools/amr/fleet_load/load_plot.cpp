@@ -119,6 +119,9 @@ core::Status write_sweep_plot(const std::filesystem::path& png, const nlohmann::
   for (std::size_t k = 0; k < std::size(kPanels); ++k) {
     std::map<std::string, std::vector<std::pair<double, double>>> lines;
     for (const auto& r : runs) {
+      if (r.contains("error")) {
+        continue;  // a run that did not finish has no figures
+      }
       lines[r["profile"].get<std::string>()].emplace_back(r["robots"].get<double>(),
                                                           kPanels[k].value(r));
     }

@@ -38,7 +38,9 @@ LoadRobot::LoadRobot(std::string id, int index, std::vector<std::string> regions
       session_(session),
       rng_(static_cast<std::minstd_rand::result_type>(salt % 2147483646U + 1U)) {}
 
-LoadRobot::~LoadRobot() { port_.reset(); }
+LoadRobot::~LoadRobot() {
+  port_.reset();
+}
 
 core::Result<std::unique_ptr<LoadRobot>> LoadRobot::create(const config::CommConfig& comm,
                                                            std::string id, int index,

@@ -46,4 +46,19 @@ std::optional<ProcUsage> read_proc_usage(pid_t pid) {
   return u;
 }
 
+std::optional<double> mem_available_mb() {
+  std::ifstream in("/proc/meminfo");
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind("MemAvailable:", 0) == 0) {
+      return std::stod(line.substr(13)) / 1024.0;  // kB
+    }
+  }
+  return std::nullopt;
+}
+
+double own_rss_mb() {
+  const auto u = read_proc_usage(::getpid());
+  return u ? u->rss_mb : 0.0;
+}
+
 }  // namespace amr::tools::fleet_load

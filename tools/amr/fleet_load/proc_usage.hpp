@@ -15,4 +15,10 @@ struct ProcUsage {
 /// nullopt when the process is gone or its files do not parse.
 std::optional<ProcUsage> read_proc_usage(pid_t pid);
 
+/// [MiB] /proc/meminfo MemAvailable; nullopt when it cannot be read.
+std::optional<double> mem_available_mb();
+
+/// [MiB] this process's VmRSS (0 when unreadable).
+double own_rss_mb();
+
 }  // namespace amr::tools::fleet_load
