@@ -96,6 +96,69 @@ int rerun_in_netns(std::span<const std::string> argv) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : 1;
 }
 
+std::string shell_quoted(const std::string& w) {
+  std::string q(1, '\'');
+  for (const char c : w) {
+    if (c == '\'') {
+      q.append("'\\''");
+    } else {
+      q.push_back(c);
+    }
+  }
+  q.push_back('\'');
+  return q;
+}
+
+/// One run of a sweep: this command again with one count and one profile (the other
+/// options as given), its JSON object read back; a failure becomes an error row.
+nlohmann::json run_in_child(std::span<const std::string> argv, int robots,
+                            const std::string& profile) {
+  std::string cmd = shell_quoted(fs::read_symlink("/proc/self/exe").string()) +
+                    " fleet-load --json --robots " + std::to_string(robots) + " --profile " +
+                    profile;
+  for (std::size_t i = 0; i < argv.size(); ++i) {
+    const std::string& w = argv[i];
+    const std::string key = w.substr(0, w.find('='));
+    if (key == "--robots" || key == "--profile" || key == "--plot") {
+      i += w.find('=') == std::string::npos ? 1 : 0;  // and its value
+      continue;
+    }
+    if (key != "--json") {
+      cmd.push_back(' ');
+      cmd.append(shell_quoted(w));
+    }
+  }
+  std::FILE* pipe = ::popen((cmd + " 2>&1").c_str(), "r");
+  if (pipe == nullptr) {
+    return {{"robots", robots}, {"profile", profile}, {"error", "cannot start " + cmd}};
+  }
+  std::string out;
+  char buffer[4096];
+  for (std::size_t got; (got = std::fread(buffer, 1, sizeof buffer, pipe)) > 0;) {
+    out.append(buffer, got);
+  }
+  const int status = ::pclose(pipe);
+  const auto start = out.find("\n{");
+  if (status == 0 && (out.rfind('{', 0) == 0 || start != std::string::npos)) {
+    try {
+      return nlohmann::json::parse(out.substr(out.rfind('{', 0) == 0 ? 0 : start + 1));
+    } catch (const nlohmann::json::exception&) {
+    }
+  }
+  // The child's last line says why (its own "amr fleet-load: ..." error).
+  std::string why = out;
+  while (!why.empty() && why.back() == '\n') {
+    why.pop_back();
+  }
+  why = why.substr(why.rfind('\n') == std::string::npos ? 0 : why.rfind('\n') + 1);
+  const std::string prefix = "amr fleet-load: ";
+  if (why.rfind(prefix, 0) == 0) {
+    why = why.substr(prefix.size());
+  }
+  std::cerr << "amr fleet-load: " << robots << " robots, " << profile << ": " << why << "\n";
+  return {{"robots", robots}, {"profile", profile}, {"error", why}};
+}
+
 std::string cell(double v, int width, int precision) {
   char b[64];
   std::snprintf(b, sizeof b, "%*.*f", width, precision, v);
@@ -211,14 +274,11 @@ int run_fleet_load(std::span<const std::string> argv) {
         runs.push_back(fleet_load::run_fleet_load(o));
         continue;
       }
-      // In a sweep a run that cannot finish (no match in time, memory) is a row of its own:
-      // where the design stops is a result too.
-      try {
-        runs.push_back(fleet_load::run_fleet_load(o));
-      } catch (const std::exception& e) {
-        std::cerr << "amr fleet-load: " << n << " robots, " << profile << ": " << e.what() << "\n";
-        runs.push_back({{"robots", n}, {"profile", profile}, {"error", e.what()}});
-      }
+      // Each run of a sweep is a process of its own: Fast DDS does not hand the memory of
+      // deleted participants back (RSS stayed at 15 GB after a 50-robot run), so runs in
+      // one process would measure their predecessors. A run that cannot finish (no match in
+      // time, memory) is a row of its own: where the design stops is a result too.
+      runs.push_back(run_in_child(argv, n, profile));
     }
   }
   if (const auto plot = args.get("plot")) {
