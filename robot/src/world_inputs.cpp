@@ -36,18 +36,36 @@ void RobotNode::feed_fleet(const std::vector<comm::FleetEntry>& fleet, core::Nan
     }
   }
   fleet_discs_.write(discs);
+  // For planning ("who blocks me", the planner's occupants): the nearest FleetView::kMax
+  // live robots. The list comes sorted by id, so the first kMax of a big site's fleet could
+  // leave out the robot in front of this one.
   FleetView view;
+  const auto view_far = [&](const FleetView::Entry& e) {
+    return core::distance(e.pose.position(), me);
+  };
   for (const auto& entry : fleet) {
     if (entry.pose.robot_id == options_.robot_id || !entry.alive) {
       continue;  // a lost robot's last pose fades out in the fleet layer
     }
+    FleetView::Entry* e = nullptr;
     if (view.count < FleetView::kMax) {
-      FleetView::Entry& e = view.robots[view.count++];
-      const std::size_t n = std::min(entry.pose.robot_id.size(), e.id.size() - 1);
-      std::copy_n(entry.pose.robot_id.data(), n, e.id.data());
-      e.pose = entry.pose.pose;
-      e.radius_m = entry.pose.radius_m;
-      e.speed_m_s = std::abs(entry.pose.twist.v);
+      e = &view.robots[view.count++];
+    } else {
+      auto* farthest = std::max_element(view.robots.begin(), view.robots.end(),
+                                        [&](const FleetView::Entry& a, const FleetView::Entry& b) {
+                                          return view_far(a) < view_far(b);
+                                        });
+      if (core::distance(entry.pose.pose.position(), me) < view_far(*farthest)) {
+        e = &*farthest;
+      }
+    }
+    if (e != nullptr) {
+      *e = FleetView::Entry{};
+      const std::size_t n = std::min(entry.pose.robot_id.size(), e->id.size() - 1);
+      std::copy_n(entry.pose.robot_id.data(), n, e->id.data());
+      e->pose = entry.pose.pose;
+      e->radius_m = entry.pose.radius_m;
+      e->speed_m_s = std::abs(entry.pose.twist.v);
     }
     costmap::RobotPose p;
     p.id = costmap::RobotId::from(entry.pose.robot_id);

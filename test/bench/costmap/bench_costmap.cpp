@@ -130,6 +130,69 @@ BENCHMARK(bm_compose)
     ->UseManualTime()
     ->Unit(benchmark::kMicrosecond);
 
+/// A site with 100 robots: every /multi_robot update moves every robot; 5 of them are inside
+/// the robot's 10 m local window, 95 outside. Two identical seven-layer 200 x 200 costmaps,
+/// one told about the 5 only and one about all 100, updated alternately in the same loop:
+/// ratio_100_vs_5 is what the 95 robots outside the window cost the composition; feed_*_us
+/// what one /multi_robot sample's set_robot_pose() calls cost the listener.
+void bm_compose_fleet(benchmark::State& state) {
+  const int n = 200;
+  auto five = seven_layer_costmap(n);
+  auto hundred = seven_layer_costmap(n);
+  const double size_m = n * 0.05;
+  std::vector<RobotId> ids;
+  for (int r = 0; r < 100; ++r) {
+    std::string id = "r";
+    id += std::to_string(r);
+    ids.push_back(RobotId::from(id));
+  }
+  const auto feed = [&](BuiltCostmap& b, int robots, long long k) {
+    for (int r = 0; r < robots; ++r) {
+      const double step = 0.01 * static_cast<double>(k % 50);
+      // r < 5: inside the window (as seven_layer_costmap placed them); the rest on a 2 m grid
+      // of a 20 x 20 m site beyond it.
+      const core::Pose2 p =
+          r < 5 ? core::Pose2{size_m * (0.1 + 0.15 * r) + step, size_m * 0.5, 0.0}
+                : core::Pose2{size_m + 2.0 + 2.0 * (r % 10) + step, 2.0 * (r / 10), 0.0};
+      (void)b.layers.fleet->set_robot_pose({ids[static_cast<std::size_t>(r)], p, 0.3, ms(k)});
+    }
+  };
+  double five_s = 0.0;
+  double hundred_s = 0.0;
+  double feed_five_s = 0.0;
+  double feed_hundred_s = 0.0;
+  long long k = 3;
+  for (auto _ : state) {
+    const auto f0 = std::chrono::steady_clock::now();
+    feed(five, 5, k);
+    const auto f1 = std::chrono::steady_clock::now();
+    feed(hundred, 100, k);
+    const auto f2 = std::chrono::steady_clock::now();
+    feed_five_s += std::chrono::duration<double>(f1 - f0).count();
+    feed_hundred_s += std::chrono::duration<double>(f2 - f1).count();
+    const auto t0 = std::chrono::steady_clock::now();
+    benchmark::DoNotOptimize(five.costmap->update(ms(k)));
+    const auto t1 = std::chrono::steady_clock::now();
+    benchmark::DoNotOptimize(hundred.costmap->update(ms(k)));
+    const auto t2 = std::chrono::steady_clock::now();
+    ++k;
+    five_s += std::chrono::duration<double>(t1 - t0).count();
+    hundred_s += std::chrono::duration<double>(t2 - t1).count();
+    state.SetIterationTime(std::chrono::duration<double>(t2 - t1).count());
+  }
+  const auto iters = static_cast<double>(state.iterations());
+  state.counters["fleet_5_us"] = five_s / iters * 1e6;
+  state.counters["fleet_100_us"] = hundred_s / iters * 1e6;
+  state.counters["ratio_100_vs_5"] = hundred_s / five_s;
+  // The input side: set_robot_pose() for every robot of one /multi_robot sample.
+  state.counters["feed_5_us"] = feed_five_s / iters * 1e6;
+  state.counters["feed_100_us"] = feed_hundred_s / iters * 1e6;
+}
+BENCHMARK(bm_compose_fleet)
+    ->Name("BM_ComposeFleet")
+    ->UseManualTime()
+    ->Unit(benchmark::kMicrosecond);
+
 /// Full inflation of an n x n map with 5% lethal cells (the layer alone).
 void bm_inflation(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));

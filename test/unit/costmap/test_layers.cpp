@@ -207,6 +207,36 @@ TEST(FleetLayer, DrawsOthersNeverItselfAndDropsStalePoses) {
   EXPECT_EQ(master_at(m, 30, 30), 0);
 }
 
+// A site of a hundred robots (the scale issue): the hundredth id is still drawn, and only
+// more ids than kMaxRobots are refused (the robot's previous poses stay).
+TEST(FleetLayer, AHundredRobotSiteIsDrawnWholeAndOnlyMoreThanTheMaximumIsRefused) {
+  const auto g = geometry(60, 60, 0.05);
+  LayeredCostmap m({g, false, "me"});
+  auto& f = m.add_layer<FleetLayer>(0.6, 5.0, 10.0);
+  for (int r = 0; r < 99; ++r) {  // far outside this 3 m window
+    ASSERT_TRUE(
+        f.set_robot_pose(
+             {RobotId::from("far_" + std::to_string(r)), {50.0 + r, 50.0, 0.0}, 0.3, ms(100)})
+            .ok())
+        << r;
+  }
+  ASSERT_TRUE(f.set_robot_pose({RobotId::from("near"), {1.5, 1.5, 0.0}, 0.3, ms(100)}).ok());
+  m.update(ms(200));
+  EXPECT_EQ(master_at(m, 30, 30), core::kLethalCost);
+  for (std::size_t r = 100; r < FleetLayer::kMaxRobots; ++r) {
+    ASSERT_TRUE(f.set_robot_pose(
+                     {RobotId::from("more_" + std::to_string(r)), {60.0, 60.0, 0.0}, 0.3, ms(100)})
+                    .ok());
+  }
+  const auto refused =
+      f.set_robot_pose({RobotId::from("one_too_many"), {1.0, 1.0, 0.0}, 0.3, ms(100)});
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.error().message.find("more than 256 robots"), std::string::npos);
+  m.update(ms(300));
+  EXPECT_EQ(master_at(m, 30, 30), core::kLethalCost);
+  EXPECT_LT(master_at(m, 20, 20), core::kLethalCost) << "the refused robot is not drawn";
+}
+
 TEST(FleetLayer, StalePosesFadeOutOverTheConfiguredTimeThenGo) {
   const auto g = geometry(60, 60, 0.05);
   LayeredCostmap m({g, false, "me"});

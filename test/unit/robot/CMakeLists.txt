@@ -10,3 +10,5 @@ amr_add_test(test_robot_listener_feed SOURCES test_robot_listener_feed.cpp LIBS 
              LABELS unit THREADED TIMEOUT 120)
 amr_add_test(test_robot_localization SOURCES test_robot_localization.cpp LIBS amr_robot
              LABELS unit)
+amr_add_test(test_robot_fleet_scale SOURCES test_robot_fleet_scale.cpp LIBS amr_robot
+             LABELS unit)

@@ -4,49 +4,15 @@
 
 #include <chrono>
 
-#include "amr/comm/inprocess_bus.hpp"
-#include "amr/firmware_if/emulator/virtual_wheel_rig.hpp"
 #include "amr/localization/ray_caster.hpp"
 #include "amr/robot/robot_node.hpp"
-#include "room_map.hpp"
+#include "node_rig.hpp"
 
 namespace amr::robot {
 namespace {
 
 using namespace std::chrono_literals;
-
-struct Rig {
-  core::SteadyClock clock;
-  config::RobotConfig config;
-  firmware_if::emulator::VirtualWheelRig wheels{config.can, config.wheels, clock};
-  std::unique_ptr<firmware_if::WheelModuleDriver> driver;
-  comm::InProcessBus bus;
-  std::unique_ptr<comm::ServerPort> server;
-  std::unique_ptr<comm::RobotPort> port;
-  RobotInbox inbox;
-  comm::Grid8Sample map = testing::room();
-
-  Rig() {
-    driver = std::make_unique<firmware_if::WheelModuleDriver>(
-        wheels.master_port(), clock, firmware_if::DriverConfig::from_config(config.can));
-    auto made_server = bus.make_server_port();
-    server = std::move(*made_server);
-    (void)server->start({});
-    auto made_port = bus.make_robot_port("amr_a");
-    port = std::move(*made_port);
-    (void)port->start(inbox.handlers());
-  }
-  RobotNodeOptions options() const {
-    RobotNodeOptions o;
-    o.robot_id = "amr_a";
-    o.initial_pose = {1.0, 2.0, 0.0};
-    o.layers = {"static", "inflation", "fleet"};
-    o.config = config;
-    o.config.amcl.max_particles = 300;
-    o.config.amcl.min_particles = 100;
-    return o;
-  }
-};
+using testing::NodeRig;
 
 /// A 360-beam scan of the room from `pose` (the other robot is left out: the rays that would
 /// hit it pass its disc either way).
@@ -61,7 +27,7 @@ localization::LaserScan room_scan(const comm::Grid8Sample& map, const core::Pose
 }
 
 /// Sends one other robot, `v_mps` along -y from (4, 5), stamped `age` before `now`.
-void send_other(Rig& rig, core::Nanoseconds now, double v_mps, std::chrono::nanoseconds age) {
+void send_other(NodeRig& rig, core::Nanoseconds now, double v_mps, std::chrono::nanoseconds age) {
   comm::FleetEntry other;
   other.pose.robot_id = "amr_b";
   other.pose.pose = {4.0, 5.0, -core::kPi / 2.0};  // outside the room, 1 m above its top wall
@@ -73,7 +39,7 @@ void send_other(Rig& rig, core::Nanoseconds now, double v_mps, std::chrono::nano
 }
 
 TEST(RobotLocalization, OtherRobotsReachAmclWhereTheyAreAtTheScansStamp) {
-  Rig rig;
+  NodeRig rig;
   RobotNode node(rig.options(), *rig.driver, *rig.port, rig.inbox, rig.map);
   const core::Nanoseconds now{10'000'000'000};
   // Sent half a second ago at 4 m/s heading down: at the scan it stands at (4, 3), in the room.
@@ -95,7 +61,7 @@ TEST(RobotLocalization, OtherRobotsReachAmclWhereTheyAreAtTheScansStamp) {
 TEST(RobotLocalization, AStandingRobotOutsideTheRoomHidesNoBeam) {
   // The same robot standing still (or sent just now): it is where it was sent, behind the
   // wall, and no beam reaches it.
-  Rig rig;
+  NodeRig rig;
   RobotNode node(rig.options(), *rig.driver, *rig.port, rig.inbox, rig.map);
   const core::Nanoseconds now{10'000'000'000};
   send_other(rig, now, 0.0, 500ms);

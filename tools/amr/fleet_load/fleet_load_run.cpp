@@ -191,12 +191,16 @@ nlohmann::json run_fleet_load(const LoadOptions& o) {
                       [&](const auto& r) { return r->sees_whole_fleet(size); })) {
     if (seconds_since(t0) > o.match_timeout_s || !server.running()) {
       std::size_t ok = 0;
+      std::size_t fewest = size;
       for (const auto& r : robots) {
         ok += r->sees_whole_fleet(size) ? 1 : 0;
+        fewest = std::min(fewest, r->alive_seen());
       }
       throw std::runtime_error(
           std::to_string(ok) + " of " + std::to_string(o.robots) +
-          " robots saw the whole fleet after " + std::to_string(o.match_timeout_s) + " s" +
+          " robots saw the whole fleet after " +
+          std::to_string(static_cast<int>(o.match_timeout_s)) + " s (the worst saw " +
+          std::to_string(fewest) + " alive)" +
           (server.running() ? "" : "; the server exited:\n" + server.log_tail()));
     }
     guard_memory("matching");

@@ -76,6 +76,11 @@ bool LoadRobot::sees_whole_fleet(std::size_t fleet_size) const {
   return server_seen_ && alive_in_fleet_ >= fleet_size;
 }
 
+std::size_t LoadRobot::alive_seen() const {
+  const std::lock_guard lock(mutex_);
+  return alive_in_fleet_;
+}
+
 core::Status LoadRobot::publish_pose(double t_s) {
   // Homes on a 2 m grid, ten to a row; each drives a 0.5 m circle at 0.3 m/s, so every pose
   // is new (the relay forwards changes).

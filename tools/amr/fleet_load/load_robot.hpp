@@ -45,6 +45,8 @@ class LoadRobot {
   const std::string& id() const noexcept { return id_; }
   /// Every robot of `fleet_ids` is in the newest /multi_robot, alive, and the server is there.
   bool sees_whole_fleet(std::size_t fleet_size) const;
+  /// Alive robots in the newest /multi_robot this robot read.
+  std::size_t alive_seen() const;
   /// Writes the pose at `t_s` (a slow circle round the robot's home), stamped now.
   core::Status publish_pose(double t_s);
   /// Reserves the next region (held `hold_s`, then released on a later call).

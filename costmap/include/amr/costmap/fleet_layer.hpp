@@ -21,7 +21,10 @@ namespace amr::costmap {
 /// it vanishes at the timeout. A new pose from the robot brings it back at full cost.
 class FleetLayer final : public Layer {
  public:
-  static constexpr std::size_t kMaxRobots = 64;
+  /// A site's whole fleet (the scale issue's 100 robots, with room): a robot far outside the
+  /// window costs one seqlock read and a bounds test per update (bench_costmap
+  /// BM_ComposeFleet). Ids are not recycled while the layer lives.
+  static constexpr std::size_t kMaxRobots = 256;
   static constexpr int kFadeSteps = 16;
 
   FleetLayer(double inflation_radius_m, double cost_scaling_factor, double stale_timeout_s)
