@@ -173,7 +173,13 @@ class DdsServerPort final : public ServerPort {
     if (!r) {
       return r.error();
     }
+    auto w = Writer<msg::MultiRobot, msg::MultiRobotPubSubType>::create(participant_, Topic::fleet,
+                                                                        robot_id);
+    if (!w) {
+      return w.error();
+    }
     poses_[robot_id] = std::move(*r);
+    fleets_[robot_id] = std::move(*w);
     return {};
   }
 
@@ -196,6 +202,21 @@ class DdsServerPort final : public ServerPort {
       return m.error();
     }
     return multi_robot_->write(*m) ? core::Status{} : write_failed(Topic::multi_robot);
+  }
+  core::Status publish_robot_fleet(const std::string& robot_id,
+                                   const std::vector<FleetEntry>& fleet,
+                                   std::int64_t stamp_ns) override {
+    auto m = to_msg(fleet, stamp_ns);
+    if (!m) {
+      return m.error();
+    }
+    std::lock_guard lock(mutex_);
+    const auto it = fleets_.find(robot_id);
+    if (it == fleets_.end()) {
+      return core::make_error(core::ErrorCode::invalid_argument,
+                              "no fleet topic for unwatched robot \"" + robot_id + "\"");
+    }
+    return it->second->write(*m) ? core::Status{} : write_failed(Topic::fleet);
   }
   core::Status publish_ticket_reply(const traffic::TicketReply& reply) override {
     return convert_and_write(reply_, reply, Topic::ticket_reply);
@@ -241,6 +262,7 @@ class DdsServerPort final : public ServerPort {
   ReaderPtr<msg::Ticket, msg::TicketPubSubType> ticket_;
   std::mutex mutex_;
   std::map<std::string, ReaderPtr<msg::RobotPose, msg::RobotPosePubSubType>> poses_;
+  std::map<std::string, WriterPtr<msg::MultiRobot, msg::MultiRobotPubSubType>> fleets_;
 };
 
 class DdsRobotPort final : public RobotPort {
@@ -284,6 +306,9 @@ class DdsRobotPort final : public RobotPort {
     auto fleet = Reader<msg::MultiRobot, msg::MultiRobotPubSubType>::create(
         participant_, Topic::multi_robot, {},
         accept<msg::MultiRobot>(Topic::multi_robot, &h_.on_multi_robot, rej));
+    auto near = Reader<msg::MultiRobot, msg::MultiRobotPubSubType>::create(
+        participant_, Topic::fleet, robot_id_,
+        accept<msg::MultiRobot>(Topic::fleet, &h_.on_multi_robot, rej));
     auto reply = Reader<msg::TicketReply, msg::TicketReplyPubSubType>::create(
         participant_, Topic::ticket_reply, {},
         accept<msg::TicketReply>(Topic::ticket_reply, &h_.on_ticket_reply, rej));
@@ -299,8 +324,8 @@ class DdsRobotPort final : public RobotPort {
     for (const core::Error* e :
          {map ? nullptr : &map.error(), pro ? nullptr : &pro.error(),
           lane ? nullptr : &lane.error(), regions ? nullptr : &regions.error(),
-          fleet ? nullptr : &fleet.error(), reply ? nullptr : &reply.error(),
-          state ? nullptr : &state.error()}) {
+          fleet ? nullptr : &fleet.error(), near ? nullptr : &near.error(),
+          reply ? nullptr : &reply.error(), state ? nullptr : &state.error()}) {
       if (e != nullptr) {
         return *e;
       }
@@ -310,6 +335,7 @@ class DdsRobotPort final : public RobotPort {
     lane_ = std::move(*lane);
     regions_ = std::move(*regions);
     fleet_ = std::move(*fleet);
+    near_ = std::move(*near);
     reply_ = std::move(*reply);
     state_ = std::move(*state);
     return {};
@@ -333,6 +359,7 @@ class DdsRobotPort final : public RobotPort {
     lane_.reset();
     regions_.reset();
     fleet_.reset();
+    near_.reset();
     reply_.reset();
     state_.reset();
   }
@@ -349,6 +376,7 @@ class DdsRobotPort final : public RobotPort {
   ReaderPtr<msg::Grid16, msg::Grid16PubSubType> lane_;
   ReaderPtr<msg::RegionList, msg::RegionListPubSubType> regions_;
   ReaderPtr<msg::MultiRobot, msg::MultiRobotPubSubType> fleet_;
+  ReaderPtr<msg::MultiRobot, msg::MultiRobotPubSubType> near_;  ///< /<robot>/fleet (relay_radius_m)
   ReaderPtr<msg::TicketReply, msg::TicketReplyPubSubType> reply_;
   ReaderPtr<msg::RegionStateList, msg::RegionStateListPubSubType> state_;
 };

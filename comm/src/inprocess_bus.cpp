@@ -87,6 +87,9 @@ class InProcServerPort final : public ServerPort {
   }
   core::Status publish_multi_robot(const std::vector<FleetEntry>& fleet,
                                    std::int64_t stamp_ns) override;
+  core::Status publish_robot_fleet(const std::string& robot_id,
+                                   const std::vector<FleetEntry>& fleet,
+                                   std::int64_t stamp_ns) override;
   core::Status publish_ticket_reply(const traffic::TicketReply& reply) override;
   core::Status publish_region_state(const std::vector<traffic::RegionStatus>& states,
                                     std::int64_t stamp_ns) override;
@@ -276,6 +279,25 @@ core::Status InProcServerPort::publish_multi_robot(const std::vector<FleetEntry>
   std::lock_guard lock(bus_->mutex);
   bus_->to_robots(
       [&](InProcRobotPort& r) { r.post(*m, Topic::multi_robot, &RobotHandlers::on_multi_robot); });
+  return {};
+}
+
+core::Status InProcServerPort::publish_robot_fleet(const std::string& robot_id,
+                                                   const std::vector<FleetEntry>& fleet,
+                                                   std::int64_t stamp_ns) {
+  auto m = to_msg(fleet, stamp_ns);
+  if (!m) {
+    return m.error();
+  }
+  std::lock_guard lock(bus_->mutex);
+  if (!watching(robot_id)) {
+    return core::make_error(core::ErrorCode::invalid_argument,
+                            "no fleet topic for unwatched robot \"" + robot_id + "\"");
+  }
+  const auto it = bus_->robots.find(robot_id);
+  if (it != bus_->robots.end()) {
+    it->second->post(*m, Topic::fleet, &RobotHandlers::on_multi_robot);
+  }
   return {};
 }
 

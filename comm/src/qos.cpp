@@ -22,6 +22,7 @@ TopicQosSpec topic_qos(Topic topic) {
       s.liveliness_lease = kPoseLivelinessLease;
       break;
     case Topic::multi_robot:
+    case Topic::fleet:
       s.reliable = false;
       break;
     case Topic::ticket:

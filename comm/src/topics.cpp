@@ -30,6 +30,8 @@ std::string ros_name(Topic topic, std::string_view robot_id) {
       return robot_topic(robot_id, "/status");
     case Topic::scan:
       return robot_topic(robot_id, "/scan");
+    case Topic::fleet:
+      return robot_topic(robot_id, "/fleet");
     case Topic::multi_robot:
       return "/multi_robot";
     case Topic::ticket:
@@ -68,7 +70,7 @@ namespace amr::comm {
 
 bool per_robot(Topic topic) noexcept {
   return topic == Topic::pose || topic == Topic::goal || topic == Topic::status ||
-         topic == Topic::scan;
+         topic == Topic::scan || topic == Topic::fleet;
 }
 
 }  // namespace amr::comm

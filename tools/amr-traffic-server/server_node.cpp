@@ -94,7 +94,7 @@ core::Status TrafficServerNode::start() {
   h.on_pose = [this](const comm::RobotPoseSample& p) {
     post([this, p] {
       relay_.on_pose({p.robot_id, p.pose, p.twist, p.radius_m, p.stamp_ns, true, true});
-      relay_new_pose();
+      relay_new_pose(p.robot_id);
       const bool grace = arbiter_->in_grace();
       send(arbiter_->update_robot_position(p.robot_id, p.pose.position()));
       log_grace(grace);
@@ -340,37 +340,75 @@ void TrafficServerNode::tick() {
     send(ripe);
     publish_region_state_if_changed();
   }
-  if (now >= next_relay_ || (relay_pending_ && now >= next_capped_relay_)) {
-    publish_fleet(now);
+  if (now >= next_relay_) {
+    publish_fleet(now, true);
+  } else if (relay_pending_ && now >= next_capped_relay_) {
+    publish_fleet(now, false);
   }
 }
 
-void TrafficServerNode::relay_new_pose() {
+void TrafficServerNode::relay_new_pose(const std::string& robot_id) {
   if (!config_.relay_on_pose) {
     return;
   }
+  if (config_.relay_radius_m > 0.0) {
+    // Only the robots near the one that moved get a new list.
+    if (const auto* moved = relay_.find(robot_id)) {
+      for (const auto& t : relay_.fleet()) {
+        if (core::distance(t.pose.position(), moved->pose.position()) <= config_.relay_radius_m) {
+          near_dirty_.insert(t.robot_id);
+        }
+      }
+    }
+  }
   const auto now = clock_->now();
   if (now >= next_capped_relay_) {
-    publish_fleet(now);
+    publish_fleet(now, false);
   } else {
     relay_pending_ = true;  // tick() publishes it when the cap allows
   }
 }
 
-void TrafficServerNode::publish_fleet(core::Nanoseconds now) {
-  next_relay_ = now + core::from_seconds(1.0 / config_.relay_rate_hz);
+void TrafficServerNode::publish_fleet(core::Nanoseconds now, bool heartbeat) {
   relay_pending_ = false;
   std::vector<comm::FleetEntry> fleet;
   for (const auto& t : relay_.fleet()) {
     fleet.push_back({{t.robot_id, t.pose, t.twist, t.radius_m, t.stamp_ns}, t.alive});
   }
   if (fleet.empty()) {
+    next_relay_ = now + core::from_seconds(1.0 / config_.relay_rate_hz);
     return;  // nothing sent: the cap's slot stays free
   }
   if (config_.relay_max_rate_hz > 0.0) {
     next_capped_relay_ = now + core::from_seconds(1.0 / config_.relay_max_rate_hz);
   }
-  (void)port_->publish_multi_robot(fleet, wall_ns());
+  const std::int64_t stamp = wall_ns();
+  if (config_.relay_radius_m <= 0.0) {
+    next_relay_ = now + core::from_seconds(1.0 / config_.relay_rate_hz);
+    (void)port_->publish_multi_robot(fleet, stamp);
+    return;
+  }
+  // Near lists: on the heartbeat every watched robot's, else those a moved robot is near.
+  if (heartbeat) {
+    next_relay_ = now + core::from_seconds(1.0 / config_.relay_rate_hz);
+    (void)port_->publish_multi_robot(fleet, stamp);
+  }
+  std::vector<comm::FleetEntry> near;
+  for (const auto& target : fleet) {
+    const std::string& id = target.pose.robot_id;
+    if (!watched_.contains(id) || (!heartbeat && !near_dirty_.contains(id))) {
+      continue;
+    }
+    near.clear();
+    for (const auto& e : fleet) {
+      if (core::distance(e.pose.pose.position(), target.pose.pose.position()) <=
+          config_.relay_radius_m) {
+        near.push_back(e);
+      }
+    }
+    (void)port_->publish_robot_fleet(id, near, stamp);
+  }
+  near_dirty_.clear();
 }
 
 std::chrono::milliseconds TrafficServerNode::idle_timeout(std::chrono::milliseconds limit) const {

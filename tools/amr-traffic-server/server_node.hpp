@@ -66,8 +66,10 @@ class TrafficServerNode {
   /// Logs what the restart grace decided and its end (`was_in_grace`: before the event).
   void log_grace(bool was_in_grace);
   void on_rejected(const comm::Rejection& r);
-  void publish_fleet(core::Nanoseconds now);
-  void relay_new_pose();
+  /// `heartbeat`: the periodic relay (the whole fleet on /multi_robot, every near list);
+  /// otherwise the event-driven one (with relay_radius_m: the near lists of near_dirty_ only).
+  void publish_fleet(core::Nanoseconds now, bool heartbeat);
+  void relay_new_pose(const std::string& robot_id);
   void publish_changes(const traffic::MapDistribution::Changes& changes);
   void watch(const std::string& robot_id);
   void on_identity(const comm::RemoteIdentity& r);
@@ -96,6 +98,7 @@ class TrafficServerNode {
   core::Nanoseconds next_relay_{0};                ///< heartbeat due
   core::Nanoseconds next_capped_relay_{0};         ///< earliest event-driven relay under the cap
   bool relay_pending_ = false;                     ///< a pose waits for the capped relay
+  std::set<std::string> near_dirty_;               ///< relay_radius_m: robots a moved robot is near
   bool log_tickets_ = false;
   int wake_fd_ = -1;
   std::mutex events_mutex_;

@@ -26,7 +26,8 @@ constexpr const char* kUsage =
     "usage: amr fleet-load --robots N[,N...] [--rate-hz 10] [--seconds 20]\n"
     "                      [--tickets-per-s 0.1] [--profile local|discovery[,...]] [--json]\n"
     "                      [--plot FILE.png] [--domain D] [--server PATH] [--discovery-tool PATH]\n"
-    "                      [--relay-max-rate-hz HZ] [--match-timeout S]\n"
+    "                      [--relay-max-rate-hz HZ] [--relay-radius-m M]\n"
+    "                      [--relay-rate-hz HZ] [--match-timeout S]\n"
     "                      [--min-available-mb MB] [--no-netns]\n"
     "\n"
     "Starts a real amr-traffic-server process and N emulated robot clients in this process,\n"
@@ -43,6 +44,10 @@ constexpr const char* kUsage =
     "  matched_s        from creating the first robot until every robot saw every other\n"
     "  lost             tickets never answered + robots a reader had no pose of in the last\n"
     "                   second + failed writes\n"
+    "--relay-max-rate-hz, --relay-radius-m, --relay-rate-hz set the server's relay_max_rate_hz,\n"
+    "relay_radius_m and relay_rate_hz (docs/traffic.md) for the run. Robots stand on a 2 m grid,\n"
+    "ten to a row. With --relay-radius-m R, relay_ms counts the robots within R - 0.5 m of the\n"
+    "reader (those the server sends at once); the others come with the heartbeat.\n"
     "Profiles: local = shared memory + 127.0.0.1, simple discovery; discovery = the same\n"
     "transports with a Fast DDS discovery server (fast-discovery-server, what `fastdds\n"
     "discovery` runs) on 127.0.0.1.\n"
@@ -188,11 +193,11 @@ void print_table(const nlohmann::json& runs) {
 }
 
 int run_fleet_load(std::span<const std::string> argv) {
-  const Args args(
-      argv,
-      {"robots", "rate-hz", "seconds", "tickets-per-s", "profile", "plot", "domain", "server",
-       "discovery-tool", "relay-max-rate-hz", "match-timeout", "min-available-mb"},
-      {"json", "no-netns"});
+  const Args args(argv,
+                  {"robots", "rate-hz", "seconds", "tickets-per-s", "profile", "plot", "domain",
+                   "server", "discovery-tool", "relay-max-rate-hz", "relay-radius-m",
+                   "relay-rate-hz", "match-timeout", "min-available-mb"},
+                  {"json", "no-netns"});
   if (!args.flag("no-netns")) {
     if (const int rc = rerun_in_netns(argv); rc >= 0) {
       return rc;
@@ -235,7 +240,22 @@ int run_fleet_load(std::span<const std::string> argv) {
     if (!(cap >= 0.0 && cap <= 1000.0)) {
       throw UsageError("--relay-max-rate-hz: expected 0 (no cap) .. 1000");
     }
-    base.relay_extra = "relay_max_rate_hz: " + std::to_string(cap);
+    base.relay_extra += "relay_max_rate_hz: " + std::to_string(cap) + "\n";
+  }
+  if (args.has("relay-radius-m")) {
+    const double radius = args.number_or("relay-radius-m", 0.0);
+    if (!(radius >= 0.0 && radius <= 10'000.0)) {
+      throw UsageError("--relay-radius-m: expected 0 (off) .. 10000");
+    }
+    base.relay_extra += "relay_radius_m: " + std::to_string(radius) + "\n";
+    base.relay_radius_m = radius;
+  }
+  if (args.has("relay-rate-hz")) {
+    const double rate = args.number_or("relay-rate-hz", 10.0);
+    if (!(rate > 0.0 && rate < 1000.0)) {
+      throw UsageError("--relay-rate-hz: expected a number in (0, 1000)");
+    }
+    base.relay_extra += "relay_rate_hz: " + std::to_string(rate) + "\n";
   }
   std::vector<int> counts;
   for (const auto& w : args.list_or("robots", {})) {

@@ -66,6 +66,11 @@ class CapturePort final : public comm::ServerPort {
     expect(m.ok() && comm::from_msg(*m).ok(), "server relays a fleet the converters refuse");
     return {};
   }
+  core::Status publish_robot_fleet(const std::string& /*robot_id*/,
+                                   const std::vector<comm::FleetEntry>& fleet,
+                                   std::int64_t stamp_ns) override {
+    return publish_multi_robot(fleet, stamp_ns);
+  }
   core::Status publish_ticket_reply(const traffic::TicketReply& reply) override {
     replies.push_back(reply);
     auto m = comm::to_msg(reply);

@@ -64,6 +64,10 @@ class CapturePort final : public comm::ServerPort {
   core::Status publish_multi_robot(const std::vector<comm::FleetEntry>&, std::int64_t) override {
     return {};
   }
+  core::Status publish_robot_fleet(const std::string&, const std::vector<comm::FleetEntry>&,
+                                   std::int64_t) override {
+    return {};
+  }
   core::Status publish_ticket_reply(const traffic::TicketReply& reply) override {
     auto m = comm::to_msg(reply);
     expect(m.ok() && comm::from_msg(*m).ok(), "server sends a reply the converters refuse");

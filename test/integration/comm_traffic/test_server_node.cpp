@@ -187,6 +187,71 @@ TEST_F(CappedRelayTest, PosesFasterThanTheCapAreCoalescedIntoTheNextSlot) {
   EXPECT_DOUBLE_EQ(fleet_[0].pose.pose.x, 4.0);
 }
 
+class NearRelayTest : public ServerNodeTest {
+ protected:
+  void configure(traffic::TrafficConfig& c) override {
+    c.relay_radius_m = 3.0;
+    c.robots = {"amr_a", "amr_b", "amr_c"};
+  }
+  /// A robot port that keeps every fleet list it reads (/multi_robot and its own /fleet).
+  struct Listener {
+    std::unique_ptr<comm::RobotPort> port;
+    std::vector<std::vector<std::string>> lists;  ///< ids of each list, in arrival order
+  };
+  std::unique_ptr<Listener> listen(const std::string& id) {
+    auto l = std::make_unique<Listener>();
+    l->port = std::move(bus_.make_robot_port(id).value());
+    comm::RobotHandlers h;
+    h.on_multi_robot = [raw = l.get()](const std::vector<comm::FleetEntry>& f) {
+      std::vector<std::string> ids;
+      for (const auto& e : f) {
+        ids.push_back(e.pose.robot_id);
+      }
+      raw->lists.push_back(ids);
+    };
+    EXPECT_TRUE(l->port->start(h).ok());
+    return l;
+  }
+};
+
+// relay_radius_m: a new pose goes at once only to the robots near it, as a list of the robots
+// near each; the whole fleet goes out on the heartbeat alone.
+TEST_F(NearRelayTest, EachRobotGetsTheRobotsNearItAtOnceAndTheWholeFleetOnTheHeartbeat) {
+  auto b = listen("amr_b");
+  auto c = listen("amr_c");
+  ASSERT_TRUE(robot_->publish_pose({"amr_a", {0, 0, 0}, {}, 0.3, 5}).ok());
+  ASSERT_TRUE(b->port->publish_pose({"amr_b", {2, 0, 0}, {}, 0.3, 5}).ok());
+  ASSERT_TRUE(c->port->publish_pose({"amr_c", {10, 0, 0}, {}, 0.3, 5}).ok());
+  handle_events();  // the clock stands: no heartbeat
+  ASSERT_FALSE(b->lists.empty());
+  EXPECT_EQ(b->lists.back(), (std::vector<std::string>{"amr_a", "amr_b"}));
+  ASSERT_FALSE(c->lists.empty());
+  EXPECT_EQ(c->lists.back(), (std::vector<std::string>{"amr_c"}));
+  for (const auto& l : b->lists) {
+    EXPECT_LT(l.size(), 3U) << "the whole fleet went out without a heartbeat";
+  }
+  // amr_c moves next to amr_b: both (and amr_a, 1 m from it) hear of it at once.
+  const std::size_t a_before = fleet_messages_;
+  ASSERT_TRUE(c->port->publish_pose({"amr_c", {1, 0, 0}, {}, 0.3, 6}).ok());
+  handle_events();
+  EXPECT_EQ(b->lists.back(), (std::vector<std::string>{"amr_a", "amr_b", "amr_c"}));
+  EXPECT_EQ(c->lists.back(), (std::vector<std::string>{"amr_a", "amr_b", "amr_c"}));
+  EXPECT_GT(static_cast<std::size_t>(fleet_messages_), a_before);
+  // The heartbeat: the whole fleet on /multi_robot to every robot, and every near list.
+  c->lists.clear();
+  ASSERT_TRUE(c->port->publish_pose({"amr_c", {10, 0, 0}, {}, 0.3, 7}).ok());
+  handle_events();
+  ASSERT_FALSE(c->lists.empty());
+  EXPECT_EQ(c->lists.back(), (std::vector<std::string>{"amr_c"}));
+  c->lists.clear();
+  clock_.advance(core::from_seconds(0.1));
+  node_->tick();
+  bus_.pump();
+  ASSERT_EQ(c->lists.size(), 2U);
+  EXPECT_EQ(c->lists[0], (std::vector<std::string>{"amr_a", "amr_b", "amr_c"}));
+  EXPECT_EQ(c->lists[1], (std::vector<std::string>{"amr_c"}));
+}
+
 TEST_F(ServerNodeTest, ReloadRepublishesChangesAndRejectsABadFile) {
   EXPECT_NE(node_->control("reload").find("nothing changed"), std::string::npos);
   dir_.write("regions.yaml",

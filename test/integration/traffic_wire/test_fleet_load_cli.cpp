@@ -86,6 +86,30 @@ TEST(FleetLoadCli, ASweepOverCountsAndProfilesGivesOneRowEachAndAPlot) {
   EXPECT_EQ(std::string(magic.data(), 4), "\x89PNG");
 }
 
+// relay_radius_m: each robot reads the robots near it at once and the whole fleet on the
+// heartbeat (2 Hz here), so it receives far less than with the whole fleet at every pose.
+TEST(FleetLoadCli, ARelayRadiusCutsWhatEachRobotReceives) {
+  int status = 0;
+  std::string out = fleet_load("--robots 10 --seconds 2 --json --domain 63", status);
+  ASSERT_EQ(status, 0) << out;
+  const auto whole = parse_json(out);
+  out = fleet_load(
+      "--robots 10 --seconds 2 --json --domain 64 --relay-radius-m 4 --relay-rate-hz 2", status);
+  ASSERT_EQ(status, 0) << out;
+  const auto near = parse_json(out);
+  expect_sane_run(whole, 10, "local");
+  EXPECT_EQ(near.at("relay_radius_m").get<double>(), 4.0);
+  EXPECT_EQ(near.at("lost").get<int>(), 0) << near;
+  EXPECT_GT(near.at("relay_ms").at("p50").get<double>(), 0.0);
+  // A list at every pose of itself and of each robot within 4 m (10 Hz each; one alone gives
+  // 14 a second with the heartbeat), not only the 2 Hz heartbeat.
+  EXPECT_GT(near.at("fleet_lists_per_s_per_robot").get<double>(), 20.0) << near;
+  EXPECT_LT(near.at("bytes_per_s_per_robot").get<double>(),
+            0.5 * whole.at("bytes_per_s_per_robot").get<double>())
+      << near << "\n"
+      << whole;
+}
+
 // A run the machine cannot hold stops with the figure, before the OOM killer picks a victim;
 // in a sweep it is a row of its own. Here the floor is set above any machine's memory.
 TEST(FleetLoadCli, ARunThatWouldExhaustMemoryStopsAndASweepKeepsItsRow) {

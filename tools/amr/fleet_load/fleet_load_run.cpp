@@ -132,7 +132,8 @@ nlohmann::json run_fleet_load(const LoadOptions& o) {
   for (int i = 0; i < o.robots; ++i) {
     guard_memory("creating robots");
     std::vector<std::string> mine{region_id((i / 4) % regions), region_id((i / 4 + 1) % regions)};
-    auto r = LoadRobot::create(comm, robot_id(i), i, std::move(mine), session + i);
+    auto r =
+        LoadRobot::create(comm, robot_id(i), i, std::move(mine), session + i, o.relay_radius_m);
     if (!r) {
       throw std::runtime_error(r.error().message);
     }
@@ -225,6 +226,7 @@ nlohmann::json run_fleet_load(const LoadOptions& o) {
   std::vector<double> rtt;
   std::vector<double> relay;
   std::uint64_t bytes = 0;
+  std::uint64_t lists = 0;
   std::uint64_t sent = 0;
   std::uint64_t unanswered = 0;
   std::uint64_t stale = 0;
@@ -234,6 +236,7 @@ nlohmann::json run_fleet_load(const LoadOptions& o) {
     rtt.insert(rtt.end(), f.ticket_rtt_ms.begin(), f.ticket_rtt_ms.end());
     relay.insert(relay.end(), f.relay_ms.begin(), f.relay_ms.end());
     bytes += f.bytes_received;
+    lists += f.fleet_lists;
     sent += f.tickets_sent;
     unanswered += f.tickets_unanswered;
     stale += f.stale_robots;
@@ -246,11 +249,13 @@ nlohmann::json run_fleet_load(const LoadOptions& o) {
   j["rate_hz"] = o.rate_hz;
   j["seconds"] = o.seconds;
   j["profile"] = o.profile;
+  j["relay_radius_m"] = o.relay_radius_m;
   j["ticket_rtt_ms"] = stats_json(comm::summarize_latency(std::move(rtt)), true);
   j["relay_ms"] = stats_json(comm::summarize_latency(std::move(relay)), false);
   j["server_cpu_percent"] = cpu0 && cpu1 ? 100.0 * (cpu1->cpu_s - cpu0->cpu_s) / window_s : -1.0;
   j["server_rss_mb"] = cpu1 ? cpu1->rss_mb : -1.0;
   j["bytes_per_s_per_robot"] = static_cast<double>(bytes) / counted_s / o.robots;
+  j["fleet_lists_per_s_per_robot"] = static_cast<double>(lists) / counted_s / o.robots;
   j["matched_s"] = matched_s;
   j["lost"] = unanswered + stale + write_failures.load();
   j["tickets"] = {{"sent", sent}, {"unanswered", unanswered}};

@@ -19,6 +19,7 @@ struct LoadOptions {
   std::filesystem::path server;      ///< amr-traffic-server binary
   std::filesystem::path discovery;   ///< fast-discovery-server binary (profile discovery)
   std::string relay_extra;           ///< extra traffic.yaml lines (e.g. relay_max_rate_hz: 5)
+  double relay_radius_m = 0.0;       ///< the server's relay_radius_m (also in relay_extra)
 };
 
 /// One load run against a fresh amr-traffic-server process: the figures of DESIGN.md's

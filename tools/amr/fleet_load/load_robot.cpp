@@ -2,6 +2,7 @@
 
 #include <time.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "amr/comm/converters.hpp"
@@ -31,11 +32,12 @@ std::int64_t realtime_ns() {
 }
 
 LoadRobot::LoadRobot(std::string id, int index, std::vector<std::string> regions,
-                     std::uint64_t session, std::uint64_t salt)
+                     std::uint64_t session, std::uint64_t salt, double near_m)
     : id_(std::move(id)),
       index_(index),
       regions_(std::move(regions)),
       session_(session),
+      near_m_(near_m),
       rng_(static_cast<std::minstd_rand::result_type>(salt % 2147483646U + 1U)) {}
 
 LoadRobot::~LoadRobot() {
@@ -45,13 +47,13 @@ LoadRobot::~LoadRobot() {
 core::Result<std::unique_ptr<LoadRobot>> LoadRobot::create(const config::CommConfig& comm,
                                                            std::string id, int index,
                                                            std::vector<std::string> regions,
-                                                           std::uint64_t session) {
+                                                           std::uint64_t session, double near_m) {
   auto port = comm::make_dds_robot_port(comm, id);
   if (!port) {
     return core::make_error(port.error().code, id + ": " + port.error().message);
   }
   std::unique_ptr<LoadRobot> robot(new LoadRobot(std::move(id), index, std::move(regions), session,
-                                                 static_cast<std::uint64_t>(index)));
+                                                 static_cast<std::uint64_t>(index), near_m));
   if (auto s = robot->start(std::move(*port)); !s) {
     return s.error();
   }
@@ -93,6 +95,11 @@ core::Status LoadRobot::publish_pose(double t_s) {
   p.twist = {0.3, w};
   p.radius_m = 0.3;
   p.stamp_ns = realtime_ns();
+  {
+    const std::lock_guard lock(mutex_);
+    own_x_ = p.pose.x;
+    own_y_ = p.pose.y;
+  }
   return port_->publish_pose(p);
 }
 
@@ -157,7 +164,9 @@ void LoadRobot::on_multi_robot(const std::vector<comm::FleetEntry>& fleet) {
     alive += e.alive ? 1 : 0;
   }
   const std::lock_guard lock(mutex_);
-  alive_in_fleet_ = alive;
+  // The most seen in one list: with relay_radius_m the near lists are shorter than the
+  // heartbeat's whole fleet.
+  alive_in_fleet_ = std::max(alive_in_fleet_, alive);
   for (const auto& e : fleet) {
     if (e.pose.robot_id == id_) {
       continue;
@@ -165,7 +174,9 @@ void LoadRobot::on_multi_robot(const std::vector<comm::FleetEntry>& fleet) {
     std::int64_t& newest = newest_stamp_[e.pose.robot_id];
     if (e.pose.stamp_ns > newest) {
       newest = e.pose.stamp_ns;
-      if (measuring_) {
+      const bool near = near_m_ <= 0.0 ||
+                        std::hypot(e.pose.pose.x - own_x_, e.pose.pose.y - own_y_) <= near_m_ - 0.5;
+      if (measuring_ && near) {
         keep_sample(figures_.relay_ms, static_cast<double>(now - e.pose.stamp_ns) / 1e6);
       }
     }
@@ -173,6 +184,7 @@ void LoadRobot::on_multi_robot(const std::vector<comm::FleetEntry>& fleet) {
   if (!measuring_) {
     return;
   }
+  ++figures_.fleet_lists;
   // The payload's CDR size depends only on the entry count and the id lengths: computed once
   // per shape by the generated type's size provider.
   const std::size_t key = fleet.size() * 1'000'003U + id_chars;

@@ -23,6 +23,7 @@ struct RobotFigures {
   std::vector<double> ticket_rtt_ms;  ///< ticket write -> its first reply
   std::vector<double> relay_ms;       ///< another robot's pose write -> read from /multi_robot
   std::uint64_t bytes_received = 0;   ///< payload (CDR) bytes of /multi_robot, replies, state
+  std::uint64_t fleet_lists = 0;      ///< fleet lists read (/multi_robot and /<robot>/fleet)
   std::uint64_t tickets_sent = 0;
   std::uint64_t tickets_unanswered = 0;
   /// Other robots whose newest relayed pose was older than 1 s at the end of the run.
@@ -36,16 +37,17 @@ class LoadRobot {
   static core::Result<std::unique_ptr<LoadRobot>> create(const config::CommConfig& comm,
                                                          std::string id, int index,
                                                          std::vector<std::string> regions,
-                                                         std::uint64_t session);
+                                                         std::uint64_t session,
+                                                         double near_m = 0.0);
   /// Deletes the port (and with it the listeners) before the state they write.
   ~LoadRobot();
   LoadRobot(const LoadRobot&) = delete;
   LoadRobot& operator=(const LoadRobot&) = delete;
 
   const std::string& id() const noexcept { return id_; }
-  /// Every robot of `fleet_ids` is in the newest /multi_robot, alive, and the server is there.
+  /// One list (/multi_robot) held every robot alive, and the server is there.
   bool sees_whole_fleet(std::size_t fleet_size) const;
-  /// Alive robots in the newest /multi_robot this robot read.
+  /// The most alive robots one list this robot read held.
   std::size_t alive_seen() const;
   /// Writes the pose at `t_s` (a slow circle round the robot's home), stamped now.
   core::Status publish_pose(double t_s);
@@ -58,7 +60,7 @@ class LoadRobot {
 
  private:
   LoadRobot(std::string id, int index, std::vector<std::string> regions, std::uint64_t session,
-            std::uint64_t salt);
+            std::uint64_t salt, double near_m);
   core::Status start(std::unique_ptr<comm::RobotPort> port);
   void on_multi_robot(const std::vector<comm::FleetEntry>& fleet);
   void on_reply(const traffic::TicketReply& reply);
@@ -70,6 +72,9 @@ class LoadRobot {
   const int index_;
   const std::vector<std::string> regions_;
   const std::uint64_t session_;
+  /// > 0 (the server's relay_radius_m): relay latency only of robots this near, less 0.5 m
+  /// (the ones the server sends at once; the rest come with the heartbeat).
+  const double near_m_;
   std::unique_ptr<comm::RobotPort> port_;
 
   // Ticket state: the sending thread only.
@@ -85,6 +90,8 @@ class LoadRobot {
   bool server_seen_ = false;
   std::size_t alive_in_fleet_ = 0;
   std::uint64_t server_epoch_ = 0;
+  double own_x_ = 0.0;  ///< where this robot last said it was
+  double own_y_ = 0.0;
   std::map<std::string, std::int64_t> newest_stamp_;   ///< other robot -> newest pose stamp
   std::map<std::uint64_t, std::int64_t> outstanding_;  ///< seq -> write time [ns, realtime]
   std::map<std::size_t, std::uint64_t> fleet_bytes_;   ///< CDR size by (entries, id chars)

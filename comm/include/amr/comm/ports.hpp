@@ -79,6 +79,10 @@ class ServerPort {
   virtual core::Status publish_regions(const RegionsSample& regions) = 0;
   virtual core::Status publish_multi_robot(const std::vector<FleetEntry>& fleet,
                                            std::int64_t stamp_ns) = 0;
+  /// `/<robot_id>/fleet`: the robots near that one (a watched robot; others are an error).
+  virtual core::Status publish_robot_fleet(const std::string& robot_id,
+                                           const std::vector<FleetEntry>& fleet,
+                                           std::int64_t stamp_ns) = 0;
   virtual core::Status publish_ticket_reply(const traffic::TicketReply& reply) = 0;
   virtual core::Status publish_region_state(const std::vector<traffic::RegionStatus>& states,
                                             std::int64_t stamp_ns) = 0;
@@ -89,6 +93,8 @@ struct RobotHandlers {
   std::function<void(const Grid8Sample&)> on_prohibition_mask;
   std::function<void(const Grid16Sample&)> on_lane_mask;
   std::function<void(const RegionsSample&)> on_regions;
+  /// `/multi_robot` (the whole fleet) and `/<robot>/fleet` (the robots near this one, when
+  /// the server's relay_radius_m is set): each sample is a list as the server knew it.
   std::function<void(const std::vector<FleetEntry>&)> on_multi_robot;
   std::function<void(const traffic::TicketReply&)> on_ticket_reply;
   std::function<void(const std::vector<traffic::RegionStatus>&)> on_region_state;

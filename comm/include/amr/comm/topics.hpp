@@ -19,10 +19,12 @@ enum class Topic {
   goal,    ///< one per robot: /<robot>/goal (operator -> amrd)
   status,  ///< one per robot: /<robot>/status (amrd -> operators)
   scan,    ///< one per robot: /<robot>/scan (lidar driver or simulator -> amrd)
+  /// One per robot: /<robot>/fleet, the robots near it (server -> robot; relay_radius_m).
+  fleet,
 };
 
 /// ROS 2 name of a topic ("/map", "/amr_a/pose"); `robot_id` is used for the per-robot topics
-/// (pose, goal, status, scan) only.
+/// (pose, goal, status, scan, fleet) only.
 std::string ros_name(Topic topic, std::string_view robot_id = {});
 /// DDS topic name under the ROS 2 mapping: "rt" + ROS name ("rt/map", "rt/amr_a/pose").
 std::string dds_name(Topic topic, std::string_view robot_id = {});

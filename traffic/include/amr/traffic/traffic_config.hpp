@@ -37,6 +37,11 @@ struct TrafficConfig {
   /// fleet messages per second); poses arriving faster are coalesced into the next allowed
   /// publication. 0 = no cap: every new pose is relayed at once.
   double relay_max_rate_hz = 0.0;
+  /// [m] > 0: each watched robot gets `/<robot>/fleet` with only the robots within this
+  /// distance of it (itself included), event-driven as above, and `/multi_robot` (the whole
+  /// fleet) goes out on the heartbeat only: what a robot receives grows with its neighbours,
+  /// not with the site (docs/scale.md). 0 = off: robots read the whole fleet on /multi_robot.
+  double relay_radius_m = 0.0;
   std::filesystem::path control_socket;  ///< Unix socket for `amr ctl`
 };
 
