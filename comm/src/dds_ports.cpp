@@ -1,5 +1,6 @@
 #include "amr/comm/dds_ports.hpp"
 
+#include <cstdio>
 #include <map>
 #include <mutex>
 
@@ -173,13 +174,20 @@ class DdsServerPort final : public ServerPort {
     if (!r) {
       return r.error();
     }
+    poses_[robot_id] = std::move(*r);
+    // The near list is an optimisation (relay_radius_m): a site whose DDS Security
+    // permissions predate it still watches the robot and relays on /multi_robot.
     auto w = Writer<msg::MultiRobot, msg::MultiRobotPubSubType>::create(participant_, Topic::fleet,
                                                                         robot_id);
-    if (!w) {
-      return w.error();
+    if (w) {
+      fleets_[robot_id] = std::move(*w);
+    } else {
+      std::fprintf(stderr,
+                   "amr comm: %s; %s gets the whole fleet on /multi_robot only (with DDS "
+                   "Security: permissions older than relay_radius_m, regenerate them with amr "
+                   "keystore, docs/security.md)\n",
+                   w.error().message.c_str(), robot_id.c_str());
     }
-    poses_[robot_id] = std::move(*r);
-    fleets_[robot_id] = std::move(*w);
     return {};
   }
 
@@ -324,8 +332,8 @@ class DdsRobotPort final : public RobotPort {
     for (const core::Error* e :
          {map ? nullptr : &map.error(), pro ? nullptr : &pro.error(),
           lane ? nullptr : &lane.error(), regions ? nullptr : &regions.error(),
-          fleet ? nullptr : &fleet.error(), near ? nullptr : &near.error(),
-          reply ? nullptr : &reply.error(), state ? nullptr : &state.error()}) {
+          fleet ? nullptr : &fleet.error(), reply ? nullptr : &reply.error(),
+          state ? nullptr : &state.error()}) {
       if (e != nullptr) {
         return *e;
       }
@@ -335,7 +343,16 @@ class DdsRobotPort final : public RobotPort {
     lane_ = std::move(*lane);
     regions_ = std::move(*regions);
     fleet_ = std::move(*fleet);
-    near_ = std::move(*near);
+    // Optional like the server's writer: without it the robot hears the fleet on /multi_robot.
+    if (near) {
+      near_ = std::move(*near);
+    } else {
+      std::fprintf(stderr,
+                   "amr comm: %s; the fleet comes from /multi_robot only (with DDS Security: "
+                   "permissions older than relay_radius_m, regenerate them with amr keystore, "
+                   "docs/security.md)\n",
+                   near.error().message.c_str());
+    }
     reply_ = std::move(*reply);
     state_ = std::move(*state);
     return {};

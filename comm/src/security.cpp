@@ -9,13 +9,14 @@ namespace {
 
 // Tickets, replies, masks and region state decide who may enter a corridor: encrypted. Poses
 // and the map are not secret on a site, but must not be forged: signed.
-constexpr std::array<TopicSecurity, 9> kTable{{
+constexpr std::array<TopicSecurity, 10> kTable{{
     {Topic::map, Protection::sign, TopicWriter::server},
     {Topic::prohibition_mask, Protection::encrypt, TopicWriter::server},
     {Topic::lane_mask, Protection::encrypt, TopicWriter::server},
     {Topic::regions, Protection::encrypt, TopicWriter::server},
     {Topic::pose, Protection::sign, TopicWriter::robot_self},
     {Topic::multi_robot, Protection::sign, TopicWriter::server},
+    {Topic::fleet, Protection::sign, TopicWriter::server_to_robot},
     {Topic::ticket, Protection::encrypt, TopicWriter::any_robot},
     {Topic::ticket_reply, Protection::encrypt, TopicWriter::server},
     {Topic::region_state, Protection::encrypt, TopicWriter::server},
@@ -26,7 +27,7 @@ constexpr const char* kProbePrefix = "rt/amr_latency_probe/";
 
 /// The governance expression of a topic: per-robot topics as a pattern ("rt/*/pose").
 std::string expression(Topic t) {
-  return dds_name(t, t == Topic::pose ? "*" : "");
+  return dds_name(t, per_robot(t) ? "*" : "");
 }
 
 std::string short_name(Topic t) {
@@ -174,6 +175,9 @@ std::string robot_permissions_xml(std::string_view subject, std::string_view rob
       case TopicWriter::server:
         subscribe.push_back(dds_name(row.topic));
         break;
+      case TopicWriter::server_to_robot:
+        subscribe.push_back(dds_name(row.topic, robot_id));
+        break;
     }
   }
   return permissions(robot_id, subject, validity, publish, subscribe);
@@ -183,7 +187,9 @@ std::string server_permissions_xml(std::string_view subject, GrantValidity valid
   std::vector<std::string> publish;
   std::vector<std::string> subscribe;
   for (const auto& row : kTable) {
-    (row.writer == TopicWriter::server ? publish : subscribe).push_back(expression(row.topic));
+    const bool writes =
+        row.writer == TopicWriter::server || row.writer == TopicWriter::server_to_robot;
+    (writes ? publish : subscribe).push_back(expression(row.topic));
   }
   publish.emplace_back(kProbePrefix + std::string("*"));
   subscribe.emplace_back(kProbePrefix + std::string("*"));

@@ -119,6 +119,32 @@ TEST_F(ServerFixture, ServerRestartRestoresGrants) {
   EXPECT_TRUE(status_eventually("narrow  holder=amr_h  queue", 15s)) << status();
 }
 
+TEST_F(ServerFixture, WithARelayRadiusEachRobotHearsItsNeighboursOnItsOwnFleetTopic) {
+  // Heartbeat (the whole fleet on /multi_robot) every 20 s: within the test's 15 s a robot can
+  // only have heard of another one through /<robot>/fleet. In the _secure variant this also
+  // needs the permissions to let the server write and only that robot read rt/<robot>/fleet.
+  dir_.write("traffic.yaml", "comm: {domain_id: " + std::to_string(domain_) +
+                                 "}\nregions: regions.yaml\ncontrol_socket: ctl.sock\n"
+                                 "relay_rate_hz: 0.05\nrelay_radius_m: 3\n"
+                                 "robots: [amr_a, amr_b, amr_c]\n");
+  auto server = start_server();
+  const std::vector<std::string> at_y{"--y", "10", "--speed", "1"};
+  auto hold_at = [&](const std::string& id, const std::string& x) {
+    std::vector<std::string> extra{"--from", x, "--to", x};
+    extra.insert(extra.end(), at_y.begin(), at_y.end());
+    return robot(domain_, id, "hold", extra);
+  };
+  ChildProcess c(hold_at("amr_c", "30"));  // far from both
+  ChildProcess a(hold_at("amr_a", "0"));
+  ASSERT_TRUE(c.wait_line("server present", 15s)) << status();
+  ASSERT_TRUE(a.wait_line("server present", 15s)) << status();
+  ChildProcess b(hold_at("amr_b", "1.5"));
+  EXPECT_TRUE(a.wait_line("fleet amr_b alive", 15s)) << status();
+  EXPECT_TRUE(b.wait_line("fleet amr_a alive", 15s)) << status();
+  EXPECT_LT(a.time_of("fleet amr_c alive"), 0) << "amr_c is 30 m away: not in amr_a's list";
+  EXPECT_LT(c.time_of("fleet amr_a alive"), 0) << "nor amr_a in amr_c's";
+}
+
 TEST(InProcessServerNode, LateJoinerReceivesMapAnd2000x2000MaskIntact) {
   traffic::TrafficConfig config;
   config.comm.domain_id = unique_domain_id();

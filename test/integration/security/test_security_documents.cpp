@@ -26,11 +26,12 @@ TEST(SecurityDocuments, GovernanceHasARuleForEveryTopicAndDeniesTheRest) {
   const std::string g = comm::governance_xml();
   for (const auto& row : comm::secure_topic_table()) {
     const std::string expr =
-        row.topic == comm::Topic::pose ? "rt/*/pose" : comm::dds_name(row.topic);
+        comm::per_robot(row.topic) ? comm::dds_name(row.topic, "*") : comm::dds_name(row.topic);
     EXPECT_NE(g.find("<topic_expression>" + expr + "</topic_expression>"), std::string::npos)
         << expr;
   }
-  EXPECT_EQ(comm::secure_topic_table().size(), 9U) << "a topic of DESIGN.md is missing";
+  EXPECT_EQ(comm::secure_topic_table().size(), 10U) << "a topic is missing";
+  EXPECT_NE(g.find("<topic_expression>rt/*/fleet</topic_expression>"), std::string::npos);
   EXPECT_NE(g.find("<allow_unauthenticated_participants>false"), std::string::npos);
   EXPECT_NE(g.find("<topic_expression>*</topic_expression>"), std::string::npos);
   EXPECT_EQ(count(g, "<enable_write_access_control>true"), count(g, "<topic_rule>"));
@@ -51,11 +52,16 @@ TEST(SecurityDocuments, RobotMayWriteOnlyItsPoseAndTicketsServerTheRest) {
   EXPECT_NE(r.find("<subject_name>CN=amr_a,O=AMR Site</subject_name>"), std::string::npos);
   EXPECT_NE(r.find("<not_before>2023-11-14T22:13:20</not_before>"), std::string::npos) << r;
   EXPECT_NE(r.find("<default>DENY</default>"), std::string::npos);
+  // Its own near list (relay_radius_m), no other robot's.
+  const auto subscribe =
+      r.substr(r.find("<subscribe>"), r.find("</subscribe>") - r.find("<subscribe>"));
+  EXPECT_NE(subscribe.find("<topic>rt/amr_a/fleet</topic>"), std::string::npos) << subscribe;
+  EXPECT_EQ(subscribe.find("rt/*/fleet"), std::string::npos) << subscribe;
 
   const std::string s = comm::server_permissions_xml("CN=amr_traffic_server,O=AMR Site", v);
   const auto sp = s.substr(s.find("<publish>"), s.find("</publish>") - s.find("<publish>"));
   for (const char* t : {"rt/map", "rt/prohibition_mask", "rt/lane_mask", "rt/regions",
-                        "rt/multi_robot", "rt/ticket_reply", "rt/region_state"}) {
+                        "rt/multi_robot", "rt/*/fleet", "rt/ticket_reply", "rt/region_state"}) {
     EXPECT_NE(sp.find(std::string("<topic>") + t + "</topic>"), std::string::npos) << t;
   }
   EXPECT_EQ(sp.find("<topic>rt/ticket</topic>"), std::string::npos);

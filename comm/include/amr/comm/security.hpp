@@ -24,6 +24,8 @@ enum class TopicWriter : std::uint8_t {
   server,      ///< only the traffic server's identity
   robot_self,  ///< each robot its own instance of the topic (`/<robot>/pose`)
   any_robot,   ///< every robot (`/ticket`: the server checks robot id == identity, see below)
+  /// the server, one instance per robot, which only that robot may read (`/<robot>/fleet`)
+  server_to_robot,
 };
 
 /// One row of the secure topic table: the DESIGN.md topic table plus its protection.
