@@ -45,6 +45,15 @@ void expect_sane_run(const nlohmann::json& j, int robots, const std::string& pro
   EXPECT_GT(j.at("server_rss_mb").get<double>(), 1.0);
   // At least the fleet list: every robot's pose, ten times a second, to every robot.
   EXPECT_GT(j.at("bytes_per_s_per_robot").get<double>(), 10.0 * robots * 40.0);
+  // The three topics a robot reads add up to the total; replies and region state flowed.
+  const auto& by_topic = j.at("bytes_per_s_per_robot_by_topic");
+  const double fleet = by_topic.at("fleet").get<double>();
+  const double replies = by_topic.at("ticket_reply").get<double>();
+  const double state = by_topic.at("region_state").get<double>();
+  EXPECT_GT(replies, 0.0);
+  EXPECT_GT(state, 0.0);
+  EXPECT_GT(fleet, replies + state);
+  EXPECT_NEAR(fleet + replies + state, j.at("bytes_per_s_per_robot").get<double>(), 1.0);
   EXPECT_GT(j.at("matched_s").get<double>(), 0.0);
   EXPECT_EQ(j.at("lost").get<int>(), 0);
   EXPECT_GT(j.at("tickets").at("sent").get<int>(), 0);

@@ -226,6 +226,9 @@ nlohmann::json run_fleet_load(const LoadOptions& o) {
   std::vector<double> rtt;
   std::vector<double> relay;
   std::uint64_t bytes = 0;
+  std::uint64_t fleet_bytes = 0;
+  std::uint64_t reply_bytes = 0;
+  std::uint64_t state_bytes = 0;
   std::uint64_t lists = 0;
   std::uint64_t sent = 0;
   std::uint64_t unanswered = 0;
@@ -236,6 +239,9 @@ nlohmann::json run_fleet_load(const LoadOptions& o) {
     rtt.insert(rtt.end(), f.ticket_rtt_ms.begin(), f.ticket_rtt_ms.end());
     relay.insert(relay.end(), f.relay_ms.begin(), f.relay_ms.end());
     bytes += f.bytes_received;
+    fleet_bytes += f.fleet_bytes;
+    reply_bytes += f.reply_bytes;
+    state_bytes += f.state_bytes;
     lists += f.fleet_lists;
     sent += f.tickets_sent;
     unanswered += f.tickets_unanswered;
@@ -255,6 +261,12 @@ nlohmann::json run_fleet_load(const LoadOptions& o) {
   j["server_cpu_percent"] = cpu0 && cpu1 ? 100.0 * (cpu1->cpu_s - cpu0->cpu_s) / window_s : -1.0;
   j["server_rss_mb"] = cpu1 ? cpu1->rss_mb : -1.0;
   j["bytes_per_s_per_robot"] = static_cast<double>(bytes) / counted_s / o.robots;
+  const auto per_robot_s = [&](std::uint64_t b) {
+    return static_cast<double>(b) / counted_s / o.robots;
+  };
+  j["bytes_per_s_per_robot_by_topic"] = {{"fleet", per_robot_s(fleet_bytes)},
+                                         {"ticket_reply", per_robot_s(reply_bytes)},
+                                         {"region_state", per_robot_s(state_bytes)}};
   j["fleet_lists_per_s_per_robot"] = static_cast<double>(lists) / counted_s / o.robots;
   j["matched_s"] = matched_s;
   j["lost"] = unanswered + stale + write_failures.load();

@@ -194,6 +194,7 @@ void LoadRobot::on_multi_robot(const std::vector<comm::FleetEntry>& fleet) {
     it = fleet_bytes_.emplace(key, m ? cdr_bytes<msg::MultiRobotPubSubType>(*m) : 0).first;
   }
   figures_.bytes_received += it->second;
+  figures_.fleet_bytes += it->second;
 }
 
 void LoadRobot::on_reply(const traffic::TicketReply& reply) {
@@ -205,7 +206,9 @@ void LoadRobot::on_reply(const traffic::TicketReply& reply) {
   if (measuring_) {
     // Every robot reads every reply (one /ticket_reply topic); each costs it bandwidth.
     if (auto m = comm::to_msg(reply)) {
-      figures_.bytes_received += cdr_bytes<msg::TicketReplyPubSubType>(*m);
+      const std::uint64_t n = cdr_bytes<msg::TicketReplyPubSubType>(*m);
+      figures_.bytes_received += n;
+      figures_.reply_bytes += n;
     }
   }
   if (reply.robot_id != id_ || reply.session != session_) {
@@ -227,7 +230,9 @@ void LoadRobot::on_region_state(const std::vector<traffic::RegionStatus>& states
     return;
   }
   if (auto m = comm::to_msg(states, realtime_ns())) {
-    figures_.bytes_received += cdr_bytes<msg::RegionStateListPubSubType>(*m);
+    const std::uint64_t n = cdr_bytes<msg::RegionStateListPubSubType>(*m);
+    figures_.bytes_received += n;
+    figures_.state_bytes += n;
   }
 }
 
