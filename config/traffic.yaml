@@ -18,6 +18,7 @@ relay_rate_hz: 10.0             # /multi_robot heartbeat: whole fleet at least t
 relay_on_pose: true             # relay each new pose at once (event-driven)
 relay_max_rate_hz: 0.0          # cap on the event-driven relay (big fleets); 0 = none
 relay_radius_m: 0.0             # > 0: each robot gets only robots this near (/<robot>/fleet); 0 = off
+region_state_max_rate_hz: 0.0   # cap on /region_state (big fleets); 0 = every change at once
 control_socket: ""              # for `amr ctl`; empty = $XDG_RUNTIME_DIR or /tmp default
 arbiter:
   ageing_per_s: 0.1             # priority gained per second of waiting (no starvation)

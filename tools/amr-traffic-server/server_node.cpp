@@ -271,11 +271,17 @@ void TrafficServerNode::publish_region_state_if_changed() {
   if (arbiter_->version() == published_state_version_) {
     return;
   }
+  if (config_.region_state_max_rate_hz > 0.0 && clock_->now() < next_state_) {
+    return;  // tick() publishes the newest state when the cap allows
+  }
   publish_region_state();
 }
 
 void TrafficServerNode::publish_region_state() {
   published_state_version_ = arbiter_->version();
+  if (config_.region_state_max_rate_hz > 0.0) {
+    next_state_ = clock_->now() + core::from_seconds(1.0 / config_.region_state_max_rate_hz);
+  }
   if (auto s = port_->publish_region_state(arbiter_->region_states(), wall_ns()); !s) {
     std::cerr << "amr-traffic-server: publishing region_state: " << s.error().message << "\n";
   }
@@ -339,6 +345,9 @@ void TrafficServerNode::tick() {
     }
     send(ripe);
     publish_region_state_if_changed();
+  }
+  if (config_.region_state_max_rate_hz > 0.0) {
+    publish_region_state_if_changed();  // a change held back by the cap
   }
   if (now >= next_relay_) {
     publish_fleet(now, true);
@@ -416,6 +425,9 @@ std::chrono::milliseconds TrafficServerNode::idle_timeout(std::chrono::milliseco
   core::Nanoseconds due = next_relay_;
   if (relay_pending_) {
     due = std::min(due, next_capped_relay_);
+  }
+  if (arbiter_ && arbiter_->version() != published_state_version_) {
+    due = std::min(due, next_state_);
   }
   const auto left =
       std::chrono::ceil<std::chrono::milliseconds>(std::max(due - now, core::Nanoseconds{0}));

@@ -98,7 +98,8 @@ class TrafficServerNode {
   core::Nanoseconds next_relay_{0};                ///< heartbeat due
   core::Nanoseconds next_capped_relay_{0};         ///< earliest event-driven relay under the cap
   bool relay_pending_ = false;                     ///< a pose waits for the capped relay
-  std::set<std::string> near_dirty_;               ///< relay_radius_m: robots a moved robot is near
+  core::Nanoseconds next_state_{0};   ///< earliest /region_state under region_state_max_rate_hz
+  std::set<std::string> near_dirty_;  ///< relay_radius_m: robots a moved robot is near
   bool log_tickets_ = false;
   int wake_fd_ = -1;
   std::mutex events_mutex_;

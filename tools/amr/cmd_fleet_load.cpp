@@ -27,7 +27,8 @@ constexpr const char* kUsage =
     "                      [--tickets-per-s 0.1] [--profile local|discovery[,...]] [--json]\n"
     "                      [--plot FILE.png] [--domain D] [--server PATH] [--discovery-tool PATH]\n"
     "                      [--relay-max-rate-hz HZ] [--relay-radius-m M]\n"
-    "                      [--relay-rate-hz HZ] [--match-timeout S]\n"
+    "                      [--relay-rate-hz HZ] [--region-state-max-rate-hz HZ]\n                  "
+    "    [--match-timeout S]\n"
     "                      [--min-available-mb MB] [--no-netns]\n"
     "\n"
     "Starts a real amr-traffic-server process and N emulated robot clients in this process,\n"
@@ -44,8 +45,9 @@ constexpr const char* kUsage =
     "  matched_s        from creating the first robot until every robot saw every other\n"
     "  lost             tickets never answered + robots a reader had no pose of in the last\n"
     "                   second + failed writes\n"
-    "--relay-max-rate-hz, --relay-radius-m, --relay-rate-hz set the server's relay_max_rate_hz,\n"
-    "relay_radius_m and relay_rate_hz (docs/traffic.md) for the run. Robots stand on a 2 m grid,\n"
+    "--relay-max-rate-hz, --relay-radius-m, --relay-rate-hz, --region-state-max-rate-hz set the\n"
+    "server's relay_max_rate_hz, relay_radius_m, relay_rate_hz and region_state_max_rate_hz\n"
+    "(docs/traffic.md) for the run. Robots stand on a 2 m grid,\n"
     "ten to a row. With --relay-radius-m R, relay_ms counts the robots within R - 0.5 m of the\n"
     "reader (those the server sends at once); the others come with the heartbeat.\n"
     "Profiles: local = shared memory + 127.0.0.1, simple discovery; discovery = the same\n"
@@ -193,11 +195,12 @@ void print_table(const nlohmann::json& runs) {
 }
 
 int run_fleet_load(std::span<const std::string> argv) {
-  const Args args(argv,
-                  {"robots", "rate-hz", "seconds", "tickets-per-s", "profile", "plot", "domain",
-                   "server", "discovery-tool", "relay-max-rate-hz", "relay-radius-m",
-                   "relay-rate-hz", "match-timeout", "min-available-mb"},
-                  {"json", "no-netns"});
+  const Args args(
+      argv,
+      {"robots", "rate-hz", "seconds", "tickets-per-s", "profile", "plot", "domain", "server",
+       "discovery-tool", "relay-max-rate-hz", "relay-radius-m", "relay-rate-hz",
+       "region-state-max-rate-hz", "match-timeout", "min-available-mb"},
+      {"json", "no-netns"});
   if (!args.flag("no-netns")) {
     if (const int rc = rerun_in_netns(argv); rc >= 0) {
       return rc;
@@ -256,6 +259,13 @@ int run_fleet_load(std::span<const std::string> argv) {
       throw UsageError("--relay-rate-hz: expected a number in (0, 1000)");
     }
     base.relay_extra += "relay_rate_hz: " + std::to_string(rate) + "\n";
+  }
+  if (args.has("region-state-max-rate-hz")) {
+    const double cap = args.number_or("region-state-max-rate-hz", 0.0);
+    if (!(cap >= 0.0 && cap <= 1000.0)) {
+      throw UsageError("--region-state-max-rate-hz: expected 0 (no cap) .. 1000");
+    }
+    base.relay_extra += "region_state_max_rate_hz: " + std::to_string(cap) + "\n";
   }
   std::vector<int> counts;
   for (const auto& w : args.list_or("robots", {})) {

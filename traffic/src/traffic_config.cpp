@@ -33,6 +33,7 @@ TrafficConfig load_traffic_config(const std::filesystem::path& path) {
       .field("relay_on_pose", c.relay_on_pose)
       .field("relay_max_rate_hz", c.relay_max_rate_hz, config::at_least(0.0))
       .field("relay_radius_m", c.relay_radius_m, config::at_least(0.0))
+      .field("region_state_max_rate_hz", c.region_state_max_rate_hz, config::at_least(0.0))
       .field("control_socket", socket);
   {
     config::MapReader arb = r.section("arbiter");

@@ -187,6 +187,65 @@ TEST_F(CappedRelayTest, PosesFasterThanTheCapAreCoalescedIntoTheNextSlot) {
   EXPECT_DOUBLE_EQ(fleet_[0].pose.pose.x, 4.0);
 }
 
+class CappedStateTest : public ServerNodeTest {
+ protected:
+  void configure(traffic::TrafficConfig& c) override {
+    c.region_state_max_rate_hz = 10.0;
+    c.relay_rate_hz = 1.0;  // the heartbeat's timer stays out of idle_timeout's way
+  }
+  int state_messages() const { return state_messages_; }
+  void SetUp() override {
+    ServerNodeTest::SetUp();
+    comm::RobotHandlers h;
+    h.on_region_state = [this](const std::vector<traffic::RegionStatus>& s) {
+      last_state_ = s;
+      ++state_messages_;
+    };
+    watcher_ = std::move(bus_.make_robot_port("amr_w").value());
+    ASSERT_TRUE(watcher_->start(h).ok());
+    bus_.pump();
+    state_messages_ = 0;
+  }
+  std::unique_ptr<comm::RobotPort> watcher_;
+  std::vector<traffic::RegionStatus> last_state_;
+  int state_messages_ = 0;
+};
+
+// region_state_max_rate_hz: the replies go out at once, changes of region state closer than
+// the cap's period go out as one list (the newest) when tick() finds the slot open.
+TEST_F(CappedStateTest, ChangesFasterThanTheCapGoOutAsOneListButRepliesAtOnce) {
+  clock_.advance(core::from_seconds(1.0));  // the start-up publication's slot has passed
+  node_->tick();                            // and the heartbeat is sent
+  bus_.pump();
+  ASSERT_TRUE(
+      robot_->send_ticket({"amr_a", {"narrow"}, traffic::TicketAction::reserve, 1, 1, 0}).ok());
+  handle_events();
+  ASSERT_EQ(replies_.size(), 1U);
+  EXPECT_EQ(replies_[0].status, traffic::ReplyStatus::granted);
+  ASSERT_EQ(state_messages(), 1) << "the first change goes out at once";
+  ASSERT_TRUE(
+      robot_->send_ticket({"amr_a", {"narrow"}, traffic::TicketAction::release, 1, 2, 0}).ok());
+  handle_events();
+  ASSERT_TRUE(
+      robot_->send_ticket({"amr_a", {"narrow"}, traffic::TicketAction::reserve, 1, 3, 0}).ok());
+  handle_events();
+  node_->tick();
+  bus_.pump();
+  EXPECT_EQ(replies_.size(), 3U) << "replies are not held";
+  EXPECT_EQ(state_messages(), 1) << "held by the cap";
+  // The loop wakes for the held state, not only for the 1 s heartbeat.
+  EXPECT_EQ(node_->idle_timeout(std::chrono::milliseconds(1000)), std::chrono::milliseconds(100));
+  clock_.advance(core::from_seconds(0.1));
+  node_->tick();
+  bus_.pump();
+  ASSERT_EQ(state_messages(), 2) << "one list for both changes";
+  ASSERT_FALSE(last_state_.empty());
+  EXPECT_EQ(last_state_[0].holder, "amr_a");
+  node_->tick();
+  bus_.pump();
+  EXPECT_EQ(state_messages(), 2) << "nothing new, nothing sent";
+}
+
 class NearRelayTest : public ServerNodeTest {
  protected:
   void configure(traffic::TrafficConfig& c) override {

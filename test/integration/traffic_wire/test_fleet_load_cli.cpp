@@ -38,6 +38,10 @@ void expect_sane_run(const nlohmann::json& j, int robots, const std::string& pro
   EXPECT_GT(rtt.at("p50").get<double>(), 0.0);
   EXPECT_GE(rtt.at("p99").get<double>(), rtt.at("p50").get<double>());
   EXPECT_GE(rtt.at("max").get<double>(), rtt.at("p99").get<double>());
+  // The way out is part of the round trip.
+  const auto& out = j.at("ticket_to_reply_write_ms");
+  EXPECT_GT(out.at("p50").get<double>(), 0.0);
+  EXPECT_LE(out.at("p50").get<double>(), rtt.at("p50").get<double>());
   const auto& relay = j.at("relay_ms");
   EXPECT_GT(relay.at("p50").get<double>(), 0.0);
   EXPECT_GE(relay.at("p99").get<double>(), relay.at("p50").get<double>());

@@ -18,7 +18,8 @@ TEST(TrafficConfig, LoadsAndResolvesPathsRelativeToTheFile) {
                               "comm: {domain_id: 7}\nregions: maps/regions.yaml\n"
                               "journal: /var/tmp/j\nrobots: [amr_a, amr_b]\n"
                               "arbiter: {ageing_per_s: 0.5}\nrelay_rate_hz: 5\n"
-                              "relay_on_pose: false\nrelay_max_rate_hz: 40\n");
+                              "relay_on_pose: false\nrelay_max_rate_hz: 40\nrelay_radius_m: 12\n"
+                              "region_state_max_rate_hz: 5\n");
   const auto c = load_traffic_config(path);
   EXPECT_EQ(c.comm.domain_id, 7);
   EXPECT_EQ(c.regions, dir.path() / "maps/regions.yaml");
@@ -29,14 +30,17 @@ TEST(TrafficConfig, LoadsAndResolvesPathsRelativeToTheFile) {
   EXPECT_DOUBLE_EQ(c.relay_rate_hz, 5.0);
   EXPECT_FALSE(c.relay_on_pose);
   EXPECT_DOUBLE_EQ(c.relay_max_rate_hz, 40.0);
+  EXPECT_DOUBLE_EQ(c.relay_radius_m, 12.0);
+  EXPECT_DOUBLE_EQ(c.region_state_max_rate_hz, 5.0);
   EXPECT_FALSE(c.control_socket.empty());
 }
 
 TEST(TrafficConfig, ProblemsNameKeyAndValue) {
   test_support::TempDir dir;
-  const auto path = dir.write("traffic.yaml",
-                              "comm: {domain_id: 999}\nrelay_rate_hz: -1\nrobots: [\"bad id\"]\n"
-                              "colour: blue\nrelay_max_rate_hz: -5\n");
+  const auto path =
+      dir.write("traffic.yaml",
+                "comm: {domain_id: 999}\nrelay_rate_hz: -1\nrobots: [\"bad id\"]\n"
+                "colour: blue\nrelay_max_rate_hz: -5\nregion_state_max_rate_hz: -1\n");
   try {
     (void)load_traffic_config(path);
     FAIL() << "expected a ConfigError";
@@ -45,6 +49,7 @@ TEST(TrafficConfig, ProblemsNameKeyAndValue) {
     EXPECT_NE(what.find("comm.domain_id"), std::string::npos) << what;
     EXPECT_NE(what.find("relay_rate_hz"), std::string::npos) << what;
     EXPECT_NE(what.find("relay_max_rate_hz"), std::string::npos) << what;
+    EXPECT_NE(what.find("region_state_max_rate_hz"), std::string::npos) << what;
     EXPECT_NE(what.find("bad id"), std::string::npos) << what;
     EXPECT_NE(what.find("colour"), std::string::npos) << what;
   }
@@ -55,6 +60,8 @@ TEST(TrafficConfig, ShippedDefaultLoads) {
   EXPECT_EQ(c.comm.transport, "local");
   EXPECT_TRUE(c.relay_on_pose) << "each pose relayed at once by default";
   EXPECT_DOUBLE_EQ(c.relay_max_rate_hz, 0.0);
+  EXPECT_DOUBLE_EQ(c.relay_radius_m, 0.0);
+  EXPECT_DOUBLE_EQ(c.region_state_max_rate_hz, 0.0) << "every change at once by default";
   // The file shows the restart keys with the compiled-in defaults.
   const TrafficConfig defaults;
   EXPECT_DOUBLE_EQ(c.arbiter.restart_grace_s, defaults.arbiter.restart_grace_s);

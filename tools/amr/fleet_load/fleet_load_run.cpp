@@ -224,6 +224,7 @@ nlohmann::json run_fleet_load(const LoadOptions& o) {
   wait_watching_memory(2s, "waiting for the last replies");
   const double counted_s = seconds_since(m0);
   std::vector<double> rtt;
+  std::vector<double> out;
   std::vector<double> relay;
   std::uint64_t bytes = 0;
   std::uint64_t fleet_bytes = 0;
@@ -237,6 +238,7 @@ nlohmann::json run_fleet_load(const LoadOptions& o) {
   for (auto& r : robots) {
     RobotFigures f = r->finish(now);
     rtt.insert(rtt.end(), f.ticket_rtt_ms.begin(), f.ticket_rtt_ms.end());
+    out.insert(out.end(), f.ticket_out_ms.begin(), f.ticket_out_ms.end());
     relay.insert(relay.end(), f.relay_ms.begin(), f.relay_ms.end());
     bytes += f.bytes_received;
     fleet_bytes += f.fleet_bytes;
@@ -257,6 +259,7 @@ nlohmann::json run_fleet_load(const LoadOptions& o) {
   j["profile"] = o.profile;
   j["relay_radius_m"] = o.relay_radius_m;
   j["ticket_rtt_ms"] = stats_json(comm::summarize_latency(std::move(rtt)), true);
+  j["ticket_to_reply_write_ms"] = stats_json(comm::summarize_latency(std::move(out)), true);
   j["relay_ms"] = stats_json(comm::summarize_latency(std::move(relay)), false);
   j["server_cpu_percent"] = cpu0 && cpu1 ? 100.0 * (cpu1->cpu_s - cpu0->cpu_s) / window_s : -1.0;
   j["server_rss_mb"] = cpu1 ? cpu1->rss_mb : -1.0;

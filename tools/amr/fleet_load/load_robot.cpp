@@ -220,6 +220,11 @@ void LoadRobot::on_reply(const traffic::TicketReply& reply) {
   }
   if (measuring_) {
     figures_.ticket_rtt_ms.push_back(static_cast<double>(now - it->second) / 1e6);
+    if (reply.stamp_ns > 0) {
+      // Both stamps are CLOCK_REALTIME of this machine: the way out (the request's delivery
+      // and the server's event queue) apart from the way back.
+      figures_.ticket_out_ms.push_back(static_cast<double>(reply.stamp_ns - it->second) / 1e6);
+    }
   }
   outstanding_.erase(it);
 }

@@ -21,6 +21,7 @@ namespace amr::tools::fleet_load {
 /// What one robot measured; merged over the fleet by the run.
 struct RobotFigures {
   std::vector<double> ticket_rtt_ms;  ///< ticket write -> its first reply
+  std::vector<double> ticket_out_ms;  ///< ticket write -> the server's write of that reply
   std::vector<double> relay_ms;       ///< another robot's pose write -> read from /multi_robot
   std::uint64_t bytes_received = 0;   ///< payload (CDR) bytes of /multi_robot, replies, state
   std::uint64_t fleet_bytes = 0;      ///< of those: fleet lists (/multi_robot, /<robot>/fleet)

@@ -42,6 +42,13 @@ struct TrafficConfig {
   /// fleet) goes out on the heartbeat only: what a robot receives grows with its neighbours,
   /// not with the site (docs/scale.md). 0 = off: robots read the whole fleet on /multi_robot.
   double relay_radius_m = 0.0;
+  /// [Hz] cap on /region_state: every grant, release and queue change republishes every
+  /// region's state to every robot (N robots' tickets times N regions' entries); changes
+  /// closer together than the cap's period go out in one list. Robots act on ticket replies,
+  /// /region_state is their consistency check (RegionClient ignores a disagreement younger
+  /// than its retry period), so this delays nothing a robot waits for. 0 = every change at
+  /// once.
+  double region_state_max_rate_hz = 0.0;
   std::filesystem::path control_socket;  ///< Unix socket for `amr ctl`
 };
 
