@@ -44,7 +44,7 @@ constexpr const char* kUsage =
     "                   /region_state), mean over robots\n"
     "  matched_s        from creating the first robot until every robot saw every other\n"
     "  lost             tickets never answered + robots a reader had no pose of in the last\n"
-    "                   second + failed writes\n"
+    "                   max(1 s, two heartbeat periods) + failed writes\n"
     "--relay-max-rate-hz, --relay-radius-m, --relay-rate-hz, --region-state-max-rate-hz set the\n"
     "server's relay_max_rate_hz, relay_radius_m, relay_rate_hz and region_state_max_rate_hz\n"
     "(docs/traffic.md) for the run. Robots stand on a 2 m grid,\n"
@@ -259,6 +259,7 @@ int run_fleet_load(std::span<const std::string> argv) {
       throw UsageError("--relay-rate-hz: expected a number in (0, 1000)");
     }
     base.relay_extra += "relay_rate_hz: " + std::to_string(rate) + "\n";
+    base.relay_rate_hz = rate;
   }
   if (args.has("region-state-max-rate-hz")) {
     const double cap = args.number_or("region-state-max-rate-hz", 0.0);

@@ -235,8 +235,12 @@ nlohmann::json run_fleet_load(const LoadOptions& o) {
   std::uint64_t unanswered = 0;
   std::uint64_t stale = 0;
   const std::int64_t now = realtime_ns();
+  // A robot outside every near list is relayed by the heartbeat alone: allow two of its
+  // periods (and at least a second) before its newest pose counts as lost.
+  const auto stale_after_ns =
+      static_cast<std::int64_t>(1e9 * std::max(1.0, 2.0 / std::max(o.relay_rate_hz, 1e-3)));
   for (auto& r : robots) {
-    RobotFigures f = r->finish(now);
+    RobotFigures f = r->finish(now, stale_after_ns);
     rtt.insert(rtt.end(), f.ticket_rtt_ms.begin(), f.ticket_rtt_ms.end());
     out.insert(out.end(), f.ticket_out_ms.begin(), f.ticket_out_ms.end());
     relay.insert(relay.end(), f.relay_ms.begin(), f.relay_ms.end());

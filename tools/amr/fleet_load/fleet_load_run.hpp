@@ -20,6 +20,7 @@ struct LoadOptions {
   std::filesystem::path discovery;   ///< fast-discovery-server binary (profile discovery)
   std::string relay_extra;           ///< extra traffic.yaml lines (e.g. relay_max_rate_hz: 5)
   double relay_radius_m = 0.0;       ///< the server's relay_radius_m (also in relay_extra)
+  double relay_rate_hz = 10.0;       ///< the server's heartbeat (also in relay_extra when set)
 };
 
 /// One load run against a fresh amr-traffic-server process: the figures of DESIGN.md's

@@ -247,13 +247,13 @@ void LoadRobot::start_measuring() {
   outstanding_.clear();
 }
 
-RobotFigures LoadRobot::finish(std::int64_t now_ns) {
+RobotFigures LoadRobot::finish(std::int64_t now_ns, std::int64_t stale_after_ns) {
   const std::lock_guard lock(mutex_);
   measuring_ = false;
   RobotFigures f = std::move(figures_);
   f.tickets_unanswered = outstanding_.size();
   for (const auto& [other, stamp] : newest_stamp_) {
-    f.stale_robots += now_ns - stamp > 1'000'000'000 ? 1 : 0;
+    f.stale_robots += now_ns - stamp > stale_after_ns ? 1 : 0;
   }
   return f;
 }

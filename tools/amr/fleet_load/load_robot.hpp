@@ -59,8 +59,9 @@ class LoadRobot {
   core::Status tick_tickets(double t_s, double tickets_per_s, double hold_s);
   /// From now on figures count (warm-up is over).
   void start_measuring();
-  /// Stops counting and returns the figures; `now_ns` judges stale relays.
-  RobotFigures finish(std::int64_t now_ns);
+  /// Stops counting and returns the figures; a robot whose newest relayed pose is older than
+  /// `stale_after_ns` at `now_ns` is stale.
+  RobotFigures finish(std::int64_t now_ns, std::int64_t stale_after_ns);
 
  private:
   LoadRobot(std::string id, int index, std::vector<std::string> regions, std::uint64_t session,
