@@ -20,6 +20,7 @@ relay_max_rate_hz: 0.0          # cap on the event-driven relay (big fleets); 0 
 relay_radius_m: 0.0             # > 0: each robot gets only robots this near (/<robot>/fleet); 0 = off
 region_state_max_rate_hz: 0.0   # cap on /region_state (big fleets); 0 = every change at once
 control_socket: ""              # for `amr ctl`; empty = $XDG_RUNTIME_DIR or /tmp default
+nice: 0                         # CPU priority as nice(1), -20..19; < 0 needs root or CAP_SYS_NICE
 arbiter:
   ageing_per_s: 0.1             # priority gained per second of waiting (no starvation)
   contention_window_s: 0.0      # requests this close together are decided by priority

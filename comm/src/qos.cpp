@@ -22,8 +22,13 @@ TopicQosSpec topic_qos(Topic topic) {
       s.liveliness_lease = kPoseLivelinessLease;
       break;
     case Topic::multi_robot:
-    case Topic::fleet:
       s.reliable = false;
+      break;
+    case Topic::fleet:
+      // Near lists and deltas (relay_radius_m): a delta names only the robots that moved, so
+      // a reader that keeps only the newest sample would drop the others' updates.
+      s.reliable = false;
+      s.depth = 16;
       break;
     case Topic::ticket:
     case Topic::ticket_reply:

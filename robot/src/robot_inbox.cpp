@@ -2,6 +2,8 @@
 
 #include <utility>
 
+#include "amr/robot/known_fleet.hpp"
+
 namespace amr::robot {
 
 comm::RobotHandlers RobotInbox::handlers() {
@@ -36,7 +38,11 @@ comm::RobotHandlers RobotInbox::handlers() {
       return;
     }
     const std::lock_guard lock(mutex_);
-    pending_.fleet = fleet;
+    if (pending_.fleet) {
+      merge_fleet(*pending_.fleet, fleet);  // deltas between drains add up
+    } else {
+      pending_.fleet = fleet;
+    }
   };
   h.on_ticket_reply = [this](const traffic::TicketReply& reply) {
     const std::lock_guard route(route_mutex_[route_reply]);

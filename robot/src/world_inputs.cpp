@@ -9,7 +9,9 @@
 // listener thread (ListenerFeed); each input port has one writer at a time.
 namespace amr::robot {
 
-void RobotNode::feed_fleet(const std::vector<comm::FleetEntry>& fleet, core::Nanoseconds now) {
+void RobotNode::feed_fleet(const std::vector<comm::FleetEntry>& sample, core::Nanoseconds now) {
+  known_fleet_.merge(sample, now);
+  const std::vector<comm::FleetEntry>& fleet = known_fleet_.entries();
   // For AMCL: the nearest kMaxFleetDiscs live robots (beams further away than the nearest 32
   // robots are blocked by those anyway).
   FleetDiscs discs;
@@ -67,6 +69,14 @@ void RobotNode::feed_fleet(const std::vector<comm::FleetEntry>& fleet, core::Nan
       e->radius_m = entry.pose.radius_m;
       e->speed_m_s = std::abs(entry.pose.twist.v);
     }
+  }
+  fleet_view_.write(view);
+  // The fleet layers take what this sample brought (they keep every robot, by id, and fade
+  // out the ones not heard of again).
+  for (const auto& entry : sample) {
+    if (entry.pose.robot_id == options_.robot_id || !entry.alive) {
+      continue;
+    }
     costmap::RobotPose p;
     p.id = costmap::RobotId::from(entry.pose.robot_id);
     p.pose = entry.pose.pose;
@@ -78,7 +88,6 @@ void RobotNode::feed_fleet(const std::vector<comm::FleetEntry>& fleet, core::Nan
       }
     }
   }
-  fleet_view_.write(view);
 }
 
 std::string RobotNode::feed_prohibition(const core::Grid<std::uint8_t>& mask,

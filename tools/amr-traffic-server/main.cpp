@@ -1,5 +1,9 @@
 // amr-traffic-server --config config/traffic.yaml
+#include <sys/resource.h>
+
+#include <cerrno>
 #include <csignal>
+#include <cstring>
 #include <iostream>
 #include <string>
 
@@ -57,6 +61,12 @@ int main(int argc, char** argv) {
   }
   try {
     const auto config = amr::traffic::load_traffic_config(config_path);
+    // Before any DDS thread exists: on Linux the nice value is per thread and inherited.
+    if (config.nice != 0 && ::setpriority(PRIO_PROCESS, 0, config.nice) != 0) {
+      std::cerr << "amr-traffic-server: " << config_path << ": nice " << config.nice << " refused ("
+                << std::strerror(errno) << "; below 0 needs root or CAP_SYS_NICE): running at nice "
+                << ::getpriority(PRIO_PROCESS, 0) << "\n";
+    }
     amr::traffic::MapSources sources;
     const double margin = amr::core::default_region_margin_m(config.robot_radius_m);
     sources.regions =
@@ -86,6 +96,7 @@ int main(int argc, char** argv) {
     amr::core::SteadyClock clock;
     amr::tools::TrafficServerNode node(config, sources, **port, clock);
     node.set_log_tickets(log_tickets);
+    node.set_tickets_first(true);  // no lockstep here: a ticket does not wait behind poses
     if (auto s = node.start(); !s) {
       std::cerr << "amr-traffic-server: " << s.error().message << "\n";
       return 1;

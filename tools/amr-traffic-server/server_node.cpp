@@ -90,11 +90,17 @@ core::Status TrafficServerNode::start() {
               << "\n";
   }
   comm::ServerHandlers h;
-  h.on_ticket = [this](const traffic::Ticket& t) { post([this, t] { on_ticket(t); }); };
+  h.on_ticket = [this](const traffic::Ticket& t) {
+    post([this, t] { on_ticket(t); }, tickets_first_);
+  };
   h.on_pose = [this](const comm::RobotPoseSample& p) {
     post([this, p] {
+      const auto* before = relay_.find(p.robot_id);
+      const std::optional<core::Vec2> was = before != nullptr && before->has_pose
+                                                ? std::optional(before->pose.position())
+                                                : std::nullopt;
       relay_.on_pose({p.robot_id, p.pose, p.twist, p.radius_m, p.stamp_ns, true, true});
-      relay_new_pose(p.robot_id);
+      relay_new_pose(p.robot_id, was);
       const bool grace = arbiter_->in_grace();
       send(arbiter_->update_robot_position(p.robot_id, p.pose.position()));
       log_grace(grace);
@@ -138,10 +144,10 @@ core::Status TrafficServerNode::start() {
   return {};
 }
 
-void TrafficServerNode::post(std::function<void()> event) {
+void TrafficServerNode::post(std::function<void()> event, bool first) {
   {
     std::lock_guard lock(events_mutex_);
-    events_.push_back(std::move(event));
+    (first ? urgent_ : events_).push_back(std::move(event));
   }
   // Wakes the event thread; a non-blocking eventfd write never waits (the counter saturates
   // only after 2^64 - 2 unread signals).
@@ -158,15 +164,24 @@ std::size_t TrafficServerNode::process_events() {
     std::function<void()> e;
     {
       std::lock_guard lock(events_mutex_);
-      if (events_.empty()) {
-        return n;
+      auto& from = urgent_.empty() ? events_ : urgent_;
+      if (from.empty()) {
+        break;
       }
-      e = std::move(events_.front());
-      events_.pop_front();
+      e = std::move(from.front());
+      from.pop_front();
     }
     e();
     ++n;
+    // A queue that never runs dry (a burst of poses) still lets the deltas out.
+    if (!near_moved_.empty() && clock_->now() - near_pending_since_ >= kNearFlushAfter) {
+      flush_near_moved(clock_->now());
+    }
   }
+  if (!near_moved_.empty()) {
+    flush_near_moved(clock_->now());
+  }
+  return n;
 }
 
 void TrafficServerNode::watch(const std::string& robot_id) {
@@ -356,21 +371,44 @@ void TrafficServerNode::tick() {
   }
 }
 
-void TrafficServerNode::relay_new_pose(const std::string& robot_id) {
+void TrafficServerNode::relay_new_pose(const std::string& robot_id, std::optional<core::Vec2> was) {
   if (!config_.relay_on_pose) {
     return;
   }
+  const auto now = clock_->now();
   if (config_.relay_radius_m > 0.0) {
-    // Only the robots near the one that moved get a new list.
-    if (const auto* moved = relay_.find(robot_id)) {
-      for (const auto& t : relay_.fleet()) {
-        if (core::distance(t.pose.position(), moved->pose.position()) <= config_.relay_radius_m) {
-          near_dirty_.insert(t.robot_id);
-        }
+    // The robots near where it is or was hear of it (one it moved away from learns it left),
+    // and it hears of the robots it came near (a first pose included): a robot that does not
+    // move is relayed on its own poses only.
+    const auto* moved = relay_.find(robot_id);
+    if (moved == nullptr) {
+      return;
+    }
+    const core::Vec2 at = moved->pose.position();
+    const double r = config_.relay_radius_m;
+    const bool mover_watched = watched_.contains(robot_id);
+    const auto mark = [&](const std::string& target, const std::string& about) {
+      if (near_moved_.empty()) {
+        near_pending_since_ = now;
+      }
+      near_moved_[target].insert(about);
+    };
+    for (const auto& [id, t] : relay_.tracks()) {
+      if (!t.has_pose || id == robot_id) {
+        continue;
+      }
+      const core::Vec2 there = t.pose.position();
+      const bool near_now = core::distance(there, at) <= r;
+      const bool near_before = was && core::distance(there, *was) <= r;
+      if ((near_now || near_before) && watched_.contains(id)) {
+        mark(id, robot_id);
+      }
+      if (near_now && !near_before && mover_watched) {
+        mark(robot_id, id);
       }
     }
+    return;  // process_events() sends the deltas once the queue is drained
   }
-  const auto now = clock_->now();
   if (now >= next_capped_relay_) {
     publish_fleet(now, false);
   } else {
@@ -378,7 +416,34 @@ void TrafficServerNode::relay_new_pose(const std::string& robot_id) {
   }
 }
 
+void TrafficServerNode::flush_near_moved(core::Nanoseconds now) {
+  if (now < next_capped_relay_) {
+    relay_pending_ = true;  // tick() sends them when the cap allows
+    return;
+  }
+  relay_pending_ = false;
+  if (config_.relay_max_rate_hz > 0.0) {
+    next_capped_relay_ = now + core::from_seconds(1.0 / config_.relay_max_rate_hz);
+  }
+  const std::int64_t stamp = wall_ns();
+  std::vector<comm::FleetEntry> delta;
+  for (const auto& [target, moved] : near_moved_) {
+    delta.clear();
+    for (const auto& id : moved) {
+      if (const auto* t = relay_.find(id)) {
+        delta.push_back({{t->robot_id, t->pose, t->twist, t->radius_m, t->stamp_ns}, t->alive});
+      }
+    }
+    (void)port_->publish_robot_fleet(target, delta, stamp);
+  }
+  near_moved_.clear();
+}
+
 void TrafficServerNode::publish_fleet(core::Nanoseconds now, bool heartbeat) {
+  if (config_.relay_radius_m > 0.0 && !heartbeat) {
+    flush_near_moved(now);  // between heartbeats near robots get what moved
+    return;
+  }
   relay_pending_ = false;
   std::vector<comm::FleetEntry> fleet;
   for (const auto& t : relay_.fleet()) {
@@ -397,15 +462,15 @@ void TrafficServerNode::publish_fleet(core::Nanoseconds now, bool heartbeat) {
     (void)port_->publish_multi_robot(fleet, stamp);
     return;
   }
-  // Near lists: on the heartbeat every watched robot's, else those a moved robot is near.
-  if (heartbeat) {
-    next_relay_ = now + core::from_seconds(1.0 / config_.relay_rate_hz);
-    (void)port_->publish_multi_robot(fleet, stamp);
-  }
+  // The heartbeat: the whole fleet, and every watched robot its whole near list (which
+  // carries every delta still queued).
+  next_relay_ = now + core::from_seconds(1.0 / config_.relay_rate_hz);
+  (void)port_->publish_multi_robot(fleet, stamp);
+  near_moved_.clear();
   std::vector<comm::FleetEntry> near;
   for (const auto& target : fleet) {
     const std::string& id = target.pose.robot_id;
-    if (!watched_.contains(id) || (!heartbeat && !near_dirty_.contains(id))) {
+    if (!watched_.contains(id)) {
       continue;
     }
     near.clear();
@@ -417,7 +482,6 @@ void TrafficServerNode::publish_fleet(core::Nanoseconds now, bool heartbeat) {
     }
     (void)port_->publish_robot_fleet(id, near, stamp);
   }
-  near_dirty_.clear();
 }
 
 std::chrono::milliseconds TrafficServerNode::idle_timeout(std::chrono::milliseconds limit) const {

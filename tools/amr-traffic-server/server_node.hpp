@@ -6,6 +6,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <string>
 
@@ -56,9 +57,13 @@ class TrafficServerNode {
   /// Logs every ticket, and every grant the arbiter's timer makes, to stderr with the time
   /// since start (`--log-tickets`; off by default: a busy site sends many tickets).
   void set_log_tickets(bool on) noexcept { log_tickets_ = on; }
+  /// Handles tickets ahead of poses and liveliness already queued (the server process: a
+  /// ticket's round trip then does not grow with the fleet's pose rate). Off, events are
+  /// handled in arrival order, which the lockstep simulator needs to be repeatable.
+  void set_tickets_first(bool on) noexcept { tickets_first_ = on; }
 
  private:
-  void post(std::function<void()> event);
+  void post(std::function<void()> event, bool first = false);
   void on_ticket(const traffic::Ticket& t);
   void send(const std::vector<traffic::TicketReply>& replies);
   void publish_region_state_if_changed();
@@ -69,7 +74,11 @@ class TrafficServerNode {
   /// `heartbeat`: the periodic relay (the whole fleet on /multi_robot, every near list);
   /// otherwise the event-driven one (with relay_radius_m: the near lists of near_dirty_ only).
   void publish_fleet(core::Nanoseconds now, bool heartbeat);
-  void relay_new_pose(const std::string& robot_id);
+  /// `was`: where the robot was before this pose (none for its first).
+  void relay_new_pose(const std::string& robot_id, std::optional<core::Vec2> was);
+  /// relay_radius_m: sends each robot in near_moved_ the entries of the robots that moved
+  /// near it (a delta: robots merge entries by id), unless the cap holds them back.
+  void flush_near_moved(core::Nanoseconds now);
   void publish_changes(const traffic::MapDistribution::Changes& changes);
   void watch(const std::string& robot_id);
   void on_identity(const comm::RemoteIdentity& r);
@@ -98,12 +107,18 @@ class TrafficServerNode {
   core::Nanoseconds next_relay_{0};                ///< heartbeat due
   core::Nanoseconds next_capped_relay_{0};         ///< earliest event-driven relay under the cap
   bool relay_pending_ = false;                     ///< a pose waits for the capped relay
-  core::Nanoseconds next_state_{0};   ///< earliest /region_state under region_state_max_rate_hz
-  std::set<std::string> near_dirty_;  ///< relay_radius_m: robots a moved robot is near
+  core::Nanoseconds next_state_{0};  ///< earliest /region_state under region_state_max_rate_hz
+  /// relay_radius_m: robot -> the robots that moved near it since its last list or delta.
+  std::map<std::string, std::set<std::string>> near_moved_;
+  core::Nanoseconds near_pending_since_{0};  ///< when near_moved_ became non-empty
+  /// A drain longer than this sends the deltas gathered so far before going on.
+  static constexpr core::Nanoseconds kNearFlushAfter = std::chrono::milliseconds(2);
   bool log_tickets_ = false;
+  bool tickets_first_ = false;
   int wake_fd_ = -1;
   std::mutex events_mutex_;
   std::deque<std::function<void()>> events_;
+  std::deque<std::function<void()>> urgent_;  ///< tickets with set_tickets_first()
 };
 
 }  // namespace amr::tools

@@ -27,8 +27,8 @@ constexpr const char* kUsage =
     "                      [--tickets-per-s 0.1] [--profile local|discovery[,...]] [--json]\n"
     "                      [--plot FILE.png] [--domain D] [--server PATH] [--discovery-tool PATH]\n"
     "                      [--relay-max-rate-hz HZ] [--relay-radius-m M]\n"
-    "                      [--relay-rate-hz HZ] [--region-state-max-rate-hz HZ]\n                  "
-    "    [--match-timeout S]\n"
+    "                      [--relay-rate-hz HZ] [--region-state-max-rate-hz HZ]\n"
+    "                      [--pose-phase spread|burst] [--server-nice N] [--match-timeout S]\n"
     "                      [--min-available-mb MB] [--no-netns]\n"
     "\n"
     "Starts a real amr-traffic-server process and N emulated robot clients in this process,\n"
@@ -50,6 +50,9 @@ constexpr const char* kUsage =
     "(docs/traffic.md) for the run. Robots stand on a 2 m grid,\n"
     "ten to a row. With --relay-radius-m R, relay_ms counts the robots within R - 0.5 m of the\n"
     "reader (those the server sends at once); the others come with the heartbeat.\n"
+    "--server-nice N sets the server's nice (-20..19; traffic.yaml `nice`).\n"
+    "--pose-phase spread (default): robot i writes its pose i/N of a period after robot 0, as\n"
+    "independent robots' timers do; burst: all N poses at once every period (the worst case).\n"
     "Profiles: local = shared memory + 127.0.0.1, simple discovery; discovery = the same\n"
     "transports with a Fast DDS discovery server (fast-discovery-server, what `fastdds\n"
     "discovery` runs) on 127.0.0.1.\n"
@@ -195,12 +198,12 @@ void print_table(const nlohmann::json& runs) {
 }
 
 int run_fleet_load(std::span<const std::string> argv) {
-  const Args args(
-      argv,
-      {"robots", "rate-hz", "seconds", "tickets-per-s", "profile", "plot", "domain", "server",
-       "discovery-tool", "relay-max-rate-hz", "relay-radius-m", "relay-rate-hz",
-       "region-state-max-rate-hz", "match-timeout", "min-available-mb"},
-      {"json", "no-netns"});
+  const Args args(argv,
+                  {"robots", "rate-hz", "seconds", "tickets-per-s", "profile", "plot", "domain",
+                   "server", "discovery-tool", "relay-max-rate-hz", "relay-radius-m",
+                   "relay-rate-hz", "region-state-max-rate-hz", "pose-phase", "server-nice",
+                   "match-timeout", "min-available-mb"},
+                  {"json", "no-netns"});
   if (!args.flag("no-netns")) {
     if (const int rc = rerun_in_netns(argv); rc >= 0) {
       return rc;
@@ -267,6 +270,18 @@ int run_fleet_load(std::span<const std::string> argv) {
       throw UsageError("--region-state-max-rate-hz: expected 0 (no cap) .. 1000");
     }
     base.relay_extra += "region_state_max_rate_hz: " + std::to_string(cap) + "\n";
+  }
+  if (args.has("server-nice")) {
+    const long long nice = args.integer_or("server-nice", 0);
+    if (nice < -20 || nice > 19) {
+      throw UsageError("--server-nice: expected -20..19");
+    }
+    base.relay_extra += "nice: " + std::to_string(nice) + "\n";
+    base.server_nice = static_cast<int>(nice);
+  }
+  base.pose_phase = args.get_or("pose-phase", base.pose_phase);
+  if (base.pose_phase != "spread" && base.pose_phase != "burst") {
+    throw UsageError("--pose-phase: expected spread or burst, got \"" + base.pose_phase + "\"");
   }
   std::vector<int> counts;
   for (const auto& w : args.list_or("robots", {})) {

@@ -273,8 +273,9 @@ class NearRelayTest : public ServerNodeTest {
   }
 };
 
-// relay_radius_m: a new pose goes at once only to the robots near it, as a list of the robots
-// near each; the whole fleet goes out on the heartbeat alone.
+// relay_radius_m: a new pose goes at once only to the robots near it (or that it left), and a
+// robot that comes near others hears of them; each gets a delta (the robots that moved near
+// it), the whole fleet and every robot's whole near list go out on the heartbeat alone.
 TEST_F(NearRelayTest, EachRobotGetsTheRobotsNearItAtOnceAndTheWholeFleetOnTheHeartbeat) {
   auto b = listen("amr_b");
   auto c = listen("amr_c");
@@ -282,33 +283,104 @@ TEST_F(NearRelayTest, EachRobotGetsTheRobotsNearItAtOnceAndTheWholeFleetOnTheHea
   ASSERT_TRUE(b->port->publish_pose({"amr_b", {2, 0, 0}, {}, 0.3, 5}).ok());
   ASSERT_TRUE(c->port->publish_pose({"amr_c", {10, 0, 0}, {}, 0.3, 5}).ok());
   handle_events();  // the clock stands: no heartbeat
-  ASSERT_FALSE(b->lists.empty());
-  EXPECT_EQ(b->lists.back(), (std::vector<std::string>{"amr_a", "amr_b"}));
-  ASSERT_FALSE(c->lists.empty());
-  EXPECT_EQ(c->lists.back(), (std::vector<std::string>{"amr_c"}));
-  for (const auto& l : b->lists) {
-    EXPECT_LT(l.size(), 3U) << "the whole fleet went out without a heartbeat";
-  }
-  // amr_c moves next to amr_b: both (and amr_a, 1 m from it) hear of it at once.
+  ASSERT_EQ(b->lists.size(), 1U);
+  EXPECT_EQ(b->lists.back(), (std::vector<std::string>{"amr_a"})) << "amr_b came near amr_a";
+  EXPECT_TRUE(c->lists.empty()) << "nobody near amr_c";
+  // amr_c moves next to amr_b: both (and amr_a, 1 m from it) hear of it at once, and amr_c
+  // hears of the two it came near, in one delta each.
   const std::size_t a_before = fleet_messages_;
   ASSERT_TRUE(c->port->publish_pose({"amr_c", {1, 0, 0}, {}, 0.3, 6}).ok());
   handle_events();
-  EXPECT_EQ(b->lists.back(), (std::vector<std::string>{"amr_a", "amr_b", "amr_c"}));
-  EXPECT_EQ(c->lists.back(), (std::vector<std::string>{"amr_a", "amr_b", "amr_c"}));
+  ASSERT_EQ(b->lists.size(), 2U);
+  EXPECT_EQ(b->lists.back(), (std::vector<std::string>{"amr_c"}));
+  ASSERT_EQ(c->lists.size(), 1U);
+  EXPECT_EQ(c->lists.back(), (std::vector<std::string>{"amr_a", "amr_b"}));
   EXPECT_GT(static_cast<std::size_t>(fleet_messages_), a_before);
-  // The heartbeat: the whole fleet on /multi_robot to every robot, and every near list.
+  // amr_c leaves: the two it left hear of it once more; it comes near nobody.
   c->lists.clear();
   ASSERT_TRUE(c->port->publish_pose({"amr_c", {10, 0, 0}, {}, 0.3, 7}).ok());
   handle_events();
-  ASSERT_FALSE(c->lists.empty());
-  EXPECT_EQ(c->lists.back(), (std::vector<std::string>{"amr_c"}));
-  c->lists.clear();
+  ASSERT_EQ(b->lists.size(), 3U);
+  EXPECT_EQ(b->lists.back(), (std::vector<std::string>{"amr_c"}));
+  EXPECT_TRUE(c->lists.empty());
+  // The heartbeat: the whole fleet on /multi_robot to every robot, and every near list.
   clock_.advance(core::from_seconds(0.1));
   node_->tick();
   bus_.pump();
   ASSERT_EQ(c->lists.size(), 2U);
   EXPECT_EQ(c->lists[0], (std::vector<std::string>{"amr_a", "amr_b", "amr_c"}));
   EXPECT_EQ(c->lists[1], (std::vector<std::string>{"amr_c"}));
+  ASSERT_EQ(b->lists.size(), 5U);
+  EXPECT_EQ(b->lists[4], (std::vector<std::string>{"amr_a", "amr_b"}));
+}
+
+// Poses that arrive together make one delta per robot; under relay_max_rate_hz the deltas
+// wait for the cap's next slot (the loop wakes for it) and still go out as one.
+class NearRelayCappedTest : public NearRelayTest {
+ protected:
+  void configure(traffic::TrafficConfig& c) override {
+    NearRelayTest::configure(c);
+    c.relay_max_rate_hz = 10.0;
+    c.relay_rate_hz = 1.0;
+  }
+};
+
+TEST_F(NearRelayCappedTest, DeltasCoalesceAndWaitForTheCap) {
+  auto b = listen("amr_b");
+  ASSERT_TRUE(robot_->publish_pose({"amr_a", {0, 0, 0}, {}, 0.3, 5}).ok());
+  ASSERT_TRUE(b->port->publish_pose({"amr_b", {2, 0, 0}, {}, 0.3, 5}).ok());
+  clock_.advance(core::from_seconds(0.1));
+  handle_events();
+  ASSERT_EQ(b->lists.size(), 1U) << "the cap's slot was free";
+  const auto move_a = [&](std::int64_t stamp) {
+    ASSERT_TRUE(
+        robot_->publish_pose({"amr_a", {0.1 * static_cast<double>(stamp), 0, 0}, {}, 0.3, stamp})
+            .ok());
+  };
+  move_a(6);
+  move_a(7);
+  handle_events();
+  EXPECT_EQ(b->lists.size(), 1U) << "held by the cap";
+  EXPECT_EQ(node_->idle_timeout(std::chrono::milliseconds(1000)), std::chrono::milliseconds(100));
+  move_a(8);
+  handle_events();
+  clock_.advance(core::from_seconds(0.1));
+  node_->tick();
+  bus_.pump();
+  ASSERT_EQ(b->lists.size(), 2U) << "three poses, one delta";
+  EXPECT_EQ(b->lists.back(), (std::vector<std::string>{"amr_a"}));
+}
+
+// The server process handles a ticket ahead of poses already queued (set_tickets_first); the
+// simulator's node keeps arrival order.
+TEST_F(ServerNodeTest, WithTicketsFirstATicketOvertakesQueuedPoses) {
+  for (const bool first : {false, true}) {
+    node_->set_tickets_first(first);
+    std::vector<std::string> order;
+    auto watcher = std::move(bus_.make_robot_port("amr_w").value());
+    comm::RobotHandlers h;
+    h.on_multi_robot = [&](const std::vector<comm::FleetEntry>&) { order.push_back("fleet"); };
+    h.on_ticket_reply = [&](const traffic::TicketReply&) { order.push_back("reply"); };
+    ASSERT_TRUE(watcher->start(h).ok());
+    settle();
+    order.clear();
+    const std::int64_t base = first ? 100 : 10;
+    for (std::int64_t i = 0; i < 3; ++i) {
+      ASSERT_TRUE(robot_->publish_pose({"amr_a", {0, 0, 0}, {}, 0.3, base + i}).ok());
+    }
+    ASSERT_TRUE(
+        robot_
+            ->send_ticket(
+                {"amr_a", {"narrow"}, traffic::TicketAction::reserve, 1, first ? 2U : 1U, 0})
+            .ok());
+    handle_events();
+    ASSERT_EQ(order.size(), 4U);
+    if (first) {
+      EXPECT_EQ(order.front(), "reply");
+    } else {
+      EXPECT_EQ(order.back(), "reply");
+    }
+  }
 }
 
 TEST_F(ServerNodeTest, ReloadRepublishesChangesAndRejectsABadFile) {

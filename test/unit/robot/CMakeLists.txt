@@ -12,3 +12,4 @@ amr_add_test(test_robot_localization SOURCES test_robot_localization.cpp LIBS am
              LABELS unit)
 amr_add_test(test_robot_fleet_scale SOURCES test_robot_fleet_scale.cpp LIBS amr_robot
              LABELS unit)
+amr_add_test(test_robot_known_fleet SOURCES test_known_fleet.cpp LIBS amr_robot LABELS unit)

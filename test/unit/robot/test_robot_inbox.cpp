@@ -55,6 +55,31 @@ TEST(RobotInbox, LatchedTopicsKeepTheNewestRepliesKeepEveryOne) {
   EXPECT_EQ(inbox.latest_map()->version, 2U);
 }
 
+// Near lists and deltas (relay_radius_m) between two drains add up; the newest pose of each
+// robot is what the drain hands over.
+TEST(RobotInbox, FleetSamplesBetweenDrainsMergeById) {
+  RobotInbox inbox;
+  const comm::RobotHandlers h = inbox.handlers();
+  const auto entry = [](const char* id, std::int64_t stamp) {
+    comm::FleetEntry e;
+    e.pose.robot_id = id;
+    e.pose.stamp_ns = stamp;
+    e.alive = true;
+    return e;
+  };
+  h.on_multi_robot({entry("amr_a", 1), entry("amr_b", 1)});
+  h.on_multi_robot({entry("amr_b", 2)});
+  h.on_multi_robot({entry("amr_c", 2), entry("amr_a", 0)});
+  const InboxBatch b = inbox.drain();
+  ASSERT_TRUE(b.fleet);
+  ASSERT_EQ(b.fleet->size(), 3U);
+  EXPECT_EQ((*b.fleet)[0].pose.robot_id, "amr_a");
+  EXPECT_EQ((*b.fleet)[0].pose.stamp_ns, 1) << "a late, older pose does not replace";
+  EXPECT_EQ((*b.fleet)[1].pose.stamp_ns, 2);
+  EXPECT_EQ((*b.fleet)[2].pose.robot_id, "amr_c");
+  EXPECT_FALSE(inbox.drain().fleet);
+}
+
 TEST(RobotInbox, ListenerThreadsAndTheDrainingThreadLoseNothing) {
   RobotInbox inbox;
   const comm::RobotHandlers h = inbox.handlers();

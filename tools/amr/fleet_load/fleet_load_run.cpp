@@ -7,6 +7,8 @@
 #include <chrono>
 #include <fstream>
 #include <memory>
+#include <numeric>
+#include <random>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
@@ -139,18 +141,34 @@ nlohmann::json run_fleet_load(const LoadOptions& o) {
     }
     robots.push_back(std::move(*r));
   }
+  const double created_s = seconds_since(t0);  // part of matched_s: this process's own work
 
-  // One driver thread writes every robot's pose at the rate (spread over the period, as
-  // robots' clocks are) and its tickets; the figures come from the listeners.
+  // One driver thread writes every robot's pose at the rate and its tickets; the figures
+  // come from the listeners. Spread: each robot at its own phase of the period, as robots
+  // with independent timers are; burst: all at the start of it.
   std::atomic<bool> stop{false};
   std::atomic<bool> tickets_on{false};
   std::atomic<std::uint64_t> write_failures{0};
   std::jthread driver([&] {
     const auto period = std::chrono::duration<double>(1.0 / o.rate_hz);
+    const bool spread = o.pose_phase == "spread";
+    const auto slot = std::chrono::duration_cast<Clock::duration>(period) /
+                      static_cast<Clock::rep>(std::max<std::size_t>(robots.size(), 1));
+    // Spread: in a fixed shuffled order, so robots that write one after the other are not
+    // also neighbours on the grid (which would let the relay batch them unrealistically).
+    std::vector<std::size_t> order(robots.size());
+    std::iota(order.begin(), order.end(), std::size_t{0});
+    if (spread) {
+      std::shuffle(order.begin(), order.end(), std::minstd_rand(20261224U));
+    }
     auto next = Clock::now();
     while (!stop.load()) {
-      const double t = seconds_since(t0);
-      for (std::size_t i = 0; i < robots.size(); ++i) {
+      for (std::size_t k = 0; k < order.size(); ++k) {
+        const std::size_t i = order[k];
+        if (spread) {
+          std::this_thread::sleep_until(next + slot * static_cast<Clock::rep>(k));
+        }
+        const double t = seconds_since(t0);
         if (!robots[i]->publish_pose(t)) {
           write_failures.fetch_add(1);
         }
@@ -262,6 +280,8 @@ nlohmann::json run_fleet_load(const LoadOptions& o) {
   j["seconds"] = o.seconds;
   j["profile"] = o.profile;
   j["relay_radius_m"] = o.relay_radius_m;
+  j["pose_phase"] = o.pose_phase;
+  j["server_nice"] = o.server_nice;
   j["ticket_rtt_ms"] = stats_json(comm::summarize_latency(std::move(rtt)), true);
   j["ticket_to_reply_write_ms"] = stats_json(comm::summarize_latency(std::move(out)), true);
   j["relay_ms"] = stats_json(comm::summarize_latency(std::move(relay)), false);
@@ -276,6 +296,7 @@ nlohmann::json run_fleet_load(const LoadOptions& o) {
                                          {"region_state", per_robot_s(state_bytes)}};
   j["fleet_lists_per_s_per_robot"] = static_cast<double>(lists) / counted_s / o.robots;
   j["matched_s"] = matched_s;
+  j["created_s"] = created_s;
   j["lost"] = unanswered + stale + write_failures.load();
   j["tickets"] = {{"sent", sent}, {"unanswered", unanswered}};
   j["stale_robots"] = stale;

@@ -24,6 +24,7 @@
 #include "amr/planning/global_planner.hpp"
 #include "amr/planning/recovery.hpp"
 #include "amr/planning/region_entry.hpp"
+#include "amr/robot/known_fleet.hpp"
 #include "amr/robot/mission.hpp"
 #include "amr/robot/robot_inbox.hpp"
 #include "amr/traffic/region_client.hpp"
@@ -258,6 +259,7 @@ class RobotNode {
   costmap::BuiltCostmap static_;
   bool static_dirty_ = true;
   core::SeqLock<FleetView> fleet_view_;
+  KnownFleet known_fleet_;  ///< feed_fleet()'s writer only: every sample merged by id
   // The region client is shared by the planning thread (pose updates, requests, region
   // state) and, with a listener feed, the /ticket_reply listener: a grant reaches the region
   // layer on the listener thread instead of waiting up to a planning period for the drain.

@@ -31,6 +31,8 @@ class FleetRelay {
   /// Robots that reported at least one pose, sorted by id.
   std::vector<RobotTrack> fleet() const;
   const RobotTrack* find(const std::string& robot_id) const;
+  /// Every robot heard of, by id (without the copy fleet() makes; some have no pose yet).
+  const std::map<std::string, RobotTrack>& tracks() const noexcept { return robots_; }
 
  private:
   std::map<std::string, RobotTrack> robots_;

@@ -50,6 +50,12 @@ struct TrafficConfig {
   /// once.
   double region_state_max_rate_hz = 0.0;
   std::filesystem::path control_socket;  ///< Unix socket for `amr ctl`
+  /// The server process's CPU priority, as nice(1): -20 (first) .. 19. Applied at start,
+  /// before the DDS threads exist, so they inherit it. Below 0 the server's threads are
+  /// woken ahead of other work on a busy machine (a site PC running more than the server);
+  /// needs root or CAP_SYS_NICE, else a warning and 0. Not real-time scheduling: a server
+  /// that spins cannot starve the machine.
+  int nice = 0;
 };
 
 /// Loads and validates a traffic server config; throws config::ConfigError listing every
