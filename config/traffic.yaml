@@ -19,6 +19,7 @@ relay_on_pose: true             # relay each new pose at once (event-driven)
 relay_max_rate_hz: 0.0          # cap on the event-driven relay (big fleets); 0 = none
 relay_radius_m: 0.0             # > 0: each robot gets only robots this near (/<robot>/fleet); 0 = off
 region_state_max_rate_hz: 0.0   # cap on /region_state (big fleets); 0 = every change at once
+ticket_reply_per_robot: false   # true: each reply on /<robot>/ticket_reply of its robot only
 control_socket: ""              # for `amr ctl`; empty = $XDG_RUNTIME_DIR or /tmp default
 nice: 0                         # CPU priority as nice(1), -20..19; < 0 needs root or CAP_SYS_NICE
 arbiter:

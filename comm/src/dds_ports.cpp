@@ -188,6 +188,18 @@ class DdsServerPort final : public ServerPort {
                    "keystore, docs/security.md)\n",
                    w.error().message.c_str(), robot_id.c_str());
     }
+    // Likewise ticket_reply_per_robot: without it the robot's replies go on /ticket_reply.
+    auto own = Writer<msg::TicketReply, msg::TicketReplyPubSubType>::create(
+        participant_, Topic::own_ticket_reply, robot_id);
+    if (own) {
+      own_replies_[robot_id] = std::move(*own);
+    } else {
+      std::fprintf(stderr,
+                   "amr comm: %s; %s gets its ticket replies on /ticket_reply (with DDS "
+                   "Security: permissions older than ticket_reply_per_robot, regenerate them "
+                   "with amr keystore, docs/security.md)\n",
+                   own.error().message.c_str(), robot_id.c_str());
+    }
     return {};
   }
 
@@ -228,6 +240,16 @@ class DdsServerPort final : public ServerPort {
   }
   core::Status publish_ticket_reply(const traffic::TicketReply& reply) override {
     return convert_and_write(reply_, reply, Topic::ticket_reply);
+  }
+  core::Status publish_own_ticket_reply(const traffic::TicketReply& reply) override {
+    std::lock_guard lock(mutex_);
+    const auto it = own_replies_.find(reply.robot_id);
+    if (it == own_replies_.end() || it->second->matched() == 0) {
+      return core::make_error(core::ErrorCode::state_error,
+                              dds_name(Topic::own_ticket_reply, reply.robot_id) +
+                                  (it == own_replies_.end() ? ": no writer" : ": no reader yet"));
+    }
+    return convert_and_write(it->second, reply, Topic::own_ticket_reply);
   }
   core::Status publish_region_state(const std::vector<traffic::RegionStatus>& states,
                                     std::int64_t stamp_ns) override {
@@ -271,6 +293,7 @@ class DdsServerPort final : public ServerPort {
   std::mutex mutex_;
   std::map<std::string, ReaderPtr<msg::RobotPose, msg::RobotPosePubSubType>> poses_;
   std::map<std::string, WriterPtr<msg::MultiRobot, msg::MultiRobotPubSubType>> fleets_;
+  std::map<std::string, WriterPtr<msg::TicketReply, msg::TicketReplyPubSubType>> own_replies_;
 };
 
 class DdsRobotPort final : public RobotPort {
@@ -320,6 +343,9 @@ class DdsRobotPort final : public RobotPort {
     auto reply = Reader<msg::TicketReply, msg::TicketReplyPubSubType>::create(
         participant_, Topic::ticket_reply, {},
         accept<msg::TicketReply>(Topic::ticket_reply, &h_.on_ticket_reply, rej));
+    auto own_reply = Reader<msg::TicketReply, msg::TicketReplyPubSubType>::create(
+        participant_, Topic::own_ticket_reply, robot_id_,
+        accept<msg::TicketReply>(Topic::own_ticket_reply, &h_.on_ticket_reply, rej));
     auto presence = [this](int matched) {
       const bool present = matched > 0;
       if (present != server_present_.exchange(present) && h_.on_server_presence) {
@@ -353,6 +379,15 @@ class DdsRobotPort final : public RobotPort {
                    "docs/security.md)\n",
                    near.error().message.c_str());
     }
+    if (own_reply) {
+      own_reply_ = std::move(*own_reply);
+    } else {
+      std::fprintf(stderr,
+                   "amr comm: %s; ticket replies come from /ticket_reply only (with DDS "
+                   "Security: permissions older than ticket_reply_per_robot, regenerate them "
+                   "with amr keystore, docs/security.md)\n",
+                   own_reply.error().message.c_str());
+    }
     reply_ = std::move(*reply);
     state_ = std::move(*state);
     return {};
@@ -377,6 +412,7 @@ class DdsRobotPort final : public RobotPort {
     regions_.reset();
     fleet_.reset();
     near_.reset();
+    own_reply_.reset();
     reply_.reset();
     state_.reset();
   }
@@ -395,6 +431,7 @@ class DdsRobotPort final : public RobotPort {
   ReaderPtr<msg::MultiRobot, msg::MultiRobotPubSubType> fleet_;
   ReaderPtr<msg::MultiRobot, msg::MultiRobotPubSubType> near_;  ///< /<robot>/fleet (relay_radius_m)
   ReaderPtr<msg::TicketReply, msg::TicketReplyPubSubType> reply_;
+  ReaderPtr<msg::TicketReply, msg::TicketReplyPubSubType> own_reply_;  ///< /<robot>/ticket_reply
   ReaderPtr<msg::RegionStateList, msg::RegionStateListPubSubType> state_;
 };
 

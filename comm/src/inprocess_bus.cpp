@@ -91,6 +91,7 @@ class InProcServerPort final : public ServerPort {
                                    const std::vector<FleetEntry>& fleet,
                                    std::int64_t stamp_ns) override;
   core::Status publish_ticket_reply(const traffic::TicketReply& reply) override;
+  core::Status publish_own_ticket_reply(const traffic::TicketReply& reply) override;
   core::Status publish_region_state(const std::vector<traffic::RegionStatus>& states,
                                     std::int64_t stamp_ns) override;
 
@@ -310,6 +311,21 @@ core::Status InProcServerPort::publish_ticket_reply(const traffic::TicketReply& 
   bus_->to_robots([&](InProcRobotPort& r) {
     r.post(*m, Topic::ticket_reply, &RobotHandlers::on_ticket_reply);
   });
+  return {};
+}
+
+core::Status InProcServerPort::publish_own_ticket_reply(const traffic::TicketReply& reply) {
+  auto m = to_msg(reply);
+  if (!m) {
+    return m.error();
+  }
+  std::lock_guard lock(bus_->mutex);
+  const auto it = bus_->robots.find(reply.robot_id);
+  if (!watching(reply.robot_id) || it == bus_->robots.end()) {
+    return core::make_error(core::ErrorCode::state_error,
+                            dds_name(Topic::own_ticket_reply, reply.robot_id) + ": no reader");
+  }
+  it->second->post(*m, Topic::own_ticket_reply, &RobotHandlers::on_ticket_reply);
   return {};
 }
 

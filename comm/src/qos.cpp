@@ -32,6 +32,7 @@ TopicQosSpec topic_qos(Topic topic) {
       break;
     case Topic::ticket:
     case Topic::ticket_reply:
+    case Topic::own_ticket_reply:
       // Every ticket and reply counts; a burst (reconnect of a fleet) must not drop any.
       s.depth = 64;
       break;

@@ -9,7 +9,7 @@ namespace {
 
 // Tickets, replies, masks and region state decide who may enter a corridor: encrypted. Poses
 // and the map are not secret on a site, but must not be forged: signed.
-constexpr std::array<TopicSecurity, 10> kTable{{
+constexpr std::array<TopicSecurity, 11> kTable{{
     {Topic::map, Protection::sign, TopicWriter::server},
     {Topic::prohibition_mask, Protection::encrypt, TopicWriter::server},
     {Topic::lane_mask, Protection::encrypt, TopicWriter::server},
@@ -19,6 +19,7 @@ constexpr std::array<TopicSecurity, 10> kTable{{
     {Topic::fleet, Protection::sign, TopicWriter::server_to_robot},
     {Topic::ticket, Protection::encrypt, TopicWriter::any_robot},
     {Topic::ticket_reply, Protection::encrypt, TopicWriter::server},
+    {Topic::own_ticket_reply, Protection::encrypt, TopicWriter::server_to_robot},
     {Topic::region_state, Protection::encrypt, TopicWriter::server},
 }};
 

@@ -149,6 +149,9 @@ void TrafficServerNode::post(std::function<void()> event, bool first) {
     std::lock_guard lock(events_mutex_);
     (first ? urgent_ : events_).push_back(std::move(event));
   }
+  if (first) {
+    urgent_waiting_.store(true, std::memory_order_release);
+  }
   // Wakes the event thread; a non-blocking eventfd write never waits (the counter saturates
   // only after 2^64 - 2 unread signals).
   const std::uint64_t one = 1;
@@ -164,6 +167,7 @@ std::size_t TrafficServerNode::process_events() {
     std::function<void()> e;
     {
       std::lock_guard lock(events_mutex_);
+      urgent_waiting_.store(urgent_.size() > 1, std::memory_order_relaxed);
       auto& from = urgent_.empty() ? events_ : urgent_;
       if (from.empty()) {
         break;
@@ -182,6 +186,25 @@ std::size_t TrafficServerNode::process_events() {
     flush_near_moved(clock_->now());
   }
   return n;
+}
+
+void TrafficServerNode::serve_urgent() {
+  if (!urgent_waiting_.load(std::memory_order_acquire)) {
+    return;  // the common case: one atomic load between two writes
+  }
+  for (;;) {
+    std::function<void()> e;
+    {
+      std::lock_guard lock(events_mutex_);
+      if (urgent_.empty()) {
+        urgent_waiting_.store(false, std::memory_order_relaxed);
+        return;
+      }
+      e = std::move(urgent_.front());
+      urgent_.pop_front();
+    }
+    e();
+  }
 }
 
 void TrafficServerNode::watch(const std::string& robot_id) {
@@ -275,6 +298,9 @@ void TrafficServerNode::send(const std::vector<traffic::TicketReply>& replies) {
   for (auto r : replies) {
     r.stamp_ns = wall_ns();  // the write() time the robot's grant latency is measured from
     r.server_epoch = epoch_;
+    if (config_.ticket_reply_per_robot && port_->publish_own_ticket_reply(r).ok()) {
+      continue;
+    }
     if (auto s = port_->publish_ticket_reply(r); !s) {
       std::cerr << "amr-traffic-server: reply to " << r.robot_id << ": " << s.error().message
                 << "\n";
@@ -435,6 +461,7 @@ void TrafficServerNode::flush_near_moved(core::Nanoseconds now) {
       }
     }
     (void)port_->publish_robot_fleet(target, delta, stamp);
+    serve_urgent();  // a ticket does not wait for the rest of the deltas
   }
   near_moved_.clear();
 }
@@ -481,6 +508,7 @@ void TrafficServerNode::publish_fleet(core::Nanoseconds now, bool heartbeat) {
       }
     }
     (void)port_->publish_robot_fleet(id, near, stamp);
+    serve_urgent();  // nor for the rest of the heartbeat
   }
 }
 

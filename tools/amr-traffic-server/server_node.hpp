@@ -1,5 +1,6 @@
 #pragma once
 
+#include <atomic>
 #include <chrono>
 #include <deque>
 #include <functional>
@@ -64,6 +65,9 @@ class TrafficServerNode {
 
  private:
   void post(std::function<void()> event, bool first = false);
+  /// Handles the tickets queued meanwhile (set_tickets_first) between the writes of a long
+  /// relay (a heartbeat's hundred near lists), so a ticket waits for one write, not all.
+  void serve_urgent();
   void on_ticket(const traffic::Ticket& t);
   void send(const std::vector<traffic::TicketReply>& replies);
   void publish_region_state_if_changed();
@@ -119,6 +123,7 @@ class TrafficServerNode {
   std::mutex events_mutex_;
   std::deque<std::function<void()>> events_;
   std::deque<std::function<void()>> urgent_;  ///< tickets with set_tickets_first()
+  std::atomic<bool> urgent_waiting_{false};   ///< urgent_ is not empty (checked between writes)
 };
 
 }  // namespace amr::tools

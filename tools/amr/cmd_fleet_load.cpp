@@ -28,7 +28,8 @@ constexpr const char* kUsage =
     "                      [--plot FILE.png] [--domain D] [--server PATH] [--discovery-tool PATH]\n"
     "                      [--relay-max-rate-hz HZ] [--relay-radius-m M]\n"
     "                      [--relay-rate-hz HZ] [--region-state-max-rate-hz HZ]\n"
-    "                      [--pose-phase spread|burst] [--server-nice N] [--match-timeout S]\n"
+    "                      [--pose-phase spread|burst] [--server-nice N] [--replies-per-robot]\n"
+    "                      [--match-timeout S]\n"
     "                      [--min-available-mb MB] [--no-netns]\n"
     "\n"
     "Starts a real amr-traffic-server process and N emulated robot clients in this process,\n"
@@ -50,7 +51,8 @@ constexpr const char* kUsage =
     "(docs/traffic.md) for the run. Robots stand on a 2 m grid,\n"
     "ten to a row. With --relay-radius-m R, relay_ms counts the robots within R - 0.5 m of the\n"
     "reader (those the server sends at once); the others come with the heartbeat.\n"
-    "--server-nice N sets the server's nice (-20..19; traffic.yaml `nice`).\n"
+    "--server-nice N sets the server's nice (-20..19; traffic.yaml `nice`);\n"
+    "--replies-per-robot its ticket_reply_per_robot (each reply to its robot only).\n"
     "--pose-phase spread (default): robot i writes its pose i/N of a period after robot 0, as\n"
     "independent robots' timers do; burst: all N poses at once every period (the worst case).\n"
     "Profiles: local = shared memory + 127.0.0.1, simple discovery; discovery = the same\n"
@@ -203,7 +205,7 @@ int run_fleet_load(std::span<const std::string> argv) {
                    "server", "discovery-tool", "relay-max-rate-hz", "relay-radius-m",
                    "relay-rate-hz", "region-state-max-rate-hz", "pose-phase", "server-nice",
                    "match-timeout", "min-available-mb"},
-                  {"json", "no-netns"});
+                  {"json", "no-netns", "replies-per-robot"});
   if (!args.flag("no-netns")) {
     if (const int rc = rerun_in_netns(argv); rc >= 0) {
       return rc;
@@ -278,6 +280,10 @@ int run_fleet_load(std::span<const std::string> argv) {
     }
     base.relay_extra += "nice: " + std::to_string(nice) + "\n";
     base.server_nice = static_cast<int>(nice);
+  }
+  if (args.flag("replies-per-robot")) {
+    base.relay_extra += "ticket_reply_per_robot: true\n";
+    base.replies_per_robot = true;
   }
   base.pose_phase = args.get_or("pose-phase", base.pose_phase);
   if (base.pose_phase != "spread" && base.pose_phase != "burst") {

@@ -34,6 +34,7 @@ TrafficConfig load_traffic_config(const std::filesystem::path& path) {
       .field("relay_max_rate_hz", c.relay_max_rate_hz, config::at_least(0.0))
       .field("relay_radius_m", c.relay_radius_m, config::at_least(0.0))
       .field("region_state_max_rate_hz", c.region_state_max_rate_hz, config::at_least(0.0))
+      .field("ticket_reply_per_robot", c.ticket_reply_per_robot)
       .field("control_socket", socket)
       .field("nice", c.nice, config::in_range(-20, 19));
   {

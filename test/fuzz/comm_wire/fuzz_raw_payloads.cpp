@@ -73,6 +73,10 @@ class CapturePort final : public comm::ServerPort {
     expect(m.ok() && comm::from_msg(*m).ok(), "server sends a reply the converters refuse");
     return {};
   }
+  core::Status publish_own_ticket_reply(const traffic::TicketReply& reply) override {
+    return publish_ticket_reply(reply);
+  }
+
   core::Status publish_region_state(const std::vector<traffic::RegionStatus>& states,
                                     std::int64_t stamp_ns) override {
     expect(comm::to_msg(states, stamp_ns).ok(), "server sends a region state it cannot convert");

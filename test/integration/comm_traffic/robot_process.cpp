@@ -98,6 +98,9 @@ int main(int argc, char** argv) {
     }
   };
   h.on_ticket_reply = [&](const amr::traffic::TicketReply& r) {
+    if (r.robot_id != id) {
+      say("reply to " + r.robot_id);  // on /ticket_reply, which every robot reads
+    }
     std::lock_guard lock(client_mutex);
     send_all(client.on_reply(r, clock.now()));
   };

@@ -85,6 +85,31 @@ TEST_F(ServerFixture, ContestedRegionGoesToHigherPriorityThenHandsOverAndPosesAr
   EXPECT_LT(b_entered, a_entered) << "the higher priority passes first";
   EXPECT_LT(b_left, a_entered) << "one robot in the region at a time";
   EXPECT_TRUE(status_eventually("narrow  holder=-", 5s)) << status();
+  EXPECT_GT(watcher.time_of("reply to amr_b"), 0) << "by default every robot reads every reply";
+}
+
+TEST_F(ServerFixture, WithRepliesPerRobotOnlyTheRobotAskingReadsItsReplies) {
+  // In the _secure variant the permissions must let the server write and only that robot
+  // read rt/<robot>/ticket_reply.
+  dir_.write("traffic.yaml", "comm: {domain_id: " + std::to_string(domain_) +
+                                 "}\nregions: regions.yaml\ncontrol_socket: ctl.sock\n"
+                                 "ticket_reply_per_robot: true\nrobots: [amr_a, amr_b, amr_w]\n");
+  auto server = start_server();
+  ChildProcess watcher(robot(domain_, "amr_w", "listen"));
+  ASSERT_TRUE(watcher.wait_line("server present", 15s)) << status();
+  ChildProcess a(robot(domain_, "amr_a", "drive",
+                       {"--from", "2", "--to", "8", "--speed", "1", "--priority", "1"}));
+  ChildProcess b(robot(domain_, "amr_b", "drive",
+                       {"--from", "8.5", "--to", "1", "--speed", "1", "--priority", "5"}));
+  ASSERT_TRUE(a.wait_line("done", 40s)) << status();
+  ASSERT_TRUE(b.wait_line("done", 40s)) << status();
+  EXPECT_GT(a.time_of("granted narrow"), 0);
+  EXPECT_GT(b.time_of("granted narrow"), 0);
+  EXPECT_LT(a.time_of("reply to amr_b"), 0) << "amr_a read a reply to amr_b";
+  EXPECT_LT(b.time_of("reply to amr_a"), 0) << "amr_b read a reply to amr_a";
+  for (const char* other : {"reply to amr_a", "reply to amr_b"}) {
+    EXPECT_LT(watcher.time_of(other), 0) << "the watcher read: " << other;
+  }
 }
 
 TEST_F(ServerFixture, KilledHolderIsHeldByLostUntilOperatorRelease) {

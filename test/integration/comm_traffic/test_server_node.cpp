@@ -351,6 +351,27 @@ TEST_F(NearRelayCappedTest, DeltasCoalesceAndWaitForTheCap) {
   EXPECT_EQ(b->lists.back(), (std::vector<std::string>{"amr_a"}));
 }
 
+// ticket_reply_per_robot: a reply goes to the robot it answers, on its own topic; the others
+// do not read it.
+class RepliesPerRobotTest : public ServerNodeTest {
+ protected:
+  void configure(traffic::TrafficConfig& c) override { c.ticket_reply_per_robot = true; }
+};
+
+TEST_F(RepliesPerRobotTest, OnlyTheRobotAskingReadsTheReply) {
+  std::vector<traffic::TicketReply> others;
+  auto other = std::move(bus_.make_robot_port("amr_b").value());
+  comm::RobotHandlers h;
+  h.on_ticket_reply = [&](const traffic::TicketReply& r) { others.push_back(r); };
+  ASSERT_TRUE(other->start(h).ok());
+  ASSERT_TRUE(
+      robot_->send_ticket({"amr_a", {"narrow"}, traffic::TicketAction::reserve, 1, 1, 0}).ok());
+  handle_events();
+  ASSERT_EQ(replies_.size(), 1U);
+  EXPECT_EQ(replies_[0].status, traffic::ReplyStatus::granted);
+  EXPECT_TRUE(others.empty()) << "amr_b read a reply to amr_a";
+}
+
 // The server process handles a ticket ahead of poses already queued (set_tickets_first); the
 // simulator's node keeps arrival order.
 TEST_F(ServerNodeTest, WithTicketsFirstATicketOvertakesQueuedPoses) {

@@ -54,7 +54,7 @@ if(TARGET test_integration_comm_traffic)
                        FIXTURES_SETUP security_keystore LABELS integration TIMEOUT 60)
   add_test(NAME test_integration_comm_traffic_secure
            COMMAND test_integration_comm_traffic
-                   --gtest_filter=ServerFixture.ContestedRegionGoesToHigherPriorityThenHandsOverAndPosesAreRelayed:ServerFixture.WithARelayRadiusEachRobotHearsItsNeighboursOnItsOwnFleetTopic)
+                   --gtest_filter=ServerFixture.ContestedRegionGoesToHigherPriorityThenHandsOverAndPosesAreRelayed:ServerFixture.WithARelayRadiusEachRobotHearsItsNeighboursOnItsOwnFleetTopic:ServerFixture.WithRepliesPerRobotOnlyTheRobotAskingReadsItsReplies)
   set_tests_properties(test_integration_comm_traffic_secure PROPERTIES
                        FIXTURES_REQUIRED security_keystore LABELS integration TIMEOUT 120
                        ENVIRONMENT "AMR_SECURE_KEYSTORE=${secure_keystore};AMR_SOURCE_DIR=${CMAKE_SOURCE_DIR}")

@@ -19,7 +19,8 @@ TEST(TrafficConfig, LoadsAndResolvesPathsRelativeToTheFile) {
                               "journal: /var/tmp/j\nrobots: [amr_a, amr_b]\n"
                               "arbiter: {ageing_per_s: 0.5}\nrelay_rate_hz: 5\n"
                               "relay_on_pose: false\nrelay_max_rate_hz: 40\nrelay_radius_m: 12\n"
-                              "region_state_max_rate_hz: 5\n");
+                              "region_state_max_rate_hz: 5\nticket_reply_per_robot: true\n"
+                              "nice: -10\n");
   const auto c = load_traffic_config(path);
   EXPECT_EQ(c.comm.domain_id, 7);
   EXPECT_EQ(c.regions, dir.path() / "maps/regions.yaml");
@@ -32,15 +33,17 @@ TEST(TrafficConfig, LoadsAndResolvesPathsRelativeToTheFile) {
   EXPECT_DOUBLE_EQ(c.relay_max_rate_hz, 40.0);
   EXPECT_DOUBLE_EQ(c.relay_radius_m, 12.0);
   EXPECT_DOUBLE_EQ(c.region_state_max_rate_hz, 5.0);
+  EXPECT_TRUE(c.ticket_reply_per_robot);
+  EXPECT_EQ(c.nice, -10);
   EXPECT_FALSE(c.control_socket.empty());
 }
 
 TEST(TrafficConfig, ProblemsNameKeyAndValue) {
   test_support::TempDir dir;
-  const auto path =
-      dir.write("traffic.yaml",
-                "comm: {domain_id: 999}\nrelay_rate_hz: -1\nrobots: [\"bad id\"]\n"
-                "colour: blue\nrelay_max_rate_hz: -5\nregion_state_max_rate_hz: -1\n");
+  const auto path = dir.write("traffic.yaml",
+                              "comm: {domain_id: 999}\nrelay_rate_hz: -1\nrobots: [\"bad id\"]\n"
+                              "colour: blue\nrelay_max_rate_hz: -5\nregion_state_max_rate_hz: -1\n"
+                              "nice: -21\nticket_reply_per_robot: maybe\n");
   try {
     (void)load_traffic_config(path);
     FAIL() << "expected a ConfigError";
@@ -51,6 +54,8 @@ TEST(TrafficConfig, ProblemsNameKeyAndValue) {
     EXPECT_NE(what.find("relay_max_rate_hz"), std::string::npos) << what;
     EXPECT_NE(what.find("region_state_max_rate_hz"), std::string::npos) << what;
     EXPECT_NE(what.find("bad id"), std::string::npos) << what;
+    EXPECT_NE(what.find("nice"), std::string::npos) << what;
+    EXPECT_NE(what.find("ticket_reply_per_robot"), std::string::npos) << what;
     EXPECT_NE(what.find("colour"), std::string::npos) << what;
   }
 }
@@ -62,6 +67,8 @@ TEST(TrafficConfig, ShippedDefaultLoads) {
   EXPECT_DOUBLE_EQ(c.relay_max_rate_hz, 0.0);
   EXPECT_DOUBLE_EQ(c.relay_radius_m, 0.0);
   EXPECT_DOUBLE_EQ(c.region_state_max_rate_hz, 0.0) << "every change at once by default";
+  EXPECT_FALSE(c.ticket_reply_per_robot) << "every reply on /ticket_reply by default";
+  EXPECT_EQ(c.nice, 0);
   // The file shows the restart keys with the compiled-in defaults.
   const TrafficConfig defaults;
   EXPECT_DOUBLE_EQ(c.arbiter.restart_grace_s, defaults.arbiter.restart_grace_s);

@@ -282,6 +282,7 @@ nlohmann::json run_fleet_load(const LoadOptions& o) {
   j["relay_radius_m"] = o.relay_radius_m;
   j["pose_phase"] = o.pose_phase;
   j["server_nice"] = o.server_nice;
+  j["replies_per_robot"] = o.replies_per_robot;
   j["ticket_rtt_ms"] = stats_json(comm::summarize_latency(std::move(rtt)), true);
   j["ticket_to_reply_write_ms"] = stats_json(comm::summarize_latency(std::move(out)), true);
   j["relay_ms"] = stats_json(comm::summarize_latency(std::move(relay)), false);

@@ -23,7 +23,9 @@ struct LoadOptions {
   double relay_rate_hz = 10.0;       ///< the server's heartbeat (also in relay_extra when set)
   /// spread: robot i writes i/N of a period after robot 0; burst: all at once each period.
   std::string pose_phase = "spread";
-  int server_nice = 0;  ///< the server's `nice` (also in relay_extra when set)
+  int server_nice = 0;
+  bool replies_per_robot = false;  ///< the server's ticket_reply_per_robot (also in relay_extra)
+                                   ///< ///< the server's `nice` (also in relay_extra when set)
 };
 
 /// One load run against a fresh amr-traffic-server process: the figures of DESIGN.md's

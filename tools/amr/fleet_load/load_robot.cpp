@@ -204,7 +204,8 @@ void LoadRobot::on_reply(const traffic::TicketReply& reply) {
     server_epoch_ = reply.server_epoch;
   }
   if (measuring_) {
-    // Every robot reads every reply (one /ticket_reply topic); each costs it bandwidth.
+    // Each reply it reads costs bandwidth: every reply on /ticket_reply, or only its own
+    // (/<robot>/ticket_reply, ticket_reply_per_robot).
     if (auto m = comm::to_msg(reply)) {
       const std::uint64_t n = cdr_bytes<msg::TicketReplyPubSubType>(*m);
       figures_.bytes_received += n;

@@ -25,7 +25,7 @@ struct RobotFigures {
   std::vector<double> relay_ms;       ///< another robot's pose write -> read from /multi_robot
   std::uint64_t bytes_received = 0;   ///< payload (CDR) bytes of /multi_robot, replies, state
   std::uint64_t fleet_bytes = 0;      ///< of those: fleet lists (/multi_robot, /<robot>/fleet)
-  std::uint64_t reply_bytes = 0;      ///< of those: /ticket_reply (every robot reads every reply)
+  std::uint64_t reply_bytes = 0;      ///< of those: ticket replies (/ticket_reply, own topic)
   std::uint64_t state_bytes = 0;      ///< of those: /region_state
   std::uint64_t fleet_lists = 0;      ///< fleet lists read (/multi_robot and /<robot>/fleet)
   std::uint64_t tickets_sent = 0;

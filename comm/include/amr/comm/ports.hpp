@@ -84,6 +84,10 @@ class ServerPort {
                                            const std::vector<FleetEntry>& fleet,
                                            std::int64_t stamp_ns) = 0;
   virtual core::Status publish_ticket_reply(const traffic::TicketReply& reply) = 0;
+  /// `/<robot>/ticket_reply` of reply.robot_id only. An error when that robot is not watched
+  /// or its reader has not matched yet (a reply written then would reach nobody): the caller
+  /// sends it on /ticket_reply instead.
+  virtual core::Status publish_own_ticket_reply(const traffic::TicketReply& reply) = 0;
   virtual core::Status publish_region_state(const std::vector<traffic::RegionStatus>& states,
                                             std::int64_t stamp_ns) = 0;
 };
@@ -96,6 +100,8 @@ struct RobotHandlers {
   /// `/multi_robot` (the whole fleet) and `/<robot>/fleet` (the robots near this one, when
   /// the server's relay_radius_m is set): each sample is a list as the server knew it.
   std::function<void(const std::vector<FleetEntry>&)> on_multi_robot;
+  /// `/ticket_reply` (every reply) and `/<robot>/ticket_reply` (this robot's, when the server
+  /// sends them there): the region client ignores replies to others.
   std::function<void(const traffic::TicketReply&)> on_ticket_reply;
   std::function<void(const std::vector<traffic::RegionStatus>&)> on_region_state;
   /// The traffic server appeared (true) or went away (false); true after false = restart.

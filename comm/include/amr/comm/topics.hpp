@@ -21,10 +21,13 @@ enum class Topic {
   scan,    ///< one per robot: /<robot>/scan (lidar driver or simulator -> amrd)
   /// One per robot: /<robot>/fleet, the robots near it (server -> robot; relay_radius_m).
   fleet,
+  /// One per robot: /<robot>/ticket_reply, that robot's replies only (server -> robot;
+  /// the server's ticket_reply_per_robot).
+  own_ticket_reply,
 };
 
 /// ROS 2 name of a topic ("/map", "/amr_a/pose"); `robot_id` is used for the per-robot topics
-/// (pose, goal, status, scan, fleet) only.
+/// (pose, goal, status, scan, fleet, own_ticket_reply) only.
 std::string ros_name(Topic topic, std::string_view robot_id = {});
 /// DDS topic name under the ROS 2 mapping: "rt" + ROS name ("rt/map", "rt/amr_a/pose").
 std::string dds_name(Topic topic, std::string_view robot_id = {});

@@ -49,6 +49,12 @@ struct TrafficConfig {
   /// than its retry period), so this delays nothing a robot waits for. 0 = every change at
   /// once.
   double region_state_max_rate_hz = 0.0;
+  /// Each reply goes to `/<robot>/ticket_reply` of the robot it answers (one reader) instead
+  /// of `/ticket_reply` (every robot reads every reply: N robots' tickets times N readers).
+  /// A reply falls back to /ticket_reply while that robot's reader has not matched yet (a
+  /// robot's first ticket). Robots read both topics; tools that watch /ticket_reply see only
+  /// those fallbacks. false = every reply on /ticket_reply.
+  bool ticket_reply_per_robot = false;
   std::filesystem::path control_socket;  ///< Unix socket for `amr ctl`
   /// The server process's CPU priority, as nice(1): -20 (first) .. 19. Applied at start,
   /// before the DDS threads exist, so they inherit it. Below 0 the server's threads are
