@@ -29,12 +29,17 @@ TopicQosSpec topic_qos(Topic topic) {
       // a reader that keeps only the newest sample would drop the others' updates.
       s.reliable = false;
       s.depth = 16;
+      s.writer_depth = 1;  // one writer per robot on the server
       break;
     case Topic::ticket:
     case Topic::ticket_reply:
-    case Topic::own_ticket_reply:
       // Every ticket and reply counts; a burst (reconnect of a fleet) must not drop any.
       s.depth = 64;
+      break;
+    case Topic::own_ticket_reply:
+      // One robot's replies: a few in flight at most (a reserve, its grant, a release). One
+      // writer per robot on the server, each slot pre-sized to the reply's bound (~26 kB).
+      s.depth = 8;
       break;
     case Topic::goal:
       // A goal is a command: reliable; a few in flight if an operator sends them quickly.
@@ -87,6 +92,9 @@ dds::DataWriterQos writer_qos(Topic topic) {
   const TopicQosSpec s = topic_qos(topic);
   dds::DataWriterQos q = dds::DATAWRITER_QOS_DEFAULT;
   apply_common(q, s);
+  if (s.writer_depth > 0) {
+    q.history().depth = s.writer_depth;
+  }
   if (s.large) {
     q.publish_mode().kind = dds::ASYNCHRONOUS_PUBLISH_MODE;
   }

@@ -16,6 +16,9 @@ TEST(Topics, Ros2NameMapping) {
   EXPECT_EQ(dds_name(Topic::pose, "amr_a"), "rt/amr_a/pose");
   EXPECT_EQ(ros_name(Topic::region_state), "/region_state");
   EXPECT_EQ(dds_name(Topic::ticket_reply), "rt/ticket_reply");
+  EXPECT_EQ(dds_name(Topic::own_ticket_reply, "amr_a"), "rt/amr_a/ticket_reply");
+  EXPECT_EQ(dds_name(Topic::fleet, "amr_a"), "rt/amr_a/fleet");
+  EXPECT_TRUE(per_robot(Topic::own_ticket_reply));
   EXPECT_TRUE(valid_robot_id("amr_a1"));
   EXPECT_FALSE(valid_robot_id("1amr"));
   EXPECT_FALSE(valid_robot_id("amr/a"));
@@ -36,6 +39,11 @@ TEST(Qos, FollowsTheDesignTable) {
   EXPECT_EQ(topic_qos(Topic::pose).depth, 1);
   EXPECT_GT(topic_qos(Topic::pose).liveliness_lease.count(), 0);
   EXPECT_EQ(topic_qos(Topic::multi_robot).depth, 1);
+  EXPECT_TRUE(topic_qos(Topic::own_ticket_reply).reliable) << "every reply counts";
+  // Deltas (relay_radius_m) name only the robots that moved: the reader keeps several, the
+  // server's best-effort writer (one per robot) one.
+  EXPECT_GT(reader_qos(Topic::fleet).history().depth, 1);
+  EXPECT_EQ(writer_qos(Topic::fleet).history().depth, 1);
 
   const auto w = writer_qos(Topic::map);
   EXPECT_EQ(w.durability().kind, eprosima::fastdds::dds::TRANSIENT_LOCAL_DURABILITY_QOS);

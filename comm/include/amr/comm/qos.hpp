@@ -13,6 +13,9 @@ struct TopicQosSpec {
   bool reliable = true;
   bool transient_local = false;
   int depth = 1;  ///< keep-last depth
+  /// Keep-last depth of the writer when it differs (0: `depth`). A best-effort writer resends
+  /// nothing, so its history only costs memory: every slot is pre-sized to the type's bound.
+  int writer_depth = 0;
   /// [ns] writer liveliness lease (automatic liveliness); 0 = infinite.
   core::Nanoseconds liveliness_lease{0};
   /// Large payloads (grids): asynchronous publishing (fragments sent by a flow thread) and
