@@ -30,8 +30,12 @@ TEST(SecurityDocuments, GovernanceHasARuleForEveryTopicAndDeniesTheRest) {
     EXPECT_NE(g.find("<topic_expression>" + expr + "</topic_expression>"), std::string::npos)
         << expr;
   }
-  EXPECT_EQ(comm::secure_topic_table().size(), 10U) << "a topic is missing";
+  EXPECT_EQ(comm::secure_topic_table().size(), 11U) << "a topic is missing";
   EXPECT_NE(g.find("<topic_expression>rt/*/fleet</topic_expression>"), std::string::npos);
+  const auto own = g.find("<topic_expression>rt/*/ticket_reply</topic_expression>");
+  ASSERT_NE(own, std::string::npos);
+  EXPECT_NE(g.substr(own, 600).find("<data_protection_kind>ENCRYPT"), std::string::npos)
+      << "a reply decides who may enter: encrypted like /ticket_reply";
   EXPECT_NE(g.find("<allow_unauthenticated_participants>false"), std::string::npos);
   EXPECT_NE(g.find("<topic_expression>*</topic_expression>"), std::string::npos);
   EXPECT_EQ(count(g, "<enable_write_access_control>true"), count(g, "<topic_rule>"));
@@ -57,11 +61,15 @@ TEST(SecurityDocuments, RobotMayWriteOnlyItsPoseAndTicketsServerTheRest) {
       r.substr(r.find("<subscribe>"), r.find("</subscribe>") - r.find("<subscribe>"));
   EXPECT_NE(subscribe.find("<topic>rt/amr_a/fleet</topic>"), std::string::npos) << subscribe;
   EXPECT_EQ(subscribe.find("rt/*/fleet"), std::string::npos) << subscribe;
+  // And its own replies (ticket_reply_per_robot), no other robot's.
+  EXPECT_NE(subscribe.find("<topic>rt/amr_a/ticket_reply</topic>"), std::string::npos) << subscribe;
+  EXPECT_EQ(subscribe.find("rt/*/ticket_reply"), std::string::npos) << subscribe;
 
   const std::string s = comm::server_permissions_xml("CN=amr_traffic_server,O=AMR Site", v);
   const auto sp = s.substr(s.find("<publish>"), s.find("</publish>") - s.find("<publish>"));
-  for (const char* t : {"rt/map", "rt/prohibition_mask", "rt/lane_mask", "rt/regions",
-                        "rt/multi_robot", "rt/*/fleet", "rt/ticket_reply", "rt/region_state"}) {
+  for (const char* t :
+       {"rt/map", "rt/prohibition_mask", "rt/lane_mask", "rt/regions", "rt/multi_robot",
+        "rt/*/fleet", "rt/ticket_reply", "rt/*/ticket_reply", "rt/region_state"}) {
     EXPECT_NE(sp.find(std::string("<topic>") + t + "</topic>"), std::string::npos) << t;
   }
   EXPECT_EQ(sp.find("<topic>rt/ticket</topic>"), std::string::npos);

@@ -100,23 +100,33 @@ TEST(FleetLoadCli, ASweepOverCountsAndProfilesGivesOneRowEachAndAPlot) {
 }
 
 // relay_radius_m: each robot reads the robots near it at once and the whole fleet on the
-// heartbeat (2 Hz here), so it receives far less than with the whole fleet at every pose.
+// heartbeat (2 Hz here), so it receives far less than with the whole fleet at every pose; with
+// ticket_reply_per_robot it reads its own replies only.
 TEST(FleetLoadCli, ARelayRadiusCutsWhatEachRobotReceives) {
   int status = 0;
   std::string out = fleet_load("--robots 10 --seconds 2 --json --domain 63", status);
   ASSERT_EQ(status, 0) << out;
   const auto whole = parse_json(out);
   out = fleet_load(
-      "--robots 10 --seconds 2 --json --domain 64 --relay-radius-m 4 --relay-rate-hz 2", status);
+      "--robots 10 --seconds 2 --json --domain 64 --relay-radius-m 4 --relay-rate-hz 2 "
+      "--replies-per-robot",
+      status);
   ASSERT_EQ(status, 0) << out;
   const auto near = parse_json(out);
   expect_sane_run(whole, 10, "local");
   EXPECT_EQ(near.at("relay_radius_m").get<double>(), 4.0);
   EXPECT_EQ(near.at("lost").get<int>(), 0) << near;
   EXPECT_GT(near.at("relay_ms").at("p50").get<double>(), 0.0);
-  // A list at every pose of itself and of each robot within 4 m (10 Hz each; one alone gives
-  // 14 a second with the heartbeat), not only the 2 Hz heartbeat.
+  // A delta at every pose of each robot within 4 m (10 Hz each), not only the 2 Hz heartbeat.
   EXPECT_GT(near.at("fleet_lists_per_s_per_robot").get<double>(), 20.0) << near;
+  EXPECT_TRUE(near.at("replies_per_robot").get<bool>());
+  EXPECT_EQ(near.at("tickets").at("unanswered").get<int>(), 0) << near;
+  // Its own replies only: a tenth of what a robot of ten reads on /ticket_reply (allowing for
+  // fallbacks before a reader matched).
+  EXPECT_LT(near.at("bytes_per_s_per_robot_by_topic").at("ticket_reply").get<double>(),
+            0.5 * whole.at("bytes_per_s_per_robot_by_topic").at("ticket_reply").get<double>())
+      << near << "\n"
+      << whole;
   EXPECT_LT(near.at("bytes_per_s_per_robot").get<double>(),
             0.5 * whole.at("bytes_per_s_per_robot").get<double>())
       << near << "\n"
@@ -155,6 +165,13 @@ TEST(FleetLoadCli, RefusesBadOptionsNamingThem) {
   out = fleet_load("--robots 3 --rate-hz -1", status);
   EXPECT_EQ(WEXITSTATUS(status), 2) << out;
   EXPECT_NE(out.find("--rate-hz"), std::string::npos) << out;
+  out = fleet_load("--robots 3 --pose-phase sideways", status);
+  EXPECT_EQ(WEXITSTATUS(status), 2) << out;
+  EXPECT_NE(out.find("--pose-phase: expected spread or burst, got \"sideways\""), std::string::npos)
+      << out;
+  out = fleet_load("--robots 3 --server-nice -30", status);
+  EXPECT_EQ(WEXITSTATUS(status), 2) << out;
+  EXPECT_NE(out.find("--server-nice: expected -20..19"), std::string::npos) << out;
 }
 
 }  // namespace
