@@ -120,6 +120,10 @@ std::vector<Target> amrd_targets() {
        test::serialized<msg::MultiRobotPubSubType>(m)},
       {comm::Topic::ticket_reply, "", "amr::msg::TicketReply",
        test::serialized<msg::TicketReplyPubSubType>(reply)},
+      {comm::Topic::fleet, "amr_a", "amr::msg::MultiRobot",
+       test::serialized<msg::MultiRobotPubSubType>(m)},
+      {comm::Topic::own_ticket_reply, "amr_a", "amr::msg::TicketReply",
+       test::serialized<msg::TicketReplyPubSubType>(reply)},
       {comm::Topic::region_state, "", "amr::msg::RegionStateList",
        test::serialized<msg::RegionStateListPubSubType>(s)},
       {comm::Topic::goal, "amr_a", "amr::msg::Goal", test::serialized<msg::GoalPubSubType>(goal)},
@@ -352,7 +356,8 @@ TEST_F(MalformedFlood, ServerAndAmrdDropEveryMalformedSampleAndStillAnswer) {
     const std::string name = comm::dds_name(t.topic, t.robot);
     EXPECT_GT(status_malformed(summary, name), 0) << name << " not counted in: " << summary;
   }
-  for (const auto& t : {comm::Topic::ticket_reply, comm::Topic::region_state, comm::Topic::goal}) {
+  for (const auto& t : {comm::Topic::ticket_reply, comm::Topic::own_ticket_reply,
+                        comm::Topic::region_state, comm::Topic::goal}) {
     const std::string name = comm::dds_name(t, comm::per_robot(t) ? "amr_a" : "");
     EXPECT_EQ(status_malformed(summary, name), static_cast<long long>(kSamplesPerTopic))
         << "reliable: every malformed sample reaches the reader: " << summary;
@@ -363,8 +368,8 @@ TEST_F(MalformedFlood, ServerAndAmrdDropEveryMalformedSampleAndStillAnswer) {
     lines += l.find("undecodable") != std::string::npos ? 1 : 0;
   }
   std::printf("amrd: %zu undecodable-sample log lines for %zu dropped samples\n", lines,
-              9 * kSamplesPerTopic);
-  EXPECT_LT(lines, 9U * 12U) << "undecodable-sample log lines: " << lines;
+              amrd_targets().size() * kSamplesPerTopic);
+  EXPECT_LT(lines, amrd_targets().size() * 12U) << "undecodable-sample log lines: " << lines;
   EXPECT_EQ(amrd->signal_and_wait(SIGINT, 20s), 0) << joined(*amrd);
 }
 
