@@ -25,6 +25,23 @@ core::Error write_failed(Topic topic) {
   return core::make_error(core::ErrorCode::io_error, "write on " + dds_name(topic) + " failed");
 }
 
+/// The per-robot topics are optimisations a site may switch on (relay_radius_m,
+/// ticket_reply_per_robot): a keystore whose permissions predate one denies it, and the
+/// robot is then served on the site-wide topic. Said once, with the fix.
+/// Returns the endpoint, or null.
+template <class T>
+T optional_endpoint(core::Result<T>&& endpoint, const std::string& who, const char* fallback,
+                    const char* setting) {
+  if (endpoint) {
+    return std::move(*endpoint);
+  }
+  std::fprintf(stderr,
+               "amr comm: %s; %s %s (with DDS Security: permissions older than %s, regenerate "
+               "them with amr keystore, docs/security.md)\n",
+               endpoint.error().message.c_str(), who.c_str(), fallback, setting);
+  return nullptr;
+}
+
 template <class W, class S>
 core::Status convert_and_write(W& writer, const S& sample, Topic topic) {
   auto m = to_msg(sample);
@@ -177,28 +194,17 @@ class DdsServerPort final : public ServerPort {
     poses_[robot_id] = std::move(*r);
     // The near list is an optimisation (relay_radius_m): a site whose DDS Security
     // permissions predate it still watches the robot and relays on /multi_robot.
-    auto w = Writer<msg::MultiRobot, msg::MultiRobotPubSubType>::create(participant_, Topic::fleet,
-                                                                        robot_id);
-    if (w) {
-      fleets_[robot_id] = std::move(*w);
-    } else {
-      std::fprintf(stderr,
-                   "amr comm: %s; %s gets the whole fleet on /multi_robot only (with DDS "
-                   "Security: permissions older than relay_radius_m, regenerate them with amr "
-                   "keystore, docs/security.md)\n",
-                   w.error().message.c_str(), robot_id.c_str());
+    if (auto w = optional_endpoint(Writer<msg::MultiRobot, msg::MultiRobotPubSubType>::create(
+                                       participant_, Topic::fleet, robot_id),
+                                   robot_id, "gets the whole fleet on /multi_robot only",
+                                   "relay_radius_m")) {
+      fleets_[robot_id] = std::move(w);
     }
-    // Likewise ticket_reply_per_robot: without it the robot's replies go on /ticket_reply.
-    auto own = Writer<msg::TicketReply, msg::TicketReplyPubSubType>::create(
-        participant_, Topic::own_ticket_reply, robot_id);
-    if (own) {
-      own_replies_[robot_id] = std::move(*own);
-    } else {
-      std::fprintf(stderr,
-                   "amr comm: %s; %s gets its ticket replies on /ticket_reply (with DDS "
-                   "Security: permissions older than ticket_reply_per_robot, regenerate them "
-                   "with amr keystore, docs/security.md)\n",
-                   own.error().message.c_str(), robot_id.c_str());
+    if (auto w = optional_endpoint(Writer<msg::TicketReply, msg::TicketReplyPubSubType>::create(
+                                       participant_, Topic::own_ticket_reply, robot_id),
+                                   robot_id, "gets its ticket replies on /ticket_reply",
+                                   "ticket_reply_per_robot")) {
+      own_replies_[robot_id] = std::move(w);
     }
     return {};
   }
@@ -369,25 +375,12 @@ class DdsRobotPort final : public RobotPort {
     lane_ = std::move(*lane);
     regions_ = std::move(*regions);
     fleet_ = std::move(*fleet);
-    // Optional like the server's writer: without it the robot hears the fleet on /multi_robot.
-    if (near) {
-      near_ = std::move(*near);
-    } else {
-      std::fprintf(stderr,
-                   "amr comm: %s; the fleet comes from /multi_robot only (with DDS Security: "
-                   "permissions older than relay_radius_m, regenerate them with amr keystore, "
-                   "docs/security.md)\n",
-                   near.error().message.c_str());
-    }
-    if (own_reply) {
-      own_reply_ = std::move(*own_reply);
-    } else {
-      std::fprintf(stderr,
-                   "amr comm: %s; ticket replies come from /ticket_reply only (with DDS "
-                   "Security: permissions older than ticket_reply_per_robot, regenerate them "
-                   "with amr keystore, docs/security.md)\n",
-                   own_reply.error().message.c_str());
-    }
+    // Optional like the server's writers: without them the robot is served site-wide.
+    near_ = optional_endpoint(std::move(near), robot_id_, "hears the fleet on /multi_robot only",
+                              "relay_radius_m");
+    own_reply_ = optional_endpoint(std::move(own_reply), robot_id_,
+                                   "reads its ticket replies on /ticket_reply only",
+                                   "ticket_reply_per_robot");
     reply_ = std::move(*reply);
     state_ = std::move(*state);
     return {};
