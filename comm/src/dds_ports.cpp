@@ -81,6 +81,7 @@ core::Result<T> unwrap(core::Result<T>&& r, std::string_view what) {
 
 class DdsServerPort final : public ServerPort {
  public:
+  explicit DdsServerPort(bool own_ticket_replies) : own_ticket_replies_(own_ticket_replies) {}
   core::Status init(const config::CommConfig& config, const std::string& name) {
     auto p = Participant::create(config, name, std::string(kServerIdentity));
     if (!p) {
@@ -200,6 +201,9 @@ class DdsServerPort final : public ServerPort {
                                    "relay_radius_m")) {
       fleets_[robot_id] = std::move(w);
     }
+    if (!own_ticket_replies_) {
+      return {};
+    }
     if (auto w = optional_endpoint(Writer<msg::TicketReply, msg::TicketReplyPubSubType>::create(
                                        participant_, Topic::own_ticket_reply, robot_id),
                                    robot_id, "gets its ticket replies on /ticket_reply",
@@ -299,6 +303,7 @@ class DdsServerPort final : public ServerPort {
   std::mutex mutex_;
   std::map<std::string, ReaderPtr<msg::RobotPose, msg::RobotPosePubSubType>> poses_;
   std::map<std::string, WriterPtr<msg::MultiRobot, msg::MultiRobotPubSubType>> fleets_;
+  const bool own_ticket_replies_;  ///< ticket_reply_per_robot: watched robots get own_replies_
   std::map<std::string, WriterPtr<msg::TicketReply, msg::TicketReplyPubSubType>> own_replies_;
 };
 
@@ -431,8 +436,9 @@ class DdsRobotPort final : public RobotPort {
 }  // namespace
 
 core::Result<std::unique_ptr<ServerPort>> make_dds_server_port(const config::CommConfig& config,
-                                                               const std::string& name) {
-  auto port = std::make_unique<DdsServerPort>();
+                                                               const std::string& name,
+                                                               bool own_ticket_replies) {
+  auto port = std::make_unique<DdsServerPort>(own_ticket_replies);
   if (auto s = port->init(config, name); !s) {
     return s.error();
   }

@@ -1,8 +1,10 @@
 #include "amr/comm/security.hpp"
 
+#include <algorithm>
 #include <array>
 #include <ctime>
 #include <system_error>
+#include <vector>
 
 namespace amr::comm {
 namespace {
@@ -152,8 +154,13 @@ std::string governance_xml() {
   for (const auto& row : kTable) {
     topic_rule(out, expression(row.topic), kind(row.protection));
   }
+  std::vector<std::string> probes;  // /<robot>/ticket_reply and /ticket_reply share one
   for (const auto& row : kTable) {
-    topic_rule(out, latency_probe_topic(row.topic), kind(row.protection));
+    const std::string probe = latency_probe_topic(row.topic);
+    if (std::find(probes.begin(), probes.end(), probe) == probes.end()) {
+      probes.push_back(probe);
+      topic_rule(out, probe, kind(row.protection));
+    }
   }
   // Anything not in the table: access-controlled (and so denied by every permissions document).
   topic_rule(out, "*", "ENCRYPT");

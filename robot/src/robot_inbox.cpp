@@ -38,11 +38,10 @@ comm::RobotHandlers RobotInbox::handlers() {
       return;
     }
     const std::lock_guard lock(mutex_);
-    if (pending_.fleet) {
-      merge_fleet(*pending_.fleet, fleet);  // deltas between drains add up
-    } else {
-      pending_.fleet = fleet;
+    if (!pending_.fleet) {
+      pending_.fleet.emplace();
     }
+    merge_fleet(*pending_.fleet, fleet);  // deltas between drains add up, sorted by id
   };
   h.on_ticket_reply = [this](const traffic::TicketReply& reply) {
     const std::lock_guard route(route_mutex_[route_reply]);

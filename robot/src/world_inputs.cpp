@@ -71,10 +71,13 @@ void RobotNode::feed_fleet(const std::vector<comm::FleetEntry>& sample, core::Na
     }
   }
   fleet_view_.write(view);
-  // The fleet layers take what this sample brought (they keep every robot, by id, and fade
-  // out the ones not heard of again).
+  // The fleet layers take what this sample brought that is newer than what they have (they
+  // keep every robot, by id, and fade out the ones not heard of again): a heartbeat on
+  // /multi_robot may arrive after a newer delta on /<robot>/fleet.
   for (const auto& entry : sample) {
-    if (entry.pose.robot_id == options_.robot_id || !entry.alive) {
+    const comm::FleetEntry* known = known_fleet_.find(entry.pose.robot_id);
+    if (entry.pose.robot_id == options_.robot_id || !entry.alive || known == nullptr ||
+        known->pose.stamp_ns != entry.pose.stamp_ns) {
       continue;
     }
     costmap::RobotPose p;

@@ -88,7 +88,9 @@ int main(int argc, char** argv) {
       return std::move(loaded->costs);
     };
     sources.grid16 = [](const std::filesystem::path& p) { return amr::costmap::load_lane_mask(p); };
-    auto port = amr::comm::make_dds_server_port(config.comm);
+    auto port =
+        amr::comm::make_dds_server_port(config.comm, "amr_traffic_server",
+                                        /*own_ticket_replies=*/config.ticket_reply_per_robot);
     if (!port) {
       std::cerr << "amr-traffic-server: " << port.error().message << "\n";
       return 1;

@@ -91,10 +91,10 @@ core::Status TrafficServerNode::start() {
   }
   comm::ServerHandlers h;
   h.on_ticket = [this](const traffic::Ticket& t) {
-    post([this, t] { on_ticket(t); }, tickets_first_);
+    post(EventKind::ticket, [this, t] { on_ticket(t); });
   };
   h.on_pose = [this](const comm::RobotPoseSample& p) {
-    post([this, p] {
+    post(EventKind::pose, [this, p] {
       const auto* before = relay_.find(p.robot_id);
       const std::optional<core::Vec2> was = before != nullptr && before->has_pose
                                                 ? std::optional(before->pose.position())
@@ -111,7 +111,7 @@ core::Status TrafficServerNode::start() {
     });
   };
   h.on_robot_liveliness = [this](const std::string& id, bool alive) {
-    post([this, id, alive] {
+    post(EventKind::other, [this, id, alive] {
       const auto* before = relay_.find(id);
       if (before == nullptr || before->alive != alive) {
         std::cerr << "amr-traffic-server: " << id
@@ -124,8 +124,12 @@ core::Status TrafficServerNode::start() {
       publish_region_state_if_changed();
     });
   };
-  h.on_rejected = [this](const comm::Rejection& r) { post([this, r] { on_rejected(r); }); };
-  h.on_identity = [this](const comm::RemoteIdentity& r) { post([this, r] { on_identity(r); }); };
+  h.on_rejected = [this](const comm::Rejection& r) {
+    post(EventKind::other, [this, r] { on_rejected(r); });
+  };
+  h.on_identity = [this](const comm::RemoteIdentity& r) {
+    post(EventKind::other, [this, r] { on_identity(r); });
+  };
   if (auto s = port_->start(std::move(h)); !s) {
     return s;
   }
@@ -144,10 +148,15 @@ core::Status TrafficServerNode::start() {
   return {};
 }
 
-void TrafficServerNode::post(std::function<void()> event, bool first) {
+void TrafficServerNode::post(EventKind kind, std::function<void()> event) {
+  const bool first = tickets_first_ && kind == EventKind::ticket;
   {
     std::lock_guard lock(events_mutex_);
-    (first ? urgent_ : events_).push_back(std::move(event));
+    const std::uint64_t seq = next_event_seq_++;
+    (first ? urgent_ : events_).push_back({std::move(event), seq});
+    if (tickets_first_ && kind == EventKind::other) {
+      barriers_.push_back(seq);
+    }
   }
   if (first) {
     urgent_waiting_.store(true, std::memory_order_release);
@@ -158,23 +167,36 @@ void TrafficServerNode::post(std::function<void()> event, bool first) {
   (void)!::write(wake_fd_, &one, sizeof one);
 }
 
+std::function<void()> TrafficServerNode::next_event(bool tickets_only) {
+  std::lock_guard lock(events_mutex_);
+  // A ticket overtakes poses only: never a liveliness change (or other event) that came first.
+  const bool ticket_may_go =
+      !urgent_.empty() && (barriers_.empty() || urgent_.front().seq < barriers_.front());
+  std::deque<QueuedEvent>* from = nullptr;
+  if (ticket_may_go) {
+    from = &urgent_;
+  } else if (!tickets_only && !events_.empty()) {
+    from = &events_;
+    if (!barriers_.empty() && events_.front().seq == barriers_.front()) {
+      barriers_.pop_front();
+    }
+  }
+  if (from == nullptr) {
+    urgent_waiting_.store(false, std::memory_order_relaxed);
+    return {};
+  }
+  std::function<void()> e = std::move(from->front().run);
+  from->pop_front();
+  urgent_waiting_.store(!urgent_.empty(), std::memory_order_relaxed);
+  return e;
+}
+
 std::size_t TrafficServerNode::process_events() {
   // Drain the wake-up first: an event posted from here on signals again.
   std::uint64_t signals = 0;
   (void)!::read(wake_fd_, &signals, sizeof signals);
   std::size_t n = 0;
-  for (;;) {
-    std::function<void()> e;
-    {
-      std::lock_guard lock(events_mutex_);
-      urgent_waiting_.store(urgent_.size() > 1, std::memory_order_relaxed);
-      auto& from = urgent_.empty() ? events_ : urgent_;
-      if (from.empty()) {
-        break;
-      }
-      e = std::move(from.front());
-      from.pop_front();
-    }
+  while (auto e = next_event(false)) {
     e();
     ++n;
     // A queue that never runs dry (a burst of poses) still lets the deltas out.
@@ -192,17 +214,7 @@ void TrafficServerNode::serve_urgent() {
   if (!urgent_waiting_.load(std::memory_order_acquire)) {
     return;  // the common case: one atomic load between two writes
   }
-  for (;;) {
-    std::function<void()> e;
-    {
-      std::lock_guard lock(events_mutex_);
-      if (urgent_.empty()) {
-        urgent_waiting_.store(false, std::memory_order_relaxed);
-        return;
-      }
-      e = std::move(urgent_.front());
-      urgent_.pop_front();
-    }
+  while (auto e = next_event(true)) {
     e();
   }
 }
@@ -453,7 +465,9 @@ void TrafficServerNode::flush_near_moved(core::Nanoseconds now) {
   }
   const std::int64_t stamp = wall_ns();
   std::vector<comm::FleetEntry> delta;
-  for (const auto& [target, moved] : near_moved_) {
+  // Taken out first: the tickets served between the writes must not meet a changing map.
+  const auto targets = std::exchange(near_moved_, {});
+  for (const auto& [target, moved] : targets) {
     delta.clear();
     for (const auto& id : moved) {
       if (const auto* t = relay_.find(id)) {
@@ -463,7 +477,6 @@ void TrafficServerNode::flush_near_moved(core::Nanoseconds now) {
     (void)port_->publish_robot_fleet(target, delta, stamp);
     serve_urgent();  // a ticket does not wait for the rest of the deltas
   }
-  near_moved_.clear();
 }
 
 void TrafficServerNode::publish_fleet(core::Nanoseconds now, bool heartbeat) {
@@ -489,8 +502,8 @@ void TrafficServerNode::publish_fleet(core::Nanoseconds now, bool heartbeat) {
     (void)port_->publish_multi_robot(fleet, stamp);
     return;
   }
-  // The heartbeat: the whole fleet, and every watched robot its whole near list (which
-  // carries every delta still queued).
+  // The heartbeat: the whole fleet, and every watched robot its whole near list. The deltas
+  // still queued are in one or the other (a robot that moved away is in /multi_robot only).
   next_relay_ = now + core::from_seconds(1.0 / config_.relay_rate_hz);
   (void)port_->publish_multi_robot(fleet, stamp);
   near_moved_.clear();

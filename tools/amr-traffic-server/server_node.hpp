@@ -58,13 +58,18 @@ class TrafficServerNode {
   /// Logs every ticket, and every grant the arbiter's timer makes, to stderr with the time
   /// since start (`--log-tickets`; off by default: a busy site sends many tickets).
   void set_log_tickets(bool on) noexcept { log_tickets_ = on; }
-  /// Handles tickets ahead of poses and liveliness already queued (the server process: a
-  /// ticket's round trip then does not grow with the fleet's pose rate). Off, events are
-  /// handled in arrival order, which the lockstep simulator needs to be repeatable.
+  /// Handles tickets (and liveliness changes, in their order with the tickets) ahead of the
+  /// poses already queued (the server process: a ticket's round trip then does not grow with
+  /// the fleet's pose rate). Off, events are handled in arrival order, which the lockstep
+  /// simulator needs to be repeatable. Call before start() (the port's threads read it).
   void set_tickets_first(bool on) noexcept { tickets_first_ = on; }
 
  private:
-  void post(std::function<void()> event, bool first = false);
+  /// pose: may be overtaken by tickets; other (liveliness, rejections, identities): never.
+  enum class EventKind { pose, ticket, other };
+  void post(EventKind kind, std::function<void()> event);
+  /// The next event to run (empty: none); `tickets_only`: only a ticket allowed to go now.
+  std::function<void()> next_event(bool tickets_only);
   /// Handles the tickets queued meanwhile (set_tickets_first) between the writes of a long
   /// relay (a heartbeat's hundred near lists), so a ticket waits for one write, not all.
   void serve_urgent();
@@ -76,7 +81,7 @@ class TrafficServerNode {
   void log_grace(bool was_in_grace);
   void on_rejected(const comm::Rejection& r);
   /// `heartbeat`: the periodic relay (the whole fleet on /multi_robot, every near list);
-  /// otherwise the event-driven one (with relay_radius_m: the near lists of near_dirty_ only).
+  /// otherwise the event-driven one (with relay_radius_m: the deltas of near_moved_).
   void publish_fleet(core::Nanoseconds now, bool heartbeat);
   /// `was`: where the robot was before this pose (none for its first).
   void relay_new_pose(const std::string& robot_id, std::optional<core::Vec2> was);
@@ -121,9 +126,15 @@ class TrafficServerNode {
   bool tickets_first_ = false;
   int wake_fd_ = -1;
   std::mutex events_mutex_;
-  std::deque<std::function<void()>> events_;
-  std::deque<std::function<void()>> urgent_;  ///< tickets with set_tickets_first()
-  std::atomic<bool> urgent_waiting_{false};   ///< urgent_ is not empty (checked between writes)
+  struct QueuedEvent {
+    std::function<void()> run;
+    std::uint64_t seq = 0;  ///< arrival order
+  };
+  std::uint64_t next_event_seq_ = 0;
+  std::deque<QueuedEvent> events_;
+  std::deque<QueuedEvent> urgent_;           ///< tickets with set_tickets_first()
+  std::deque<std::uint64_t> barriers_;       ///< seqs of the `other` events in events_, in order
+  std::atomic<bool> urgent_waiting_{false};  ///< urgent_ is not empty (checked between writes)
 };
 
 }  // namespace amr::tools

@@ -251,6 +251,10 @@ std::vector<Ticket> RegionClient::on_region_state(const std::vector<RegionStatus
       out.push_back(make(*e, TicketAction::reserve, now, true));
     } else if (e->state == GrantState::queued && !server_queues_me && !server_says_mine) {
       out.push_back(make(*e, TicketAction::reserve, now));  // the server lost our request
+    } else if (e->state == GrantState::queued && server_says_mine) {
+      // We hold it but think we wait (a "queued" that arrived after its "granted", e.g. when
+      // the replies moved to /<robot>/ticket_reply): ask again; a holder's reserve is granted.
+      out.push_back(make(*e, TicketAction::reserve, now));
     } else if (e->state == GrantState::outside && server_says_mine && !e->inside) {
       out.push_back(make(*e, TicketAction::release, now));  // a grant from an earlier run
     }

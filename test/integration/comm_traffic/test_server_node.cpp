@@ -404,6 +404,29 @@ TEST_F(ServerNodeTest, WithTicketsFirstATicketOvertakesQueuedPoses) {
   }
 }
 
+// A ticket overtakes poses only, never a liveliness change that arrived before it (a robot's
+// ticket must not be decided as if its loss, or its return, had not happened yet).
+TEST_F(ServerNodeTest, ATicketDoesNotOvertakeALivelinessChange) {
+  node_->set_tickets_first(true);
+  std::vector<std::string> order;
+  auto watcher = std::move(bus_.make_robot_port("amr_w").value());
+  comm::RobotHandlers h;
+  h.on_multi_robot = [&](const std::vector<comm::FleetEntry>&) { order.push_back("fleet"); };
+  h.on_ticket_reply = [&](const traffic::TicketReply&) { order.push_back("reply"); };
+  ASSERT_TRUE(watcher->start(h).ok());
+  settle();
+  order.clear();
+  // Queued in this order: pose, lost, alive again (its next pose's liveliness), pose, ticket.
+  ASSERT_TRUE(robot_->publish_pose({"amr_a", {0, 0, 0}, {}, 0.3, 20}).ok());
+  bus_.set_robot_alive("amr_a", false);
+  ASSERT_TRUE(robot_->publish_pose({"amr_a", {0, 0, 0}, {}, 0.3, 21}).ok());
+  ASSERT_TRUE(
+      robot_->send_ticket({"amr_a", {"narrow"}, traffic::TicketAction::reserve, 1, 1, 0}).ok());
+  handle_events();
+  // FIFO would be fleet, fleet, reply; overtaking everything reply, fleet, fleet.
+  EXPECT_EQ(order, (std::vector<std::string>{"fleet", "reply", "fleet"}));
+}
+
 TEST_F(ServerNodeTest, ReloadRepublishesChangesAndRejectsABadFile) {
   EXPECT_NE(node_->control("reload").find("nothing changed"), std::string::npos);
   dir_.write("regions.yaml",

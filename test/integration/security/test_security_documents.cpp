@@ -36,6 +36,8 @@ TEST(SecurityDocuments, GovernanceHasARuleForEveryTopicAndDeniesTheRest) {
   ASSERT_NE(own, std::string::npos);
   EXPECT_NE(g.substr(own, 600).find("<data_protection_kind>ENCRYPT"), std::string::npos)
       << "a reply decides who may enter: encrypted like /ticket_reply";
+  EXPECT_EQ(count(g, "<topic_expression>rt/amr_latency_probe/ticket_reply</topic_expression>"), 1U)
+      << "one probe rule for the two reply topics";
   EXPECT_NE(g.find("<allow_unauthenticated_participants>false"), std::string::npos);
   EXPECT_NE(g.find("<topic_expression>*</topic_expression>"), std::string::npos);
   EXPECT_EQ(count(g, "<enable_write_access_control>true"), count(g, "<topic_rule>"));

@@ -69,5 +69,26 @@ TEST(KnownFleet, ARobotNoSampleMentionsForFiveSecondsIsForgotten) {
   EXPECT_EQ(ids(fleet.entries()), (std::vector<std::string>{"amr_a"}));
 }
 
+// A robot whose stamps went back (restarted with an earlier clock) must not stay frozen at its
+// old pose: its entry is forgotten, then taken afresh.
+TEST(KnownFleet, AnEntryWhoseStampsWentBackIsForgottenThenTakenAfresh) {
+  KnownFleet fleet;
+  const core::Nanoseconds t0{1'000'000'000};
+  fleet.merge({entry("amr_a", 1, 1000)}, t0);
+  const auto step = std::chrono::seconds(1);
+  for (int i = 1; i <= 5; ++i) {
+    fleet.merge({entry("amr_a", 9, 10 + i)}, t0 + i * step);  // older stamps, the new pose
+    ASSERT_EQ(fleet.entries().size(), 1U);
+    EXPECT_EQ(fleet.entries()[0].pose.pose.x, 1.0) << "an older stamp is not taken";
+  }
+  fleet.merge({entry("amr_a", 9, 16)}, t0 + 6 * step);
+  EXPECT_TRUE(fleet.entries().empty()) << "not taken for more than 5 s: forgotten";
+  fleet.merge({entry("amr_a", 9, 17)}, t0 + 7 * step);
+  ASSERT_EQ(fleet.entries().size(), 1U);
+  EXPECT_EQ(fleet.entries()[0].pose.pose.x, 9.0) << "forgotten after 5 s, then taken afresh";
+  ASSERT_NE(fleet.find("amr_a"), nullptr);
+  EXPECT_EQ(fleet.find("nobody"), nullptr);
+}
+
 }  // namespace
 }  // namespace amr::robot

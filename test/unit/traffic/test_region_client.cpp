@@ -135,6 +135,26 @@ TEST_F(RegionClientTest, RegionStateReconciles) {
   EXPECT_EQ(release[0].region_ids, std::vector<std::string>{"b"});
 }
 
+// Replies on two topics (ticket_reply_per_robot's fallback) may cross: a "queued" read after
+// its "granted" must not leave the robot waiting for a region the server says it holds.
+TEST_F(RegionClientTest, QueuedWhileTheServerSaysItHoldsAsksAgainAndIsGranted) {
+  const auto t = client_.update(kInMargin, now_).at(0);
+  (void)client_.on_reply(reply_to(t, ReplyStatus::granted), now_);
+  (void)client_.on_reply(reply_to(t, ReplyStatus::queued, 1), now_);
+  ASSERT_EQ(client_.state("a"), GrantState::queued);
+  RegionStatus s;
+  s.region_id = "a";
+  s.holder = "amr_a";
+  EXPECT_TRUE(client_.on_region_state({s}, now_).empty()) << "too fresh to disagree";
+  tick(milliseconds(600));
+  const auto again = client_.on_region_state({s}, now_);
+  ASSERT_EQ(again.size(), 1U);
+  EXPECT_EQ(again[0].action, TicketAction::reserve);
+  EXPECT_FALSE(client_.may_enter("a")) << "it waits for the answer";
+  (void)client_.on_reply(reply_to(again[0], ReplyStatus::granted), now_);
+  EXPECT_TRUE(client_.may_enter("a"));
+}
+
 TEST_F(RegionClientTest, UnsolicitedReleaseInsideAsksAgain) {
   const auto t = client_.update(kInside, now_).at(0);
   (void)client_.on_reply(reply_to(t, ReplyStatus::granted), now_);

@@ -21,11 +21,11 @@ struct LoadOptions {
   std::string relay_extra;           ///< extra traffic.yaml lines (e.g. relay_max_rate_hz: 5)
   double relay_radius_m = 0.0;       ///< the server's relay_radius_m (also in relay_extra)
   double relay_rate_hz = 10.0;       ///< the server's heartbeat (also in relay_extra when set)
-  /// spread: robot i writes i/N of a period after robot 0; burst: all at once each period.
+  /// spread: robot k of a fixed shuffled order writes k/N of a period after the first;
+  /// burst: all at once each period.
   std::string pose_phase = "spread";
-  int server_nice = 0;
+  int server_nice = 0;             ///< the server's `nice` (also in relay_extra when set)
   bool replies_per_robot = false;  ///< the server's ticket_reply_per_robot (also in relay_extra)
-                                   ///< ///< the server's `nice` (also in relay_extra when set)
 };
 
 /// One load run against a fresh amr-traffic-server process: the figures of DESIGN.md's

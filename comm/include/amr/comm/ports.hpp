@@ -79,14 +79,15 @@ class ServerPort {
   virtual core::Status publish_regions(const RegionsSample& regions) = 0;
   virtual core::Status publish_multi_robot(const std::vector<FleetEntry>& fleet,
                                            std::int64_t stamp_ns) = 0;
-  /// `/<robot_id>/fleet`: the robots near that one (a watched robot; others are an error).
+  /// `/<robot_id>/fleet`: its near list, or a delta (the robots that moved near it); a watched
+  /// robot only, others are an error.
   virtual core::Status publish_robot_fleet(const std::string& robot_id,
                                            const std::vector<FleetEntry>& fleet,
                                            std::int64_t stamp_ns) = 0;
   virtual core::Status publish_ticket_reply(const traffic::TicketReply& reply) = 0;
-  /// `/<robot>/ticket_reply` of reply.robot_id only. An error when that robot is not watched
-  /// or its reader has not matched yet (a reply written then would reach nobody): the caller
-  /// sends it on /ticket_reply instead.
+  /// `/<robot>/ticket_reply` of reply.robot_id only. An error when that robot is not watched,
+  /// the port was made without own ticket replies, or no reader has matched yet (a reply
+  /// written then would reach nobody): the caller sends it on /ticket_reply instead.
   virtual core::Status publish_own_ticket_reply(const traffic::TicketReply& reply) = 0;
   virtual core::Status publish_region_state(const std::vector<traffic::RegionStatus>& states,
                                             std::int64_t stamp_ns) = 0;
@@ -97,8 +98,9 @@ struct RobotHandlers {
   std::function<void(const Grid8Sample&)> on_prohibition_mask;
   std::function<void(const Grid16Sample&)> on_lane_mask;
   std::function<void(const RegionsSample&)> on_regions;
-  /// `/multi_robot` (the whole fleet) and `/<robot>/fleet` (the robots near this one, when
-  /// the server's relay_radius_m is set): each sample is a list as the server knew it.
+  /// `/multi_robot` (the whole fleet) and `/<robot>/fleet` (when the server's relay_radius_m
+  /// is set: this robot's near list on the heartbeat, deltas between). Merge by id
+  /// (robot::merge_fleet): a sample need not name every robot.
   std::function<void(const std::vector<FleetEntry>&)> on_multi_robot;
   /// `/ticket_reply` (every reply) and `/<robot>/ticket_reply` (this robot's, when the server
   /// sends them there): the region client ignores replies to others.

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <string>
 #include <vector>
 
 #include "amr/comm/ports.hpp"
@@ -15,10 +16,11 @@ namespace amr::robot {
 void merge_fleet(std::vector<comm::FleetEntry>& into, const std::vector<comm::FleetEntry>& sample);
 
 /// The other robots as every fleet sample so far told them (`/multi_robot`, `/<robot>/fleet`).
-/// An entry no sample has mentioned for forget_after() is dropped: the server's heartbeat
-/// mentions every robot it knows at `relay_rate_hz`, so this is a robot it no longer knows.
-/// A whole list every time (relay_radius_m 0, the simulator) gives exactly that list.
-/// Not thread-safe: the fleet feed's one writer owns it.
+/// An entry no sample has named with its newest stamp or a newer one for forget_after() is
+/// dropped: the server's heartbeat names every robot it knows at `relay_rate_hz`, so this is
+/// a robot it no longer knows (or one whose stamps went back, taken afresh when named next).
+/// Whole lists every time, with newer stamps (relay_radius_m 0, the simulator), give exactly
+/// the newest list. Not thread-safe: the fleet feed's one writer owns it.
 class KnownFleet {
  public:
   static constexpr core::Nanoseconds forget_after() { return std::chrono::seconds(5); }
@@ -26,6 +28,8 @@ class KnownFleet {
   void merge(const std::vector<comm::FleetEntry>& sample, core::Nanoseconds now);
   /// Sorted by id.
   const std::vector<comm::FleetEntry>& entries() const noexcept { return entries_; }
+  /// The entry of `robot_id`, or null.
+  const comm::FleetEntry* find(const std::string& robot_id) const noexcept;
 
  private:
   std::vector<comm::FleetEntry> entries_;
