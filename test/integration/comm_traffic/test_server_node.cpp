@@ -372,17 +372,26 @@ TEST_F(RepliesPerRobotTest, OnlyTheRobotAskingReadsTheReply) {
   EXPECT_TRUE(others.empty()) << "amr_b read a reply to amr_a";
 }
 
+/// A robot port that records what it reads, in order: "fleet" (a relayed list), "reply".
+struct OrderWatcher {
+  explicit OrderWatcher(comm::InProcessBus& bus)
+      : port(std::move(bus.make_robot_port("amr_w").value())) {
+    comm::RobotHandlers h;
+    h.on_multi_robot = [this](const std::vector<comm::FleetEntry>&) { order.push_back("fleet"); };
+    h.on_ticket_reply = [this](const traffic::TicketReply&) { order.push_back("reply"); };
+    EXPECT_TRUE(port->start(h).ok());
+  }
+  std::unique_ptr<comm::RobotPort> port;
+  std::vector<std::string> order;
+};
+
 // The server process handles a ticket ahead of poses already queued (set_tickets_first); the
 // simulator's node keeps arrival order.
 TEST_F(ServerNodeTest, WithTicketsFirstATicketOvertakesQueuedPoses) {
   for (const bool first : {false, true}) {
     node_->set_tickets_first(first);
-    std::vector<std::string> order;
-    auto watcher = std::move(bus_.make_robot_port("amr_w").value());
-    comm::RobotHandlers h;
-    h.on_multi_robot = [&](const std::vector<comm::FleetEntry>&) { order.push_back("fleet"); };
-    h.on_ticket_reply = [&](const traffic::TicketReply&) { order.push_back("reply"); };
-    ASSERT_TRUE(watcher->start(h).ok());
+    OrderWatcher watcher(bus_);
+    auto& order = watcher.order;
     settle();
     order.clear();
     const std::int64_t base = first ? 100 : 10;
@@ -408,12 +417,8 @@ TEST_F(ServerNodeTest, WithTicketsFirstATicketOvertakesQueuedPoses) {
 // ticket must not be decided as if its loss, or its return, had not happened yet).
 TEST_F(ServerNodeTest, ATicketDoesNotOvertakeALivelinessChange) {
   node_->set_tickets_first(true);
-  std::vector<std::string> order;
-  auto watcher = std::move(bus_.make_robot_port("amr_w").value());
-  comm::RobotHandlers h;
-  h.on_multi_robot = [&](const std::vector<comm::FleetEntry>&) { order.push_back("fleet"); };
-  h.on_ticket_reply = [&](const traffic::TicketReply&) { order.push_back("reply"); };
-  ASSERT_TRUE(watcher->start(h).ok());
+  OrderWatcher watcher(bus_);
+  auto& order = watcher.order;
   settle();
   order.clear();
   // Queued in this order: pose, lost, alive again (its next pose's liveliness), pose, ticket.
