@@ -35,7 +35,7 @@ endif()
 # Modules in dependency order (DESIGN.md: dependencies only point downward).
 # A folder joins the build as soon as it has a CMakeLists.txt.
 set(AMR_MODULES core config hal firmware_if control localization costmap planning
-                comm traffic robot sim tools)
+                comm traffic robot sim dashboard tools)
 foreach(module IN LISTS AMR_MODULES)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})

@@ -5,17 +5,25 @@ find_package(fastcdr REQUIRED)
 find_package(fastrtps REQUIRED)
 find_program(FASTDDSGEN fastddsgen REQUIRED)
 
-set(amr_idl ${CMAKE_CURRENT_SOURCE_DIR}/idl/amr_msgs.idl)
+# amr_msgs.idl: the product's own types; ros2_msgs.idl: the ROS 2 messages it publishes as
+# ROS 2 tools expect them (nav_msgs/Path on /<robot>/plan).
 set(gen_dir ${CMAKE_CURRENT_BINARY_DIR}/generated/amr/msg)
-set(gen_sources ${gen_dir}/amr_msgs.cxx ${gen_dir}/amr_msgsPubSubTypes.cxx)
-set(gen_headers ${gen_dir}/amr_msgs.h ${gen_dir}/amr_msgsPubSubTypes.h)
-add_custom_command(
-  OUTPUT ${gen_sources} ${gen_headers}
-  COMMAND ${CMAKE_COMMAND} -E make_directory ${gen_dir}
-  COMMAND ${FASTDDSGEN} -replace -d ${gen_dir} ${amr_idl}
-  DEPENDS ${amr_idl}
-  COMMENT "fastddsgen: generating the wire types from amr_msgs.idl"
-  VERBATIM)
+set(gen_sources)
+set(gen_headers)
+foreach(idl_name amr_msgs ros2_msgs)
+  set(idl ${CMAKE_CURRENT_SOURCE_DIR}/idl/${idl_name}.idl)
+  set(sources ${gen_dir}/${idl_name}.cxx ${gen_dir}/${idl_name}PubSubTypes.cxx)
+  set(headers ${gen_dir}/${idl_name}.h ${gen_dir}/${idl_name}PubSubTypes.h)
+  add_custom_command(
+    OUTPUT ${sources} ${headers}
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${gen_dir}
+    COMMAND ${FASTDDSGEN} -replace -d ${gen_dir} ${idl}
+    DEPENDS ${idl}
+    COMMENT "fastddsgen: generating the wire types from ${idl_name}.idl"
+    VERBATIM)
+  list(APPEND gen_sources ${sources})
+  list(APPEND gen_headers ${headers})
+endforeach()
 
 # Generated code is third-party style: compiled without our -Werror, included as SYSTEM.
 add_library(amr_comm_msgs STATIC ${gen_sources} ${gen_headers})

@@ -309,7 +309,9 @@ class DdsServerPort final : public ServerPort {
 
 class DdsRobotPort final : public RobotPort {
  public:
-  explicit DdsRobotPort(std::string robot_id) : robot_id_(std::move(robot_id)) {}
+  /// `observer`: the site port's reader set (no writers, no per-robot or reply readers).
+  explicit DdsRobotPort(std::string robot_id, bool observer = false)
+      : robot_id_(std::move(robot_id)), observer_(observer) {}
 
   core::Status init(const config::CommConfig& config) {
     auto p = Participant::create(config, robot_id_);
@@ -317,6 +319,9 @@ class DdsRobotPort final : public RobotPort {
       return p.error();
     }
     participant_ = *p;
+    if (observer_) {
+      return {};
+    }
     auto pose = Writer<msg::RobotPose, msg::RobotPosePubSubType>::create(participant_, Topic::pose,
                                                                          robot_id_);
     if (!pose) {
@@ -348,15 +353,6 @@ class DdsRobotPort final : public RobotPort {
     auto fleet = Reader<msg::MultiRobot, msg::MultiRobotPubSubType>::create(
         participant_, Topic::multi_robot, {},
         accept<msg::MultiRobot>(Topic::multi_robot, &h_.on_multi_robot, rej));
-    auto near = Reader<msg::MultiRobot, msg::MultiRobotPubSubType>::create(
-        participant_, Topic::fleet, robot_id_,
-        accept<msg::MultiRobot>(Topic::fleet, &h_.on_multi_robot, rej));
-    auto reply = Reader<msg::TicketReply, msg::TicketReplyPubSubType>::create(
-        participant_, Topic::ticket_reply, {},
-        accept<msg::TicketReply>(Topic::ticket_reply, &h_.on_ticket_reply, rej));
-    auto own_reply = Reader<msg::TicketReply, msg::TicketReplyPubSubType>::create(
-        participant_, Topic::own_ticket_reply, robot_id_,
-        accept<msg::TicketReply>(Topic::own_ticket_reply, &h_.on_ticket_reply, rej));
     auto presence = [this](int matched) {
       const bool present = matched > 0;
       if (present != server_present_.exchange(present) && h_.on_server_presence) {
@@ -369,8 +365,7 @@ class DdsRobotPort final : public RobotPort {
     for (const core::Error* e :
          {map ? nullptr : &map.error(), pro ? nullptr : &pro.error(),
           lane ? nullptr : &lane.error(), regions ? nullptr : &regions.error(),
-          fleet ? nullptr : &fleet.error(), reply ? nullptr : &reply.error(),
-          state ? nullptr : &state.error()}) {
+          fleet ? nullptr : &fleet.error(), state ? nullptr : &state.error()}) {
       if (e != nullptr) {
         return *e;
       }
@@ -380,6 +375,22 @@ class DdsRobotPort final : public RobotPort {
     lane_ = std::move(*lane);
     regions_ = std::move(*regions);
     fleet_ = std::move(*fleet);
+    state_ = std::move(*state);
+    if (observer_) {
+      return {};
+    }
+    auto near = Reader<msg::MultiRobot, msg::MultiRobotPubSubType>::create(
+        participant_, Topic::fleet, robot_id_,
+        accept<msg::MultiRobot>(Topic::fleet, &h_.on_multi_robot, rej));
+    auto reply = Reader<msg::TicketReply, msg::TicketReplyPubSubType>::create(
+        participant_, Topic::ticket_reply, {},
+        accept<msg::TicketReply>(Topic::ticket_reply, &h_.on_ticket_reply, rej));
+    auto own_reply = Reader<msg::TicketReply, msg::TicketReplyPubSubType>::create(
+        participant_, Topic::own_ticket_reply, robot_id_,
+        accept<msg::TicketReply>(Topic::own_ticket_reply, &h_.on_ticket_reply, rej));
+    if (!reply) {
+      return reply.error();
+    }
     // Optional like the server's writers: without them the robot is served site-wide.
     near_ = optional_endpoint(std::move(near), robot_id_, "hears the fleet on /multi_robot only",
                               "relay_radius_m");
@@ -387,18 +398,20 @@ class DdsRobotPort final : public RobotPort {
                                    "reads its ticket replies on /ticket_reply only",
                                    "ticket_reply_per_robot");
     reply_ = std::move(*reply);
-    state_ = std::move(*state);
     return {};
   }
 
   core::Status publish_pose(const RobotPoseSample& pose) override {
-    if (pose.robot_id != robot_id_) {
+    if (observer_ || pose.robot_id != robot_id_) {
       return core::make_error(core::ErrorCode::invalid_argument,
                               "pose of \"" + pose.robot_id + "\" sent by " + robot_id_);
     }
     return convert_and_write(pose_, pose, Topic::pose);
   }
   core::Status send_ticket(const traffic::Ticket& ticket) override {
+    if (observer_) {
+      return core::make_error(core::ErrorCode::invalid_argument, robot_id_ + " only observes");
+    }
     return convert_and_write(ticket_, ticket, Topic::ticket);
   }
   const std::string& robot_id() const noexcept override { return robot_id_; }
@@ -417,6 +430,7 @@ class DdsRobotPort final : public RobotPort {
 
  private:
   std::string robot_id_;
+  bool observer_ = false;
   std::shared_ptr<Participant> participant_;
   RobotHandlers h_;
   std::atomic<bool> server_present_{false};
@@ -431,6 +445,16 @@ class DdsRobotPort final : public RobotPort {
   ReaderPtr<msg::TicketReply, msg::TicketReplyPubSubType> reply_;
   ReaderPtr<msg::TicketReply, msg::TicketReplyPubSubType> own_reply_;  ///< /<robot>/ticket_reply
   ReaderPtr<msg::RegionStateList, msg::RegionStateListPubSubType> state_;
+};
+
+class DdsSitePort final : public SitePort {
+ public:
+  explicit DdsSitePort(const std::string& name) : port_(name, /*observer=*/true) {}
+  core::Status init(const config::CommConfig& config) { return port_.init(config); }
+  core::Status start(RobotHandlers handlers) override { return port_.start(std::move(handlers)); }
+
+ private:
+  DdsRobotPort port_;
 };
 
 }  // namespace
@@ -456,6 +480,15 @@ core::Result<std::unique_ptr<RobotPort>> make_dds_robot_port(const config::CommC
     return s.error();
   }
   return std::unique_ptr<RobotPort>(std::move(port));
+}
+
+core::Result<std::unique_ptr<SitePort>> make_dds_site_port(const config::CommConfig& config,
+                                                           const std::string& name) {
+  auto port = std::make_unique<DdsSitePort>(name);
+  if (auto s = port->init(config); !s) {
+    return s.error();
+  }
+  return std::unique_ptr<SitePort>(std::move(port));
 }
 
 }  // namespace amr::comm

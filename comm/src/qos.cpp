@@ -46,7 +46,8 @@ TopicQosSpec topic_qos(Topic topic) {
       s.depth = 8;
       break;
     case Topic::status:
-      // The newest status reaches a late `amr ctl robots` at once.
+    case Topic::plan:
+      // The newest status (plan) reaches a late `amr ctl robots` (dashboard, rviz2) at once.
       s.transient_local = true;
       break;
     case Topic::scan:

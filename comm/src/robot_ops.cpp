@@ -8,32 +8,15 @@
 #include "amr/comm/participant.hpp"
 #include "amr/comm/typed_pubsub.hpp"
 #include "amr/msg/amr_msgsPubSubTypes.h"
+#include "amr/msg/ros2_msgsPubSubTypes.h"
+#include "field_checks.hpp"
+#include "plan_wire.hpp"
 
 namespace amr::comm {
 namespace {
 
-core::Error invalid(const std::string& what) {
-  return core::make_error(core::ErrorCode::invalid_argument, what);
-}
-
-std::string number(double v) {
-  return std::isnan(v) ? "nan" : std::to_string(v);
-}
-
-core::Status finite_field(double v, const char* field) {
-  if (!std::isfinite(v)) {
-    return invalid(std::string(field) + ": expected a finite number, got " + number(v));
-  }
-  return {};
-}
-
-core::Status check_id(const std::string& id, const char* field) {
-  if (!valid_robot_id(id)) {
-    return invalid(std::string(field) + ": \"" + id +
-                   "\" is not a valid robot id ([A-Za-z_][A-Za-z0-9_]*)");
-  }
-  return {};
-}
+using checks::check_id;
+using checks::invalid;
 
 std::uint64_t unsigned_stamp(std::int64_t v) {
   return static_cast<std::uint64_t>(v < 0 ? 0 : v);
@@ -150,6 +133,8 @@ template <class M, class P>
 using WriterPtr = std::unique_ptr<Writer<M, P>>;
 template <class M, class P>
 using ReaderPtr = std::unique_ptr<Reader<M, P>>;
+using PlanWriter = Writer<nav_msgs::msg::dds_::Path_, nav_msgs::msg::dds_::Path_PubSubType>;
+using PlanReader = Reader<nav_msgs::msg::dds_::Path_, nav_msgs::msg::dds_::Path_PubSubType>;
 
 class DdsDaemonPort final : public DaemonPort {
  public:
@@ -167,6 +152,11 @@ class DdsDaemonPort final : public DaemonPort {
       return w.error();
     }
     status_ = std::move(*w);
+    auto plan = PlanWriter::create(participant_, Topic::plan, robot_id_);
+    if (!plan) {
+      return plan.error();
+    }
+    plan_ = std::move(*plan);
     return {};
   }
 
@@ -239,6 +229,20 @@ class DdsDaemonPort final : public DaemonPort {
     return {};
   }
 
+  core::Status publish_plan(const PlanSample& p) override {
+    if (auto ok = check_plan(p); !ok) {
+      return ok;
+    }
+    if (p.robot_id != robot_id_) {
+      return invalid("plan of \"" + p.robot_id + "\" sent by " + robot_id_);
+    }
+    if (!plan_->write(to_ros_path(p))) {
+      return core::make_error(core::ErrorCode::io_error,
+                              "write on " + dds_name(Topic::plan, robot_id_) + " failed");
+    }
+    return {};
+  }
+
   ~DdsDaemonPort() override {
     // Readers first: their listeners use h_.
     goal_.reset();
@@ -250,6 +254,7 @@ class DdsDaemonPort final : public DaemonPort {
   std::shared_ptr<Participant> participant_;
   DaemonHandlers h_;
   WriterPtr<msg::RobotStatus, msg::RobotStatusPubSubType> status_;
+  std::unique_ptr<PlanWriter> plan_;
   ReaderPtr<msg::Goal, msg::GoalPubSubType> goal_;
   ReaderPtr<msg::LaserScan, msg::LaserScanPubSubType> scan_;
 };
@@ -307,6 +312,30 @@ class DdsOperatorPort final : public OperatorPort {
     return {};
   }
 
+  core::Status watch_plan(const std::string& robot_id,
+                          std::function<void(const PlanSample&)> on_plan) override {
+    if (auto ok = check_id(robot_id, "robot id"); !ok) {
+      return ok;
+    }
+    auto cb = [robot_id, on_plan = std::move(on_plan)](nav_msgs::msg::dds_::Path_&& m,
+                                                       const SampleMeta&) {
+      if (m.poses().size() > kMaxPlanPoses) {
+        return;  // not converted: its size alone is the reason
+      }
+      const PlanSample p = from_ros_path(m, robot_id);
+      if (check_plan(p) && on_plan) {
+        on_plan(p);
+      }
+    };
+    auto r = PlanReader::create(participant_, Topic::plan, robot_id, std::move(cb));
+    if (!r) {
+      return r.error();
+    }
+    const std::lock_guard lock(mutex_);
+    plan_readers_.push_back(std::move(*r));
+    return {};
+  }
+
   int goal_readers(const std::string& robot_id) override {
     auto w = goal_writer(robot_id);
     return w ? (*w)->matched() : 0;
@@ -356,6 +385,7 @@ class DdsOperatorPort final : public OperatorPort {
     const std::lock_guard lock(mutex_);
     status_readers_.clear();
     pose_readers_.clear();
+    plan_readers_.clear();
   }
 
  private:
@@ -384,61 +414,10 @@ class DdsOperatorPort final : public OperatorPort {
   std::map<std::string, WriterPtr<msg::LaserScan, msg::LaserScanPubSubType>> scan_writers_;
   std::vector<ReaderPtr<msg::RobotStatus, msg::RobotStatusPubSubType>> status_readers_;
   std::vector<ReaderPtr<msg::RobotPose, msg::RobotPosePubSubType>> pose_readers_;
+  std::vector<std::unique_ptr<PlanReader>> plan_readers_;
 };
 
 }  // namespace
-
-core::Status check_goal(const GoalSample& g) {
-  if (auto ok = check_id(g.robot_id, "goal.robot_id"); !ok) {
-    return ok;
-  }
-  if (g.seq == 0) {
-    return invalid("goal.seq: expected > 0, got 0");
-  }
-  for (const auto& [v, field] : {std::pair{g.goal.x, "goal.x_m"}, std::pair{g.goal.y, "goal.y_m"},
-                                 std::pair{g.goal.yaw, "goal.yaw_rad"}}) {
-    if (auto ok = finite_field(v, field); !ok) {
-      return ok;
-    }
-  }
-  return {};
-}
-
-core::Status check_status(const RobotStatusSample& s) {
-  if (auto ok = check_id(s.robot_id, "status.robot_id"); !ok) {
-    return ok;
-  }
-  if (!core::is_finite(s.pose) || !core::is_finite(s.velocity)) {
-    return invalid("status: non-finite pose or velocity from " + s.robot_id);
-  }
-  if (!std::isfinite(s.loc_std_xy_m) || !std::isfinite(s.loc_std_yaw_rad) ||
-      !(s.loc_explained >= 0.0 && s.loc_explained <= 1.0)) {
-    return invalid(
-        "status.loc_std_xy_m / loc_std_yaw_rad / loc_explained: expected finite "
-        "numbers, loc_explained in [0, 1], from " +
-        s.robot_id);
-  }
-  return {};
-}
-
-core::Status check_scan(const ScanSample& s) {
-  if (!std::isfinite(s.angle_min_rad) || !std::isfinite(s.angle_increment_rad)) {
-    return invalid("scan.angle_min_rad / angle_increment_rad: expected finite numbers");
-  }
-  if (!(s.range_min_m >= 0.0F) || !(s.range_max_m > s.range_min_m) ||
-      !std::isfinite(s.range_max_m)) {
-    return invalid("scan.range_max_m: expected finite and > range_min_m >= 0, got [" +
-                   number(s.range_min_m) + ", " + number(s.range_max_m) + "]");
-  }
-  if (!core::is_finite(s.sensor_pose)) {
-    return invalid("scan.sensor_x_m / sensor_y_m / sensor_yaw_rad: expected finite numbers");
-  }
-  if (s.ranges_m.empty() || s.ranges_m.size() > kMaxScanBeams) {
-    return invalid("scan.ranges_m: expected 1.." + std::to_string(kMaxScanBeams) + " beams, got " +
-                   std::to_string(s.ranges_m.size()));
-  }
-  return {};
-}
 
 core::Result<std::unique_ptr<DaemonPort>> make_dds_daemon_port(const config::CommConfig& config,
                                                                const std::string& robot_id) {

@@ -34,6 +34,8 @@ std::string ros_name(Topic topic, std::string_view robot_id) {
       return robot_topic(robot_id, "/fleet");
     case Topic::own_ticket_reply:
       return robot_topic(robot_id, "/ticket_reply");
+    case Topic::plan:
+      return robot_topic(robot_id, "/plan");
     case Topic::multi_robot:
       return "/multi_robot";
     case Topic::ticket:
@@ -72,7 +74,8 @@ namespace amr::comm {
 
 bool per_robot(Topic topic) noexcept {
   return topic == Topic::pose || topic == Topic::goal || topic == Topic::status ||
-         topic == Topic::scan || topic == Topic::fleet || topic == Topic::own_ticket_reply;
+         topic == Topic::scan || topic == Topic::fleet || topic == Topic::own_ticket_reply ||
+         topic == Topic::plan;
 }
 
 }  // namespace amr::comm

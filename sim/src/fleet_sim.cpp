@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <sstream>
 #include <thread>
@@ -9,6 +10,8 @@
 #include "amr/config/config_error.hpp"
 #include "amr/costmap/costmap_picture.hpp"
 #include "amr/costmap/mask_render.hpp"
+#include "amr/robot/operator_feed.hpp"
+#include "amr/robot/operator_link.hpp"
 #include "amr/robot/robot_node.hpp"
 #include "amr/sim/lockstep.hpp"
 #include "amr/sim/run_pictures.hpp"
@@ -28,9 +31,26 @@ struct Robot {
   std::unique_ptr<comm::RobotPort> port;
   std::unique_ptr<robot::RobotInbox> inbox;
   std::unique_ptr<robot::RobotNode> node;
+  std::unique_ptr<comm::DaemonPort> daemon;  ///< realtime transports: status and plan out
+  std::unique_ptr<robot::OperatorFeed> feed;
   localization::LaserScan scan;
   std::vector<core::Vec2> trail;
 };
+
+/// What amrd tells operators, from a simulated robot (wall-clock stamps, as amrd's).
+void publish_operator_view(Robot& r, core::Nanoseconds now) {
+  const std::int64_t wall = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                std::chrono::system_clock::now().time_since_epoch())
+                                .count();
+  std::string problem;
+  (void)r.feed->send_status(
+      robot::make_status(r.spec->id, r.node->status(), r.node->control_outputs(), {}, wall), now,
+      problem);
+  r.feed->send_plan(r.spec->id, r.node->plan(), now, wall, problem);
+  if (!problem.empty()) {
+    std::fprintf(stderr, "amr sim: %s: %s\n", r.spec->id.c_str(), problem.c_str());
+  }
+}
 
 core::Result<config::RobotConfig> robot_config(const ScenarioRobot& spec,
                                                const FleetSimOptions& options) {
@@ -105,6 +125,14 @@ core::Result<Metrics> run_fleet_sim(const Scenario& scenario, const World& world
       return core::make_error(port.error().code, r.spec->id + ": " + port.error().message);
     }
     r.port = std::move(*port);
+    auto daemon = transport.make_daemon_port(r.spec->id);
+    if (!daemon) {
+      return core::make_error(daemon.error().code, r.spec->id + ": " + daemon.error().message);
+    }
+    r.daemon = std::move(*daemon);
+    if (r.daemon) {
+      r.feed = std::make_unique<robot::OperatorFeed>(*r.daemon);
+    }
     r.inbox = std::make_unique<robot::RobotInbox>();
     if (auto s = r.port->start(r.inbox->handlers()); !s) {
       return core::make_error(s.error().code, r.spec->id + ": " + s.error().message);
@@ -214,6 +242,9 @@ core::Result<Metrics> run_fleet_sim(const Scenario& scenario, const World& world
       [&](core::Nanoseconds now) {
         for (Robot& r : robots) {
           r.node->plan_cycle(now);
+          if (r.feed) {
+            publish_operator_view(r, now);
+          }
         }
       },
       milliseconds(4));

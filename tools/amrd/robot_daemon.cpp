@@ -13,6 +13,7 @@
 #include "amr/firmware_if/emulator/virtual_wheel_rig.hpp"
 #include "amr/hal/socket_can_bus.hpp"
 #include "amr/planning/dwa_params_watcher.hpp"
+#include "amr/robot/operator_feed.hpp"
 #include "amr/robot/operator_link.hpp"
 #include "amr/robot/robot_threads.hpp"
 #include "costmap_probe.hpp"
@@ -35,21 +36,12 @@ int fail(const std::string& what) {
   return 1;
 }
 
-/// What is worth a new status sample at once (the rest goes out at 2 Hz).
-bool status_changed(const comm::RobotStatusSample& a, const comm::RobotStatusSample& b) {
-  return a.state != b.state || a.step != b.step || a.steps != b.steps ||
-         a.malformed.empty() != b.malformed.empty() || a.mission_done != b.mission_done ||
-         a.waiting_for != b.waiting_for || a.safety != b.safety || a.faults != b.faults ||
-         a.goal_seq != b.goal_seq || a.goal_result != b.goal_result ||
-         a.last_problem != b.last_problem;
-}
-
 /// The planning thread's operator work: goals in before plan_cycle(), status out after it.
 class OperatorDesk {
  public:
   OperatorDesk(robot::RobotNode& node, robot::RobotInbox& inbox, robot::GoalIntake& goals,
                comm::DaemonPort& port, std::int64_t wall_offset_ns)
-      : node_(node), inbox_(inbox), goals_(goals), port_(port), wall_offset_ns_(wall_offset_ns) {}
+      : node_(node), inbox_(inbox), goals_(goals), feed_(port), wall_offset_ns_(wall_offset_ns) {}
 
   void before_plan(core::Nanoseconds /*now*/) {
     if (!goals_.pending()) {
@@ -73,17 +65,13 @@ class OperatorDesk {
     comm::RobotStatusSample sample = robot::make_status(node_.id(), s, node_.control_outputs(),
                                                         last_goal_, now.count() + wall_offset_ns_);
     sample.malformed = comm::malformed_summary(comm::wire_health());
-    const bool changed = !published_ || status_changed(*published_, sample);
-    if (changed && published_) {
-      log_transitions(*published_, sample);
+    std::string problem;
+    if (auto before = feed_.send_status(std::move(sample), now, problem)) {
+      log_transitions(*before, *feed_.published());
     }
-    if (changed || now - last_publish_ >= 500ms) {
-      if (auto ok = port_.publish_status(sample); !ok && !status_failed_) {
-        daemon_log("status not published: %s", ok.error().message.c_str());
-        status_failed_ = true;
-      }
-      last_publish_ = now;
-      published_ = std::move(sample);
+    feed_.send_plan(node_.id(), node_.plan(), now, now.count() + wall_offset_ns_, problem);
+    if (!problem.empty()) {
+      daemon_log("%s", problem.c_str());
     }
   }
 
@@ -115,12 +103,9 @@ class OperatorDesk {
   robot::RobotNode& node_;
   robot::RobotInbox& inbox_;
   robot::GoalIntake& goals_;
-  comm::DaemonPort& port_;
+  robot::OperatorFeed feed_;
   std::int64_t wall_offset_ns_;
   std::optional<robot::GoalDecision> last_goal_;
-  std::optional<comm::RobotStatusSample> published_;
-  core::Nanoseconds last_publish_{0};
-  bool status_failed_ = false;
 };
 
 }  // namespace

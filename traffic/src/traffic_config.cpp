@@ -45,6 +45,25 @@ TrafficConfig load_traffic_config(const std::filesystem::path& path) {
     arb.field("max_waited_s", c.arbiter.max_waited_s, config::at_least(0.0));
     arb.finish();
   }
+  std::string token_file;
+  {
+    config::MapReader d = r.section("dashboard");
+    d.field("address", c.dashboard.address)
+        .field("rate_hz", c.dashboard.rate_hz, config::strictly_between(0.0, 100.0))
+        .field("operator_actions", c.dashboard.operator_actions)
+        .field("token", c.dashboard.token)
+        .field("token_file", token_file);
+    if (c.dashboard.address.rfind(':') == std::string::npos) {
+      d.report("address", "expected HOST:PORT, got \"" + c.dashboard.address + "\"");
+    }
+    if (c.dashboard.operator_actions && token_file.empty() && c.dashboard.token.size() < 16) {
+      d.report("token",
+               "expected a token of at least 16 characters (or token_file) when "
+               "operator_actions is on, got " +
+                   std::to_string(c.dashboard.token.size()));
+    }
+    d.finish();
+  }
   for (std::size_t i = 0; i < c.robots.size(); ++i) {
     const std::string& id = c.robots[i];
     bool ok = !id.empty() && !(id[0] >= '0' && id[0] <= '9');
@@ -71,6 +90,7 @@ TrafficConfig load_traffic_config(const std::filesystem::path& path) {
   c.lane_mask = resolve(lane);
   c.regions = resolve(regions);
   c.journal = resolve(journal);
+  c.dashboard.token_file = resolve(token_file);
   c.control_socket = socket.empty() ? default_control_socket() : resolve(socket);
   return c;
 }

@@ -20,4 +20,8 @@ core::Result<std::unique_ptr<ServerPort>> make_dds_server_port(
 core::Result<std::unique_ptr<RobotPort>> make_dds_robot_port(const config::CommConfig& config,
                                                              const std::string& robot_id);
 
+/// A read-only observer of the server's topics over Fast DDS (participant named `name`).
+core::Result<std::unique_ptr<SitePort>> make_dds_site_port(const config::CommConfig& config,
+                                                           const std::string& name);
+
 }  // namespace amr::comm

@@ -111,6 +111,16 @@ struct RobotHandlers {
   std::function<void(const Rejection&)> on_rejected;
 };
 
+/// What an observer of the site reads (the dashboard): the server's topics, nothing written,
+/// so it is invisible to the server and to the robots.
+class SitePort {
+ public:
+  virtual ~SitePort() = default;
+  /// Uses on_map, on_prohibition_mask, on_lane_mask, on_regions, on_multi_robot,
+  /// on_region_state, on_server_presence and on_rejected (on_ticket_reply is never called).
+  virtual core::Status start(RobotHandlers handlers) = 0;
+};
+
 /// What a robot sends and receives.
 class RobotPort {
  public:

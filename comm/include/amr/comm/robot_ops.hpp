@@ -51,6 +51,17 @@ struct RobotStatusSample {
   std::string malformed;
 };
 
+/// A robot's global plan (`/<robot>/plan`, nav_msgs/Path on the wire, as rviz2 shows it).
+struct PlanSample {
+  std::string robot_id;
+  std::int64_t stamp_ns = 0;       ///< [ns] CLOCK_REALTIME when the plan was made
+  std::string frame_id = "map";    ///< the poses' frame
+  std::vector<core::Pose2> poses;  ///< [m, m, rad] start ... goal; empty: no plan
+};
+
+/// [poses] the most a plan may have on the wire (a 500 m route at 5 cm); more is rejected.
+inline constexpr std::size_t kMaxPlanPoses = 10'000;
+
 /// One lidar sweep (`/<robot>/scan`), sensor_msgs/LaserScan layout.
 struct ScanSample {
   std::int64_t stamp_ns = 0;  ///< [ns] when the sweep was taken
@@ -81,6 +92,8 @@ class DaemonPort {
   /// `with_scans`: also subscribe to `/<robot>/scan`.
   virtual core::Status start(DaemonHandlers handlers, bool with_scans) = 0;
   virtual core::Status publish_status(const RobotStatusSample& status) = 0;
+  /// `/<robot>/plan`: the robot's newest global plan (on change; transient local).
+  virtual core::Status publish_plan(const PlanSample& plan) = 0;
 };
 
 /// An operator's side (`amr ctl goto`, `amr ctl robots`, tests): goals out, status in.
@@ -94,6 +107,9 @@ class OperatorPort {
   /// simulator scores localization with it); samples that fail the wire checks are dropped.
   virtual core::Status watch_pose(const std::string& robot_id,
                                   std::function<void(const RobotPoseSample&)> on_pose) = 0;
+  /// Starts listening to `/<robot_id>/plan`; plans that fail check_plan() are dropped.
+  virtual core::Status watch_plan(const std::string& robot_id,
+                                  std::function<void(const PlanSample&)> on_plan) = 0;
   /// Readers of `/<robot_id>/goal` matched so far (0 while the robot is not discovered).
   virtual int goal_readers(const std::string& robot_id) = 0;
   virtual core::Status send_goal(const GoalSample& goal) = 0;
@@ -110,5 +126,6 @@ core::Result<std::unique_ptr<OperatorPort>> make_dds_operator_port(
 core::Status check_goal(const GoalSample& goal);
 core::Status check_status(const RobotStatusSample& status);
 core::Status check_scan(const ScanSample& scan);
+core::Status check_plan(const PlanSample& plan);
 
 }  // namespace amr::comm

@@ -24,10 +24,13 @@ enum class Topic {
   /// One per robot: /<robot>/ticket_reply, that robot's replies only (server -> robot;
   /// the server's ticket_reply_per_robot).
   own_ticket_reply,
+  /// One per robot: /<robot>/plan, its global plan as nav_msgs/Path (amrd -> operators,
+  /// the dashboard, rviz2).
+  plan,
 };
 
 /// ROS 2 name of a topic ("/map", "/amr_a/pose"); `robot_id` is used for the per-robot topics
-/// (pose, goal, status, scan, fleet, own_ticket_reply) only.
+/// (pose, goal, status, scan, fleet, own_ticket_reply, plan) only.
 std::string ros_name(Topic topic, std::string_view robot_id = {});
 /// DDS topic name under the ROS 2 mapping: "rt" + ROS name ("rt/map", "rt/amr_a/pose").
 std::string dds_name(Topic topic, std::string_view robot_id = {});

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "amr/comm/ports.hpp"
+#include "amr/comm/robot_ops.hpp"
 #include "amr/core/clock.hpp"
 #include "amr/core/result.hpp"
 #include "amr/sim/metrics.hpp"
@@ -28,6 +29,12 @@ class SimTransport {
   virtual void exchange() = 0;
   /// True when messages travel on their own (DDS): the run is paced against the wall clock.
   virtual bool realtime() const noexcept = 0;
+  /// The robot's operator side (status and plan out, as amrd sends them), or null: none
+  /// (lockstep keeps its step order and metrics untouched).
+  virtual core::Result<std::unique_ptr<comm::DaemonPort>> make_daemon_port(
+      const std::string& /*robot_id*/) {
+    return std::unique_ptr<comm::DaemonPort>{};
+  }
 };
 
 struct FleetSimOptions {

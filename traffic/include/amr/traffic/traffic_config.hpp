@@ -13,6 +13,21 @@ namespace amr::traffic {
 /// send their poses (10 Hz and more) within about a second on one site network.
 inline constexpr double kDefaultRestartGraceS = 3.0;
 
+/// `dashboard:` of traffic.yaml: the site's browser dashboard (`amr dashboard`,
+/// docs/dashboard.md), a reader of the server's topics on the same domain.
+struct DashboardConfig {
+  /// HOST:PORT to serve on; keep it 127.0.0.1 unless the site network is trusted (the page
+  /// shows the whole fleet; actions need the token).
+  std::string address = "127.0.0.1:8080";
+  double rate_hz = 10.0;  ///< [Hz] live updates pushed to each browser, at most
+  /// Release a region held by a lost robot, send a goal by clicking. Off by default.
+  bool operator_actions = false;
+  /// The secret a browser must send (Authorization: Bearer) for an action; at least 16
+  /// characters when operator_actions is on. Prefer token_file.
+  std::string token;
+  std::filesystem::path token_file;  ///< a file holding the token (first line), else `token`
+};
+
 /// `config/traffic.yaml`: what the traffic server publishes and how. Paths in the file are
 /// relative to the file; the loader makes them absolute. An empty path = not published.
 struct TrafficConfig {
@@ -62,6 +77,7 @@ struct TrafficConfig {
   /// needs root or CAP_SYS_NICE, else a warning and 0. Not real-time scheduling: a server
   /// that spins cannot starve the machine.
   int nice = 0;
+  DashboardConfig dashboard;
 };
 
 /// Loads and validates a traffic server config; throws config::ConfigError listing every
