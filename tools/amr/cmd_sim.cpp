@@ -10,6 +10,7 @@
 #include "amr/comm/inprocess_bus.hpp"
 #include "amr/config/config_error.hpp"
 #include "amr/costmap/map_io.hpp"
+#include "amr/dashboard/live_dashboard.hpp"
 #include "amr/sim/fleet_sim.hpp"
 #include "amr/sim/world_only.hpp"
 #include "args.hpp"
@@ -19,10 +20,12 @@
 namespace amr {
 namespace {
 
+constexpr const char* kDefaultSimDashboard = "127.0.0.1:8080";
+
 constexpr const char* kUsage =
     "usage: amr sim --scenario FILE --out DIR [--comm inproc|dds] [--speed X]\n"
     "               [--params dwa.yaml] [--domain N] [--no-video] [--no-pictures] [--quiet]\n"
-    "               [--trace FILE] [--snapshots T1,T2,..]\n"
+    "               [--trace FILE] [--snapshots T1,T2,..] [--dashboard HOST:PORT|off]\n"
     "       amr sim --world-only --scenario FILE --out DIR [--can ROBOT=IF,...] [--domain N]\n"
     "               [--robot-overlay FILE] [--ready-timeout S] [--hold] [--no-video]\n"
     "               [--transport local|network --interfaces IP,... [--server-interfaces IP,...]]\n"
@@ -31,7 +34,9 @@ constexpr const char* kUsage =
     "  driver against emulated wheel modules, AMCL on simulated lidar, layered costmaps, A*,\n"
     "  DWA, region tickets). Writes DIR/metrics.json, final.png, costmap_<robot>_<t>.png and\n"
     "  run.avi. --comm inproc (default): lockstep and deterministic. --comm dds: real Fast DDS\n"
-    "  participants (local profile, domain --domain, default 77), paced at --speed x real time.\n"
+    "  participants (local profile, domain --domain, default 77), paced at --speed x real time,\n"
+    "  with the site's live dashboard on --dashboard (default 127.0.0.1:8080; port 0 = any free;\n"
+    "  off = none; its address is printed; docs/dashboard.md).\n"
     "  --params: a dwa.yaml that replaces every robot's dwa: section (tuning).\n"
     "  --no-pictures: metrics.json only (no final.png, no costmap pictures).\n"
     "  --snapshots T1,T2,..: sim times of the costmap pictures (default 5,15,30).\n"
@@ -157,15 +162,47 @@ class DdsTransport final : public sim::SimTransport {
   core::Result<std::unique_ptr<comm::RobotPort>> make_robot_port(const std::string& id) override {
     return comm::make_dds_robot_port(comm_, id);
   }
+  core::Result<std::unique_ptr<comm::DaemonPort>> make_daemon_port(const std::string& id) override {
+    return comm::make_dds_daemon_port(comm_, id);
+  }
   void exchange() override {
     (void)server_->process_events();
     server_->tick();
   }
   bool realtime() const noexcept override { return true; }
 
+  /// The site's dashboard on `address` for the run (view only: the scenario drives the
+  /// robots). A dashboard that cannot start is said and the run goes on without it.
+  void start_dashboard(const std::string& address) {
+    auto where = dashboard::parse_address(address, "--dashboard");
+    auto site = comm::make_dds_site_port(comm_, "amr_sim_dashboard");
+    auto ops = comm::make_dds_operator_port(comm_, "amr_sim_dashboard_operator");
+    if (!where || !site || !ops) {
+      std::cerr << "amr sim: no dashboard: "
+                << (!where  ? where.error()
+                    : !site ? site.error()
+                            : ops.error())
+                       .message
+                << "\n";
+      return;
+    }
+    dashboard::HttpOptions http;
+    http.host = where->first;
+    http.port = where->second;
+    http.web_root = dashboard::default_web_root();
+    auto live = std::make_unique<dashboard::LiveDashboard>(std::move(*site), std::move(*ops), http);
+    if (auto ok = live->start(); !ok) {
+      std::cerr << "amr sim: no dashboard: " << ok.error().message << "\n";
+      return;
+    }
+    std::cerr << "amr sim: dashboard at " << live->url() << std::endl;
+    dashboard_ = std::move(live);
+  }
+
  private:
   DdsTransport() = default;
   config::CommConfig comm_;
+  std::unique_ptr<dashboard::LiveDashboard> dashboard_;
   std::unique_ptr<comm::ServerPort> server_port_;
   std::unique_ptr<tools::TrafficServerNode> server_;
 };
@@ -231,7 +268,7 @@ int run_sim(std::span<const std::string> argv) {
   const tools::Args args(argv,
                          {"scenario", "out", "comm", "speed", "params", "domain", "can",
                           "ready-timeout", "robot-overlay", "transport", "interfaces",
-                          "server-interfaces", "truth-trace", "trace", "snapshots"},
+                          "server-interfaces", "truth-trace", "trace", "snapshots", "dashboard"},
                          {"no-video", "no-pictures", "quiet", "world-only", "hold"});
   const bool world_only = args.flag("world-only");
   if (world_only) {
@@ -261,6 +298,9 @@ int run_sim(std::span<const std::string> argv) {
   const std::string mode = args.get_or("comm", "inproc");
   if (mode != "inproc" && mode != "dds") {
     throw tools::UsageError("--comm: expected inproc or dds, got \"" + mode + "\"");
+  }
+  if (args.get("dashboard") && mode != "dds") {
+    throw tools::UsageError("--dashboard: only with --comm dds (lockstep runs faster than a page)");
   }
   const double speed = args.number_or("speed", 1.0);
   if (!(speed > 0.0)) {
@@ -300,6 +340,9 @@ int run_sim(std::span<const std::string> argv) {
     if (!t) {
       std::cerr << "amr sim: traffic server: " << t.error().message << "\n";
       return 1;
+    }
+    if (const std::string d = args.get_or("dashboard", kDefaultSimDashboard); d != "off") {
+      (*t)->start_dashboard(d);
     }
     transport = std::move(*t);
   }
