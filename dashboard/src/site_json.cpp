@@ -1,6 +1,8 @@
 // The two JSON documents of the dashboard's API (docs/dashboard.md "API").
+#include <algorithm>
 #include <cmath>
 #include <nlohmann/json.hpp>
+#include <optional>
 
 #include "amr/core/lane_rule.hpp"
 #include "amr/dashboard/site_view.hpp"
@@ -66,15 +68,31 @@ json lanes(const comm::Grid16Sample& s) {
          static_cast<double>(kMaxArrows)) {
     ++step;
   }
+  // One arrow per step x step block that has lane cells, on the lane cell nearest the
+  // block's centre: a one-cell lane between two sample rows still gets its arrows.
   json arrows = json::array();
-  for (int y = step / 2; y < g.height; y += step) {
-    for (int x = step / 2; x < g.width; x += step) {
-      const std::uint16_t v = s.grid.at({x, y});
-      if (v > core::kMaxLanePixel) {
-        continue;
+  for (int by = 0; by < g.height; by += step) {
+    for (int bx = 0; bx < g.width; bx += step) {
+      std::optional<core::Cell> best;
+      int best_d2 = 0;
+      for (int y = by; y < std::min(by + step, g.height); ++y) {
+        for (int x = bx; x < std::min(bx + step, g.width); ++x) {
+          if (s.grid.at({x, y}) > core::kMaxLanePixel) {
+            continue;
+          }
+          const int dx = 2 * (x - bx) - (step - 1);
+          const int dy = 2 * (y - by) - (step - 1);
+          if (!best || dx * dx + dy * dy < best_d2) {
+            best = core::Cell{x, y};
+            best_d2 = dx * dx + dy * dy;
+          }
+        }
       }
-      arrows.push_back({g.origin.x + (x + 0.5) * g.resolution_m,
-                        g.origin.y + (y + 0.5) * g.resolution_m, core::lane_pixel_to_rad(v)});
+      if (best) {
+        arrows.push_back({g.origin.x + (best->x + 0.5) * g.resolution_m,
+                          g.origin.y + (best->y + 0.5) * g.resolution_m,
+                          core::lane_pixel_to_rad(s.grid.at(*best))});
+      }
     }
   }
   j["arrows"] = std::move(arrows);
