@@ -15,6 +15,7 @@
 #include "amr/comm/robot_ops.hpp"
 #include "amr/comm/typed_pubsub.hpp"
 #include "amr/msg/amr_msgsPubSubTypes.h"
+#include "amr/msg/ros2_msgsPubSubTypes.h"
 #include "port_harness.hpp"
 
 namespace amr::comm {
@@ -120,6 +121,72 @@ TEST(OperatorPort, ScansReachTheDaemonIntactAndBadOnesAreRefusedAtTheSender) {
   ASSERT_FALSE(refused.ok());
   EXPECT_NE(refused.error().message.find("range_max"), std::string::npos)
       << refused.error().message;
+}
+
+}  // namespace
+}  // namespace amr::comm
+
+namespace amr::comm {
+namespace {
+
+// /<robot>/plan is nav_msgs/Path on the wire (rviz2 reads it): the ROS 2 type name, header
+// stamp as sec + nanosec, frame "map", yaw as a z-axis quaternion. An operator port reads it
+// back as a PlanSample, and one that joins late still gets the newest (transient local).
+TEST(OperatorPort, APlanIsANavMsgsPathThatALateReaderStillGets) {
+  config::CommConfig c;
+  c.domain_id = testing::unique_domain_id();
+  auto daemon = std::move(make_dds_daemon_port(c, "amr_a").value());
+  PlanSample plan;
+  plan.robot_id = "amr_a";
+  plan.stamp_ns = 1'766'000'000'123'456'789;
+  plan.poses = {{1.0, 2.0, 0.0}, {1.5, 2.0, M_PI / 2}, {1.5, 3.0, -3.0}};
+  ASSERT_TRUE(daemon->publish_plan(plan));
+  PlanSample bad = plan;
+  bad.poses[1].x = std::nan("");
+  EXPECT_FALSE(daemon->publish_plan(bad));
+  bad = plan;
+  bad.robot_id = "amr_b";
+  EXPECT_FALSE(daemon->publish_plan(bad)) << "a plan of another robot on amr_a's topic";
+
+  EXPECT_EQ(nav_msgs::msg::dds_::Path_PubSubType().getName(),
+            std::string("nav_msgs::msg::dds_::Path_"));
+  auto raw = Participant::create(c, "raw").value();
+  std::mutex m;
+  std::vector<nav_msgs::msg::dds_::Path_> wire;
+  auto reader =
+      std::move(Reader<nav_msgs::msg::dds_::Path_, nav_msgs::msg::dds_::Path_PubSubType>::create(
+                    raw, Topic::plan, "amr_a",
+                    [&](nav_msgs::msg::dds_::Path_&& p, const SampleMeta&) {
+                      std::lock_guard l(m);
+                      wire.push_back(std::move(p));
+                    })
+                    .value());
+  auto op = std::move(make_dds_operator_port(c, "op").value());
+  std::vector<PlanSample> read;
+  ASSERT_TRUE(op->watch_plan("amr_a", [&](const PlanSample& p) {
+                  std::lock_guard l(m);
+                  read.push_back(p);
+                }).ok());
+  ASSERT_TRUE(eventually([&] {
+    std::lock_guard l(m);
+    return !wire.empty() && !read.empty();
+  }));
+  std::lock_guard l(m);
+  const auto& w = wire.front();
+  EXPECT_EQ(w.header().stamp().sec(), 1'766'000'000);
+  EXPECT_EQ(w.header().stamp().nanosec(), 123'456'789U);
+  EXPECT_EQ(w.header().frame_id(), "map");
+  ASSERT_EQ(w.poses().size(), 3U);
+  EXPECT_EQ(w.poses()[1].header().frame_id(), "map");
+  EXPECT_DOUBLE_EQ(w.poses()[1].pose().position().x(), 1.5);
+  EXPECT_NEAR(w.poses()[1].pose().orientation().z(), std::sqrt(0.5), 1e-12);
+  EXPECT_NEAR(w.poses()[1].pose().orientation().w(), std::sqrt(0.5), 1e-12);
+  const PlanSample& back = read.front();
+  EXPECT_EQ(back.robot_id, "amr_a");
+  EXPECT_EQ(back.stamp_ns, plan.stamp_ns);
+  ASSERT_EQ(back.poses.size(), 3U);
+  EXPECT_NEAR(back.poses[1].yaw, M_PI / 2, 1e-12);
+  EXPECT_NEAR(back.poses[2].yaw, -3.0, 1e-12);
 }
 
 }  // namespace

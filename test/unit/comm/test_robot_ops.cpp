@@ -21,6 +21,27 @@ TEST(RobotOpsTopics, PerRobotNamesAndQos) {
   EXPECT_FALSE(topic_qos(Topic::goal).transient_local) << "an old goal must not replay";
   EXPECT_TRUE(topic_qos(Topic::status).transient_local) << "a late operator sees the newest";
   EXPECT_FALSE(topic_qos(Topic::scan).reliable);
+  EXPECT_EQ(dds_name(Topic::plan, "amr_b"), "rt/amr_b/plan");
+  EXPECT_TRUE(per_robot(Topic::plan));
+  EXPECT_TRUE(topic_qos(Topic::plan).reliable);
+  EXPECT_TRUE(topic_qos(Topic::plan).transient_local) << "a late dashboard / rviz2 sees it";
+}
+
+TEST(RobotOpsChecks, PlansNameTheBadField) {
+  PlanSample p;
+  p.robot_id = "amr_a";
+  p.poses = {{0.0, 0.0, 0.0}};
+  EXPECT_TRUE(check_plan(p));
+  p.poses[0].yaw = std::numeric_limits<double>::infinity();
+  ASSERT_FALSE(check_plan(p));
+  EXPECT_EQ(check_plan(p).error().message,
+            "plan.poses: expected finite x, y, yaw in every pose, from amr_a");
+  p.poses.assign(kMaxPlanPoses + 1, core::Pose2{});
+  ASSERT_FALSE(check_plan(p));
+  EXPECT_EQ(check_plan(p).error().message, "plan.poses: 10001 poses, at most 10000");
+  p.poses.clear();
+  p.robot_id = "9lives";
+  EXPECT_FALSE(check_plan(p));
 }
 
 GoalSample goal() {
