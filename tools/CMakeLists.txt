@@ -31,3 +31,12 @@ foreach(dir IN LISTS tool_dirs)
     add_subdirectory(${dir})
   endif()
 endforeach()
+
+# `cmake --install build --prefix P`: the executables in P/bin, the dashboard's page in
+# P/share/amr/dashboard (dashboard/CMakeLists.txt), where the binaries look for it.
+install(TARGETS amr RUNTIME DESTINATION bin)
+foreach(exe amrd amr-traffic-server)
+  if(TARGET ${exe})
+    install(TARGETS ${exe} RUNTIME DESTINATION bin)
+  endif()
+endforeach()

@@ -12,6 +12,7 @@
 #include "amr/comm/participant.hpp"
 #include "amr/comm/typed_pubsub.hpp"
 #include "amr/msg/amr_msgsPubSubTypes.h"
+#include "amr/test_support/gate_room.hpp"
 #include "amr/test_support/netns.hpp"
 #include "amr/test_support/run_command.hpp"
 #include "amr/test_support/temp_dir.hpp"
@@ -35,21 +36,7 @@ class AmrdFixture : public ::testing::Test {
  protected:
   void SetUp() override {
     domain_ = unique_domain_id();
-    const int w = 200;
-    const int h = 60;
-    std::string pgm = "P5\n" + std::to_string(w) + " " + std::to_string(h) + "\n255\n";
-    for (int y = 0; y < h; ++y) {
-      for (int x = 0; x < w; ++x) {
-        const bool wall = x == 0 || y == 0 || x == w - 1 || y == h - 1;
-        pgm.push_back(static_cast<char>(wall ? 0 : 254));
-      }
-    }
-    dir_.write("room.pgm", pgm);
-    dir_.write("room.yaml",
-               "image: room.pgm\nresolution: 0.05\norigin: [0.0, 0.0, 0.0]\nnegate: 0\n"
-               "occupied_thresh: 0.65\nfree_thresh: 0.196\nmode: trinary\n");
-    dir_.write("regions.yaml",
-               "- {id: gate, polygon: [[4, 0.3], [6, 0.3], [6, 2.7], [4, 2.7]], margin: 0.4}\n");
+    test_support::write_gate_room(dir_);
     socket_ = (dir_.path() / "ctl.sock").string();
     dir_.write("traffic.yaml", "comm: {domain_id: " + std::to_string(domain_) +
                                    "}\nmap: room.yaml\nregions: regions.yaml\n"

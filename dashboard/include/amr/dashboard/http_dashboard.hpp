@@ -20,7 +20,7 @@ struct HttpOptions {
   std::string host = "127.0.0.1";
   int port = 8080;                 ///< 0: any free port (port() tells which)
   double rate_hz = 10.0;           ///< [Hz] live messages per browser, at most
-  std::filesystem::path web_root;  ///< index.html, app.js, style.css
+  std::filesystem::path web_root;  ///< index.html and the page's scripts and style
   /// Empty: actions are refused ("off"). Otherwise the Bearer token every action must carry.
   std::string token;
   bool operator_actions = false;
