@@ -1,6 +1,7 @@
 #include "amr/dashboard/http_dashboard.hpp"
 
 #include <httplib.h>
+#include <sys/socket.h>
 #include <unistd.h>
 
 #include <cmath>
@@ -70,6 +71,12 @@ core::Status HttpDashboard::start() {
   // Each open page holds one thread for its live stream; the API keeps the rest.
   server_->new_task_queue = [] { return new httplib::ThreadPool(16); };
   server_->set_write_timeout(std::chrono::seconds(2));
+  // cpp-httplib's default adds SO_REUSEPORT, which lets a second dashboard bind the same
+  // port silently and take half the browsers: address reuse after a restart only.
+  server_->set_socket_options([](socket_t sock) {
+    const int yes = 1;
+    (void)::setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof(yes));
+  });
   if (!server_->set_mount_point("/", options_.web_root.string())) {
     return core::make_error(core::ErrorCode::io_error,
                             "dashboard: cannot serve " + options_.web_root.string());

@@ -94,6 +94,25 @@ TEST_F(HttpDashboardTest, ServesThePageSiteAndState) {
   EXPECT_EQ(http_->url(), "http://127.0.0.1:" + std::to_string(http_->port()) + "/");
 }
 
+TEST_F(HttpDashboardTest, ASecondDashboardOnTheSamePortIsRefusedNamingTheAddress) {
+  start(false);
+  HttpOptions o;
+  o.port = http_->port();
+  o.web_root = web_.path();
+  HttpDashboard second(view_, nullptr, o);
+  auto ok = second.start();
+  ASSERT_FALSE(ok) << "two listeners on one port would split the browsers between them";
+  EXPECT_NE(ok.error().message.find("127.0.0.1:" + std::to_string(http_->port())),
+            std::string::npos)
+      << ok.error().message;
+  o.web_root = web_.path() / "nowhere";
+  o.port = 0;
+  HttpDashboard no_page(view_, nullptr, o);
+  auto missing = no_page.start();
+  ASSERT_FALSE(missing);
+  EXPECT_NE(missing.error().message.find("no index.html in"), std::string::npos);
+}
+
 TEST_F(HttpDashboardTest, TheLiveStreamSendsStateAtMostAtItsRate) {
   start(false, /*rate_hz=*/10.0);
   std::atomic<bool> stop{false};
