@@ -7,9 +7,12 @@
 
 #include <cmath>
 #include <fstream>
+#include <mutex>
+#include <optional>
 #include <thread>
 
 #include "amr/comm/participant.hpp"
+#include "amr/comm/robot_ops.hpp"
 #include "amr/comm/typed_pubsub.hpp"
 #include "amr/msg/amr_msgsPubSubTypes.h"
 #include "amr/test_support/gate_room.hpp"
@@ -124,6 +127,18 @@ class AmrdFixture : public ::testing::Test {
 TEST_F(AmrdFixture, GoalFromCtlIsDrivenToThroughTheRegionAndStatusShowsIt) {
   auto server = start_server();
   auto amrd = start_amrd();
+  // Its plan on /amr_a/plan (nav_msgs/Path, for the dashboard and rviz2), as an operator reads it.
+  config::CommConfig c;
+  c.domain_id = domain_;
+  auto op = std::move(comm::make_dds_operator_port(c, "plan_watcher").value());
+  std::mutex plan_mutex;
+  std::optional<comm::PlanSample> plan;
+  ASSERT_TRUE(op->watch_plan("amr_a", [&](const comm::PlanSample& p) {
+    const std::lock_guard l(plan_mutex);
+    if (!p.poses.empty()) {
+      plan = p;
+    }
+  }));
   int st = -1;
   const std::string reply = ctl("goto amr_a 8.5 1.5 0", st);
   ASSERT_EQ(WEXITSTATUS(st), 0) << reply << joined(*amrd);
@@ -131,6 +146,20 @@ TEST_F(AmrdFixture, GoalFromCtlIsDrivenToThroughTheRegionAndStatusShowsIt) {
   EXPECT_NE(reply.find("accepted by amr_a: (8.500, 1.500, 0.000)"), std::string::npos) << reply;
   EXPECT_TRUE(amrd->wait_line("amrd: goal ", 5s, true)) << joined(*amrd);
   EXPECT_TRUE(robots_eventually("state=driving", 10s)) << joined(*amrd);
+  const auto plan_by = std::chrono::steady_clock::now() + 10s;
+  for (bool got = false; !got && std::chrono::steady_clock::now() < plan_by;) {
+    std::this_thread::sleep_for(50ms);
+    const std::lock_guard l(plan_mutex);
+    got = plan.has_value();
+  }
+  {
+    const std::lock_guard l(plan_mutex);
+    ASSERT_TRUE(plan) << "no plan on /amr_a/plan";
+    EXPECT_EQ(plan->frame_id, "map");
+    EXPECT_NEAR(plan->poses.back().x, 8.5, 0.1);
+    EXPECT_NEAR(plan->poses.back().y, 1.5, 0.1);
+    EXPECT_GT(plan->stamp_ns, 1'700'000'000'000'000'000) << "wall-clock stamps, as amrd's status";
+  }
   // On its way the robot holds the gate (tickets over DDS), and its pose reaches the server.
   EXPECT_TRUE(server_status_eventually("gate  holder=amr_a", 30s)) << server_status();
   ASSERT_TRUE(amrd->wait_line("amrd: goal reached at", 90s, true)) << joined(*amrd);
