@@ -2,7 +2,8 @@
 // the wire, through each topic's deserializer (GuardedType, the one place every reader of the
 // project decodes with) and on into what the reader does with the message: the converters,
 // the traffic server node (tickets, poses), the robot's region client (replies, region state,
-// regions), amrd's goal / scan checks and the operator's status check.
+// regions), amrd's goal / scan checks, the operator's status check and the plan (a ROS 2
+// nav_msgs/Path) as the operator port converts and checks it.
 //
 // Input: byte 0 picks the topic, byte 1 how the payload is made from the rest:
 //   0: the rest as it is (random bytes);
@@ -30,7 +31,9 @@
 #include "amr/comm/guarded_type.hpp"
 #include "amr/comm/robot_ops.hpp"
 #include "amr/msg/amr_msgsPubSubTypes.h"
+#include "amr/msg/ros2_msgsPubSubTypes.h"
 #include "amr/traffic/region_client.hpp"
+#include "plan_wire.hpp"
 #include "server_node.hpp"
 
 namespace {
@@ -228,6 +231,14 @@ msg::RobotStatus valid_status() {
   m.safety("ready");
   m.stop_reason("none");
   return m;
+}
+
+nav_msgs::msg::dds_::Path_ valid_plan() {
+  comm::PlanSample p;
+  p.robot_id = "amr_a";
+  p.stamp_ns = 1'766'000'000'000'000'000;
+  p.poses = {{1.0, 2.0, 0.0}, {1.5, 2.0, 0.5}, {2.0, 2.5, 1.0}};
+  return comm::to_ros_path(p);
 }
 
 template <class PubSubT>
@@ -462,6 +473,13 @@ void handle(int topic, const Payload& p) {
         (void)comm::check_scan(s);
       }
       break;
+    case 10:
+      if (auto m = decode<nav_msgs::msg::dds_::Path_PubSubType>(p, "plan")) {
+        if (m->poses().size() <= comm::kMaxPlanPoses) {
+          (void)comm::check_plan(comm::from_ros_path(*m, "amr_a"));
+        }
+      }
+      break;
     default:
       if (auto m = decode<msg::RobotStatusPubSubType>(p, "status")) {
         (void)m->state().size();
@@ -492,12 +510,14 @@ std::vector<std::uint8_t> valid_sample(int topic) {
       return serialize<msg::GoalPubSubType>(valid_goal());
     case 9:
       return serialize<msg::LaserScanPubSubType>(valid_scan());
+    case 10:
+      return serialize<nav_msgs::msg::dds_::Path_PubSubType>(valid_plan());
     default:
       return serialize<msg::RobotStatusPubSubType>(valid_status());
   }
 }
 
-constexpr int kTopics = 11;
+constexpr int kTopics = 12;
 
 }  // namespace
 

@@ -15,15 +15,19 @@ command -v fastddsgen >/dev/null ||
   { echo "fuzz: FAILED: fastddsgen not found (scripts/setup installs it)" >&2; exit 1; }
 mkdir -p "$out/corpus" "$out/gen/amr/msg" "$out/obj"
 # The wire types, generated as the comm module's build does (never committed).
-if [[ ! -f "$out/gen/amr/msg/amr_msgs.cxx" || "$src/comm/idl/amr_msgs.idl" -nt "$out/gen/amr/msg/amr_msgs.cxx" ]]; then
-  fastddsgen -replace -d "$out/gen/amr/msg" "$src/comm/idl/amr_msgs.idl" >/dev/null
-fi
+for idl in amr_msgs ros2_msgs; do
+  if [[ ! -f "$out/gen/amr/msg/$idl.cxx" || "$src/comm/idl/$idl.idl" -nt "$out/gen/amr/msg/$idl.cxx" ]]; then
+    fastddsgen -replace -d "$out/gen/amr/msg" "$src/comm/idl/$idl.idl" >/dev/null
+  fi
+done
 bin="$out/fuzz_raw_payloads"
 mapfile -t sources < <(ls "$src"/core/src/*.cpp "$src"/config/src/*.cpp "$src"/traffic/src/*.cpp \
                           "$src"/comm/src/*.cpp)
 sources+=("$src/tools/amr-traffic-server/server_node.cpp" "$src/tools/amr-traffic-server/ticket_log.cpp"
           "$out/gen/amr/msg/amr_msgs.cxx"
           "$out/gen/amr/msg/amr_msgsPubSubTypes.cxx"
+          "$out/gen/amr/msg/ros2_msgs.cxx"
+          "$out/gen/amr/msg/ros2_msgsPubSubTypes.cxx"
           "$src/test/fuzz/comm_wire/fuzz_raw_payloads.cpp")
 launcher=()
 command -v ccache >/dev/null && launcher=(ccache)
@@ -44,7 +48,7 @@ done
 "$cxx" -fsanitize=fuzzer,address,undefined "${objects[@]}" -o "$bin" \
   -lfastrtps -lfastcdr -lyaml-cpp -lpthread
 # Seeds: one input per topic and construction (see the target's header comment).
-for topic in 0 1 2 3 4 5 6 7 8 9 10; do
+for topic in 0 1 2 3 4 5 6 7 8 9 10 11; do
   for mode in 0 1 2 3; do
     printf "\\x$(printf %02x "$topic")\\x$(printf %02x "$mode")\\x00\\x01\\x05\\x10\\xff\\xff\\xff\\x7f" \
       >"$out/corpus/seed_${topic}_${mode}"
