@@ -93,6 +93,16 @@ core::Status HttpDashboard::start() {
         "dashboard: cannot listen on " + where + " (in use, or not an address of this machine)");
   }
   thread_ = std::thread([this] { server_->listen_after_bind(); });
+  // Server::stop() before the loop runs is lost (cpp-httplib 0.11) and stop() would then
+  // wait for ever: start() returns only once the loop is up.
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (!server_->is_running()) {
+    if (std::chrono::steady_clock::now() > give_up) {
+      return core::make_error(core::ErrorCode::timeout,
+                              "dashboard: " + where + ": the HTTP loop did not start in 10 s");
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
   return {};
 }
 
