@@ -275,9 +275,11 @@ class DdsOperatorPort final : public OperatorPort {
     if (auto ok = check_id(robot_id, "robot id"); !ok) {
       return ok;
     }
-    auto cb = [on_status = std::move(on_status)](msg::RobotStatus&& m, const SampleMeta&) {
+    auto cb = [robot_id, on_status = std::move(on_status)](msg::RobotStatus&& m,
+                                                           const SampleMeta&) {
       const RobotStatusSample s = from_msg(m);
-      if (check_status(s) && on_status) {
+      // Another robot's status on this robot's topic is an impostor (as for poses).
+      if (s.robot_id == robot_id && check_status(s) && on_status) {
         on_status(s);
       }
     };

@@ -9,6 +9,8 @@
 #include <cstdlib>
 #include <nlohmann/json.hpp>
 
+#include "safe_json.hpp"
+
 namespace amr::dashboard {
 namespace {
 
@@ -17,7 +19,7 @@ using Clock = std::chrono::steady_clock;
 
 void answer(httplib::Response& res, int status, const json& body) {
   res.status = status;
-  res.set_content(body.dump(), "application/json");
+  res.set_content(safe_dump(body), "application/json");
 }
 
 void refuse(const httplib::Request& req, httplib::Response& res, int status,
@@ -71,6 +73,8 @@ core::Status HttpDashboard::start() {
   // Each open page holds one thread for its live stream; the API keeps the rest.
   server_->new_task_queue = [] { return new httplib::ThreadPool(16); };
   server_->set_write_timeout(std::chrono::seconds(2));
+  // An idle keep-alive connection holds a thread too: let it go after a second.
+  server_->set_keep_alive_timeout(1);
   // cpp-httplib's default adds SO_REUSEPORT, which lets a second dashboard bind the same
   // port silently and take half the browsers: address reuse after a restart only.
   server_->set_socket_options([](socket_t sock) {
@@ -126,7 +130,16 @@ void HttpDashboard::routes() {
     res.set_header("Cache-Control", "no-store");
     res.set_content(view_.live_json(), "application/json");
   });
-  s.Get("/api/live", [this](const httplib::Request&, httplib::Response& res) {
+  s.Get("/api/live", [this](const httplib::Request& req, httplib::Response& res) {
+    // Each stream holds an HTTP thread for as long as the page is open: a cap keeps threads
+    // for the API (and the actions) however many pages are open.
+    if (streams_.fetch_add(1) >= kMaxStreams) {
+      streams_.fetch_sub(1);
+      refuse(req, res, 503,
+             "too many open dashboards (" + std::to_string(kMaxStreams) +
+                 " live streams at most): close one");
+      return;
+    }
     res.set_header("Cache-Control", "no-store");
     struct Stream {
       std::uint64_t seen = 0;
@@ -137,27 +150,34 @@ void HttpDashboard::routes() {
     const auto period = std::chrono::duration_cast<Clock::duration>(
         std::chrono::duration<double>(1.0 / options_.rate_hz));
     res.set_chunked_content_provider(
-        "text/event-stream", [this, st, period](std::size_t, httplib::DataSink& sink) {
-          if (stopping_) {
+        "text/event-stream",
+        [this, st, period](std::size_t, httplib::DataSink& sink) {
+          try {
+            if (stopping_) {
+              return false;
+            }
+            if (!st->first && !view_.wait_change(st->seen, std::chrono::seconds(1))) {
+              // Nothing new for a second: a comment line finds a browser that left.
+              static constexpr char kKeepAlive[] = ": keep-alive\n\n";
+              return !stopping_ && sink.write(kKeepAlive, sizeof(kKeepAlive) - 1);
+            }
+            // At most rate_hz: a change sooner than that waits and goes out with the next.
+            const auto due = st->last + period;
+            if (Clock::now() < due) {
+              std::this_thread::sleep_until(due);
+            }
+            st->first = false;
+            st->last = Clock::now();
+            std::string msg = "event: live\ndata: ";
+            msg.append(view_.live_json(&st->seen)).append("\n\n");
+            return !stopping_ && sink.write(msg.data(), msg.size());
+          } catch (const std::exception& e) {
+            // Outside cpp-httplib's handler guard: an escaping exception would end the process.
+            std::fprintf(stderr, "amr dashboard: live stream ended: %s\n", e.what());
             return false;
           }
-          if (!st->first && !view_.wait_change(st->seen, std::chrono::seconds(1))) {
-            // Nothing new for a second: a comment line finds a browser that left.
-            static constexpr char kKeepAlive[] = ": keep-alive\n\n";
-            return !stopping_ && sink.write(kKeepAlive, sizeof(kKeepAlive) - 1);
-          }
-          // At most rate_hz: a change sooner than that waits and goes out with the next ones.
-          const auto due = st->last + period;
-          if (Clock::now() < due) {
-            std::this_thread::sleep_until(due);
-          }
-          st->first = false;
-          st->seen = view_.seq();
-          st->last = Clock::now();
-          std::string msg = "event: live\ndata: ";
-          msg.append(view_.live_json()).append("\n\n");
-          return !stopping_ && sink.write(msg.data(), msg.size());
-        });
+        },
+        [this](bool) { streams_.fetch_sub(1); });
   });
   auto guarded = [this](auto&& action) {
     return [this, action](const httplib::Request& req, httplib::Response& res) {
@@ -209,7 +229,7 @@ void HttpDashboard::routes() {
                         ", which is alive: only a region held by a lost robot is released here");
              return;
            }
-           auto done = actions_->release(region);
+           auto done = actions_->release(region, state->holder);
            if (!done) {
              refuse(req, res, 502, done.error().message);
              return;

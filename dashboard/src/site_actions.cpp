@@ -23,9 +23,10 @@ std::uint64_t new_goal_seq() {
 
 }  // namespace
 
-core::Result<std::string> SiteActions::release(const std::string& region) {
-  auto reply =
-      traffic::control_request(control_socket_, "release " + region, std::chrono::seconds(3));
+core::Result<std::string> SiteActions::release(const std::string& region,
+                                               const std::string& lost_holder) {
+  auto reply = traffic::control_request(
+      control_socket_, "release-lost " + region + " " + lost_holder, std::chrono::seconds(3));
   if (!reply) {
     return failed("traffic server control socket " + control_socket_.string() + ": " +
                   reply.error().message);

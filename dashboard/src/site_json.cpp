@@ -6,6 +6,7 @@
 
 #include "amr/core/lane_rule.hpp"
 #include "amr/dashboard/site_view.hpp"
+#include "safe_json.hpp"
 
 namespace amr::dashboard {
 namespace {
@@ -29,6 +30,14 @@ std::string base64(const std::vector<std::uint8_t>& bytes) {
   }
   return out;
 }
+
+}  // namespace
+
+std::string safe_dump(const json& j) {
+  return j.dump(-1, ' ', false, json::error_handler_t::replace);
+}
+
+namespace {
 
 json geometry(const core::GridGeometry& g) {
   return {{"width", g.width},
@@ -151,13 +160,16 @@ std::string SiteView::site_json() const {
                        {"wait_points", points(r.wait_points)}});
   }
   j["regions"] = std::move(regions);
-  site_cache_ = j.dump();
+  site_cache_ = safe_dump(j);
   site_cache_version_ = site_version_;
   return site_cache_;
 }
 
-std::string SiteView::live_json() const {
+std::string SiteView::live_json(std::uint64_t* seq) const {
   const std::lock_guard lock(mutex_);
+  if (seq != nullptr) {
+    *seq = seq_;
+  }
   if (live_cache_seq_ == seq_) {
     return live_cache_;
   }
@@ -207,7 +219,7 @@ std::string SiteView::live_json() const {
                       {"text", e.text}});
   }
   j["events"] = std::move(events);
-  live_cache_ = j.dump();
+  live_cache_ = safe_dump(j);
   live_cache_seq_ = seq_;
   return live_cache_;
 }

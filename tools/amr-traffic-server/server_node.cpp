@@ -619,6 +619,24 @@ std::string TrafficServerNode::control(const std::string& request) {
   if (verb == "reload") {
     return reload();
   }
+  if (verb == "release-lost" && !arg.empty()) {
+    // The dashboard's release: only while `holder` still holds it and is lost, checked here
+    // on the arbiter's thread (the dashboard's view may be a moment old: the robot may be
+    // back, or the region already granted to the next robot).
+    std::string holder;
+    in >> holder;
+    const auto states = arbiter_->region_states();
+    const auto it = std::find_if(states.begin(), states.end(), [&](const traffic::RegionStatus& s) {
+      return s.region_id == arg;
+    });
+    if (it != states.end() && (it->holder != holder || !it->holder_lost)) {
+      return "error region '" + arg + "' is held by " +
+             (it->holder.empty() ? std::string("nobody") : it->holder) +
+             (it->holder_lost ? " (lost)" : "") + " now, not by lost " + holder +
+             ": not released\n";
+    }
+    verb = "release";
+  }
   if (verb == "release" && !arg.empty()) {
     auto replies = arbiter_->operator_release(arg);
     if (!replies) {
@@ -634,7 +652,8 @@ std::string TrafficServerNode::control(const std::string& request) {
     publish_region_state_if_changed();
     return "ok released " + arg + "\n";
   }
-  return "error unknown request \"" + request + "\" (status | release REGION | reload)\n";
+  return "error unknown request \"" + request +
+         "\" (status | release REGION | release-lost REGION HOLDER | reload)\n";
 }
 
 }  // namespace amr::tools

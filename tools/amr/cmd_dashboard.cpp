@@ -80,7 +80,8 @@ int run_dashboard(std::span<const std::string> argv) {
                  "own yet: on a secure site use `amr ctl status` (docs/dashboard.md)\n";
     return 1;
   }
-  auto token = load_token(config.dashboard, config_path);
+  auto token = config.dashboard.operator_actions ? load_token(config.dashboard, config_path)
+                                                 : core::Result<std::string>(std::string());
   if (!token) {
     std::cerr << "amr dashboard: " << token.error().message << "\n";
     return 1;

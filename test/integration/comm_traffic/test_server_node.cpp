@@ -466,3 +466,31 @@ TEST_F(ServerNodeTest, OperatorReleaseAndBadRequests) {
 
 }  // namespace
 }  // namespace amr
+
+namespace amr {
+namespace {
+
+// The dashboard's release: only while the named robot still holds the region and is lost.
+TEST_F(ServerNodeTest, ReleaseLostFreesOnlyARegionStillHeldByThatLostRobot) {
+  // Inside dock: a lost holder keeps it (outside, the server frees it by itself).
+  ASSERT_TRUE(robot_->publish_pose({"amr_a", {11.5, 0.5, 0}, {}, 0.3, 10}).ok());
+  ASSERT_TRUE(
+      robot_->send_ticket({"amr_a", {"dock"}, traffic::TicketAction::reserve, 1, 1, 0}).ok());
+  settle();
+  std::string r = node_->control("release-lost dock amr_a");
+  EXPECT_EQ(r.rfind("error", 0), 0U) << "amr_a is alive: " << r;
+  EXPECT_NE(r.find("held by amr_a now, not by lost amr_a"), std::string::npos) << r;
+  EXPECT_EQ(node_->control("release-lost dock amr_b").rfind("error", 0), 0U);
+  bus_.set_robot_alive("amr_a", false);
+  settle();
+  EXPECT_EQ(node_->control("release-lost dock amr_b").rfind("error", 0), 0U)
+      << "held by lost amr_a, not amr_b";
+  r = node_->control("release-lost dock amr_a");
+  EXPECT_EQ(r.rfind("ok released dock", 0), 0U) << r;
+  settle();
+  EXPECT_EQ(replies_.back().reason, traffic::ReplyReason::operator_release);
+  EXPECT_EQ(node_->control("release-lost dock amr_a").rfind("error", 0), 0U) << "now free";
+}
+
+}  // namespace
+}  // namespace amr

@@ -1,5 +1,7 @@
 // The dashboard as an operator sees it: headless Chromium loads the page from a running site
-// and the test reads what the page shows from its DOM (docs/dashboard.md "Page").
+// and the test reads what the page shows from its DOM (docs/dashboard.md "Page"). The
+// simulator runs at half speed: the waiting phase it looks for then lasts long enough for a
+// slow Chromium start on a loaded machine.
 //  - a simulator run over Fast DDS (narrow_path): both robots with their ids, the region's
 //    holder and queue, the waiting robot's state and what it waits for, the plans;
 //  - a real amr-traffic-server with `amr dashboard`: a goal and a release refused without and
@@ -89,7 +91,7 @@ TEST(DashboardBrowser, ASimulatorRunShowsRobotsTheRegionsHolderAndQueueAndWhoWai
   test_support::TempDir dir;
   ChildProcess sim({AMR_TOOL, "sim", "--scenario",
                     (test_support::source_dir() / "config/scenarios/narrow_path.yaml").string(),
-                    "--out", (dir.path() / "run").string(), "--comm", "dds", "--speed", "1",
+                    "--out", (dir.path() / "run").string(), "--comm", "dds", "--speed", "0.5",
                     "--domain", std::to_string(unique_domain_id()), "--dashboard", "127.0.0.1:0",
                     "--no-pictures", "--quiet"},
                    /*merge_stderr=*/true);

@@ -18,8 +18,9 @@ using nlohmann::json;
 
 class FakeActions final : public OperatorActions {
  public:
-  core::Result<std::string> release(const std::string& region) override {
-    released.push_back(region);
+  core::Result<std::string> release(const std::string& region,
+                                    const std::string& lost_holder) override {
+    released.push_back(region + " of " + lost_holder);
     return "ok released " + region;
   }
   core::Result<std::string> send_goal(const std::string& robot, const core::Pose2& goal) override {
@@ -149,6 +150,43 @@ TEST_F(HttpDashboardTest, TheLiveStreamSendsStateAtMostAtItsRate) {
   EXPECT_LE(messages, 17) << "1.5 s at 10 Hz, one at once";
 }
 
+TEST_F(HttpDashboardTest, OnlyKMaxStreamsPagesAreLiveAtOnceAndTheApiStillAnswers) {
+  start(false);
+  std::atomic<bool> hold{true};
+  std::atomic<int> open{0};
+  std::vector<std::thread> pages;
+  for (int i = 0; i < HttpDashboard::kMaxStreams; ++i) {
+    pages.emplace_back([&] {
+      httplib::Client c("127.0.0.1", http_->port());
+      bool counted = false;
+      (void)c.Get("/api/live", [&](const char*, std::size_t) {
+        if (!counted) {
+          counted = true;
+          ++open;
+        }
+        return hold.load();
+      });
+    });
+  }
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  while (open < HttpDashboard::kMaxStreams && std::chrono::steady_clock::now() < until) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ASSERT_EQ(open, HttpDashboard::kMaxStreams);
+  auto ninth = client_->Get("/api/live");
+  ASSERT_TRUE(ninth);
+  EXPECT_EQ(ninth->status, 503);
+  EXPECT_NE(error_of(ninth).find("too many open dashboards"), std::string::npos);
+  auto api = client_->Get("/api/state");
+  ASSERT_TRUE(api);
+  EXPECT_EQ(api->status, 200) << "the API keeps its threads";
+  hold = false;
+  view_.on_region_state({});  // a change: each stream writes, sees hold false and ends
+  for (auto& t : pages) {
+    t.join();
+  }
+}
+
 TEST_F(HttpDashboardTest, ActionsOffAreRefusedWhateverTheToken) {
   start(false);
   auto r = post("/api/release", {{"region", "dock"}}, kToken);
@@ -181,7 +219,7 @@ TEST_F(HttpDashboardTest, WithTheTokenALostRobotsRegionIsReleased) {
   ASSERT_TRUE(r);
   EXPECT_EQ(r->status, 200);
   EXPECT_EQ(json::parse(r->body)["message"], "ok released dock");
-  EXPECT_EQ(actions_.released, std::vector<std::string>{"dock"});
+  EXPECT_EQ(actions_.released, std::vector<std::string>{"dock of amr_a"});
 }
 
 TEST_F(HttpDashboardTest, OnlyARegionHeldByALostRobotIsReleased) {

@@ -183,6 +183,21 @@ TEST(SiteView, SiteJsonHasTheCellsLaneArrowsAndRegionsAndChangesVersion) {
   EXPECT_EQ(j["regions"][0]["polygon"].size(), 4U);
 }
 
+TEST(SiteView, BytesThatAreNotUtf8InAStatusDoNotBreakTheJson) {
+  SiteView v;
+  comm::RobotStatusSample s;
+  s.robot_id = "amr_a";
+  s.state = "driving";
+  s.last_problem = std::string("bad \xff\xfe bytes");
+  s.faults = std::string("\xc3");
+  v.on_status(s);
+  std::string text;
+  ASSERT_NO_THROW(text = v.live_json());
+  const json j = json::parse(text);
+  EXPECT_EQ(j["robots"][0]["status"]["last_problem"], "bad \xEF\xBF\xBD\xEF\xBF\xBD bytes");
+  ASSERT_NO_THROW((void)v.site_json());
+}
+
 TEST(SiteView, WaitChangeWakesOnAnInputFromAnotherThread) {
   SiteView v;
   const auto seen = v.seq();

@@ -44,6 +44,8 @@ class HttpDashboard {
   int port() const noexcept { return port_; }
   /// "http://HOST:PORT/"
   std::string url() const;
+  /// Open pages at once (each holds one of the 16 HTTP threads); more are answered 503.
+  static constexpr int kMaxStreams = 8;
 
  private:
   void routes();
@@ -54,6 +56,7 @@ class HttpDashboard {
   std::unique_ptr<httplib::Server> server_;
   std::thread thread_;
   std::atomic<bool> stopping_{false};
+  std::atomic<int> streams_{0};  ///< open /api/live streams
   int port_ = 0;
 };
 

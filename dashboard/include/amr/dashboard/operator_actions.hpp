@@ -13,8 +13,10 @@ namespace amr::dashboard {
 class OperatorActions {
  public:
   virtual ~OperatorActions() = default;
-  /// Operator release of `region`; the message says what the server answered.
-  virtual core::Result<std::string> release(const std::string& region) = 0;
+  /// Operator release of `region`, only while `lost_holder` holds it and is lost (the
+  /// server checks, the page's view may be a moment old); the message says what it answered.
+  virtual core::Result<std::string> release(const std::string& region,
+                                            const std::string& lost_holder) = 0;
   /// A navigation goal for `robot` in the map frame; the message says what became of it.
   virtual core::Result<std::string> send_goal(const std::string& robot,
                                               const core::Pose2& goal) = 0;

@@ -9,14 +9,16 @@
 namespace amr::dashboard {
 
 /// The operator actions of a real site: a release goes to the traffic server's control
-/// socket (exactly `amr ctl release`), a goal to `/<robot>/goal` (exactly `amr ctl goto`),
-/// and the answer is read back from the robot's status.
+/// socket (`release-lost REGION HOLDER`: `amr ctl release`, refused unless still so held), a goal
+/// to `/<robot>/goal` (exactly `amr ctl goto`), and the answer is read back from the robot's
+/// status.
 class SiteActions final : public OperatorActions {
  public:
   SiteActions(const SiteView& view, comm::OperatorPort& port, std::filesystem::path control_socket)
       : view_(view), port_(port), control_socket_(std::move(control_socket)) {}
 
-  core::Result<std::string> release(const std::string& region) override;
+  core::Result<std::string> release(const std::string& region,
+                                    const std::string& lost_holder) override;
   core::Result<std::string> send_goal(const std::string& robot, const core::Pose2& goal) override;
 
  private:

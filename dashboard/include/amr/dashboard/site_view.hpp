@@ -66,8 +66,9 @@ class SiteView {
   bool wait_change(std::uint64_t seen, std::chrono::milliseconds timeout) const;
   /// GET /api/site: map, masks (base64 cells), lane arrows, regions, site_version.
   std::string site_json() const;
-  /// The live message: robots, region states, events, seq, site_version, sent_ns.
-  std::string live_json() const;
+  /// The live message: robots, region states, events, seq, site_version, sent_ns (when it
+  /// was built); `seq` (optional) gets the seq it shows, read under the same lock.
+  std::string live_json(std::uint64_t* seq = nullptr) const;
 
   std::vector<std::string> robot_ids() const;
   std::optional<RobotView> robot(const std::string& id) const;
