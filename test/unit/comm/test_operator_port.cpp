@@ -191,3 +191,43 @@ TEST(OperatorPort, APlanIsANavMsgsPathThatALateReaderStillGets) {
 
 }  // namespace
 }  // namespace amr::comm
+
+namespace amr::comm {
+namespace {
+
+// A status naming another robot on amr_a's topic is an impostor: the dashboard would draw it
+// as that robot (and watch its topics). Dropped like an impostor pose.
+TEST(OperatorPort, AStatusOfAnotherRobotOnARobotsTopicIsDropped) {
+  config::CommConfig c;
+  c.domain_id = testing::unique_domain_id();
+  auto op = std::move(make_dds_operator_port(c, "op").value());
+  std::mutex m;
+  std::vector<std::string> seen;
+  ASSERT_TRUE(op->watch_status("amr_a", [&](const RobotStatusSample& s) {
+                  std::lock_guard l(m);
+                  seen.push_back(s.robot_id + ":" + s.state);
+                }).ok());
+  auto raw = Participant::create(c, "raw").value();
+  auto w = std::move(
+      Writer<msg::RobotStatus, msg::RobotStatusPubSubType>::create(raw, Topic::status, "amr_a")
+          .value());
+  msg::RobotStatus impostor;
+  impostor.robot_id("amr_b");
+  impostor.state("idle");
+  msg::RobotStatus own = impostor;
+  own.robot_id("amr_a");
+  own.state("driving");
+  ASSERT_TRUE(eventually([&] {
+    w->write(impostor);
+    w->write(own);
+    std::lock_guard l(m);
+    return !seen.empty();
+  }));
+  std::lock_guard l(m);
+  for (const auto& s : seen) {
+    EXPECT_EQ(s, "amr_a:driving");
+  }
+}
+
+}  // namespace
+}  // namespace amr::comm
