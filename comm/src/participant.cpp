@@ -195,8 +195,9 @@ core::Result<dds::DomainParticipantQos> participant_qos(const config::CommConfig
                                                         const std::string& name,
                                                         const std::string& identity) {
   const config::CommConfig config = effective_comm_config(given);
-  if (config.domain_id < 0 || config.domain_id > 232) {
-    return bad("domain_id", "expected 0..232, got " + std::to_string(config.domain_id));
+  if (!config::valid_domain_id(config.domain_id)) {
+    return bad("domain_id", std::string("expected ") + config::kDomainIdRange + ", got " +
+                                std::to_string(config.domain_id));
   }
   dds::DomainParticipantQos q = dds::PARTICIPANT_QOS_DEFAULT;
   q.name(name);

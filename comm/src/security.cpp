@@ -6,6 +6,8 @@
 #include <system_error>
 #include <vector>
 
+#include "amr/config/comm_config.hpp"
+
 namespace amr::comm {
 namespace {
 
@@ -25,7 +27,7 @@ constexpr std::array<TopicSecurity, 11> kTable{{
     {Topic::region_state, Protection::encrypt, TopicWriter::server},
 }};
 
-constexpr int kMaxDomain = 232;
+constexpr int kMaxDomain = config::kMaxDomainId;
 constexpr const char* kProbePrefix = "rt/amr_latency_probe/";
 
 /// The governance expression of a topic: per-robot topics as a pattern ("rt/*/pose").

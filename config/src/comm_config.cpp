@@ -5,7 +5,7 @@
 namespace amr::config {
 
 void read_section(MapReader& r, CommConfig& c) {
-  r.field("domain_id", c.domain_id, in_range(0, 232))
+  r.field("domain_id", c.domain_id, in_range(kMinDomainId, kMaxDomainId))
       .field("transport", c.transport, one_of({"local", "network"}))
       .field("interfaces", c.interfaces)
       .field("discovery_server", c.discovery_server)

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <iostream>
 
+#include "amr/config/comm_config.hpp"
 #include "amr/config/config_error.hpp"
 #include "amr/traffic/control_channel.hpp"
 #include "amr/traffic/traffic_config.hpp"
@@ -60,8 +61,9 @@ int run_ctl(std::span<const std::string> argv) {
   if (request == "goto" || request == "robots") {
     amr::config::CommConfig comm = traffic ? traffic->comm : amr::config::CommConfig{};
     const long long domain = args.integer_or("domain", comm.domain_id);
-    if (domain < 0 || domain > 232) {
-      throw amr::tools::UsageError("--domain: expected 0..232");
+    if (!amr::config::valid_domain_id(domain)) {
+      throw amr::tools::UsageError(std::string("--domain: expected ") +
+                                   amr::config::kDomainIdRange);
     }
     comm.domain_id = static_cast<int>(domain);
     comm.transport = args.get_or("profile", comm.transport);

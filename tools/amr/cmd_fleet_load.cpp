@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "amr/config/comm_config.hpp"
 #include "args.hpp"
 #include "command_registry.hpp"
 #include "fleet_load/fleet_load_run.hpp"
@@ -225,8 +226,8 @@ int run_fleet_load(std::span<const std::string> argv) {
     throw UsageError("--tickets-per-s: expected 0..0.5 (per robot; each reserve is held 1 s)");
   }
   const long long domain = args.integer_or("domain", 0);
-  if (domain < 0 || domain > 232) {
-    throw UsageError("--domain: expected 0..232");
+  if (!amr::config::valid_domain_id(domain)) {
+    throw UsageError(std::string("--domain: expected ") + amr::config::kDomainIdRange);
   }
   base.domain = static_cast<int>(domain);
   base.match_timeout_s = args.number_or("match-timeout", base.match_timeout_s);

@@ -20,6 +20,7 @@
 
 #include "amr/comm/dds_ports.hpp"
 #include "amr/comm/raw_latency.hpp"
+#include "amr/config/comm_config.hpp"
 #include "amr/config/costmap_config.hpp"
 #include "amr/costmap/costmap_runner.hpp"
 #include "amr/costmap/fleet_layer.hpp"
@@ -430,8 +431,8 @@ Options parse(std::span<const std::string> argv) {
   }
   o.count = static_cast<std::size_t>(count);
   const long long domain = args.integer_or("domain", 0);
-  if (domain < 0 || domain > 232) {
-    throw tools::UsageError("--domain: expected 0..232");
+  if (!amr::config::valid_domain_id(domain)) {
+    throw tools::UsageError(std::string("--domain: expected ") + amr::config::kDomainIdRange);
   }
   o.domain = static_cast<int>(domain);
   o.interval_ms = args.number_or("interval-ms", o.interval_ms);

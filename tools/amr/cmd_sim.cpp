@@ -8,6 +8,7 @@
 
 #include "amr/comm/dds_ports.hpp"
 #include "amr/comm/inprocess_bus.hpp"
+#include "amr/config/comm_config.hpp"
 #include "amr/config/config_error.hpp"
 #include "amr/costmap/map_io.hpp"
 #include "amr/dashboard/live_dashboard.hpp"
@@ -307,8 +308,8 @@ int run_sim(std::span<const std::string> argv) {
     throw tools::UsageError("--speed: expected a number > 0");
   }
   const long long domain = args.integer_or("domain", 77);
-  if (domain < 0 || domain > 232) {
-    throw tools::UsageError("--domain: expected 0..232");
+  if (!amr::config::valid_domain_id(domain)) {
+    throw tools::UsageError(std::string("--domain: expected ") + amr::config::kDomainIdRange);
   }
 
   sim::Scenario scenario;

@@ -1,4 +1,5 @@
 #include "daemon_options.hpp"
+#include "amr/config/comm_config.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -88,8 +89,8 @@ DaemonOptions parse_daemon_options(std::span<const std::string> argv) {
     throw UsageError("--lidar: expected topic or none, got \"" + lidar + "\"");
   }
   const long long domain = args.integer_or("domain", o.config.comm.domain_id);
-  if (domain < 0 || domain > 232) {
-    throw UsageError("--domain: expected 0..232");
+  if (!amr::config::valid_domain_id(domain)) {
+    throw UsageError(std::string("--domain: expected ") + amr::config::kDomainIdRange);
   }
   o.config.comm.domain_id = static_cast<int>(domain);
   o.config.comm.transport = args.get_or("profile", o.config.comm.transport);

@@ -7,9 +7,20 @@ namespace amr::config {
 
 class MapReader;
 
+/// The DDS domain ids a site may use: 0..232 (RTPS port mapping with the default port base
+/// and gain; the last id whose ports fit in 16 bits). The one definition: the YAML loader,
+/// every tool's --domain, the participant and the security governance read these.
+inline constexpr int kMinDomainId = 0;
+inline constexpr int kMaxDomainId = 232;
+/// "0..232", for messages.
+inline constexpr const char* kDomainIdRange = "0..232";
+constexpr bool valid_domain_id(long long id) noexcept {
+  return id >= kMinDomainId && id <= kMaxDomainId;
+}
+
 /// How a participant reaches the DDS domain (see DESIGN.md, DDS topics).
 struct CommConfig {
-  int domain_id = 0;  ///< 0..232
+  int domain_id = 0;  ///< kMinDomainId..kMaxDomainId
   /// "local": shared memory + UDPv4 on 127.0.0.1 only; "network": the interfaces below.
   std::string transport = "local";
   std::vector<std::string> interfaces;  ///< for "network": IPv4 addresses or interface names
