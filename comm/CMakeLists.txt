@@ -5,8 +5,9 @@ find_package(fastcdr REQUIRED)
 find_package(fastrtps REQUIRED)
 find_program(FASTDDSGEN fastddsgen REQUIRED)
 
-# amr_msgs.idl: the product's own types; ros2_msgs.idl: the ROS 2 messages it publishes as
-# ROS 2 tools expect them (nav_msgs/Path on /<robot>/plan).
+# amr_msgs.idl: the product's own types; ros2_msgs.idl: the ROS 2 messages of the ROS 2 face
+# (nav_msgs/Path on /<robot>/plan, the comm.ros2 topics), compiled case-sensitive (-cs) as
+# DESIGN.md asks for the ROS 2 IDL.
 set(gen_dir ${CMAKE_CURRENT_BINARY_DIR}/generated/amr/msg)
 set(gen_sources)
 set(gen_headers)
@@ -14,10 +15,14 @@ foreach(idl_name amr_msgs ros2_msgs)
   set(idl ${CMAKE_CURRENT_SOURCE_DIR}/idl/${idl_name}.idl)
   set(sources ${gen_dir}/${idl_name}.cxx ${gen_dir}/${idl_name}PubSubTypes.cxx)
   set(headers ${gen_dir}/${idl_name}.h ${gen_dir}/${idl_name}PubSubTypes.h)
+  set(case_flag)
+  if(idl_name STREQUAL "ros2_msgs")
+    set(case_flag -cs)
+  endif()
   add_custom_command(
     OUTPUT ${sources} ${headers}
     COMMAND ${CMAKE_COMMAND} -E make_directory ${gen_dir}
-    COMMAND ${FASTDDSGEN} -replace -d ${gen_dir} ${idl}
+    COMMAND ${FASTDDSGEN} ${case_flag} -replace -d ${gen_dir} ${idl}
     DEPENDS ${idl}
     COMMENT "fastddsgen: generating the wire types from ${idl_name}.idl"
     VERBATIM)

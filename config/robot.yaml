@@ -170,3 +170,12 @@ comm:
   discovery_server: ""
   secure: false                 # DDS Security (docs/security.md): authentication, access control
   keystore: ""                  # with secure: `amr keystore init` directory (absolute, or from cwd)
+  ros2:                         # the ROS 2 face (docs/ros2.md): rviz2, ros2 topic, ROS 2 lidar drivers
+    enabled: false              # on: ROS 2 types on ROS 2 names; our own scan moves to /amr/<robot>/scan
+    namespace: "/{robot}"       # {robot} = this robot's id: /amr_a/odom, /amr_a/local_costmap/costmap
+    map_frame: map
+    odom_frame: "{robot}/odom"
+    base_frame: "{robot}/base_link"
+    costmap_rate_hz: 1.0        # local and global costmap, each only when it changed; 0 = never
+    tf_rate_hz: 10.0            # odom and /tf (map -> odom -> base_link)
+    scan_mount: [0.0, 0.0, 0.0] # [m, m, rad] lidar on the base, unless /tf_static names its frame

@@ -7,6 +7,10 @@ comm:
   discovery_server: ""          # "IPv4:port" of a Fast DDS discovery server, or empty
   secure: false                 # DDS Security (docs/security.md): authentication, access control
   keystore: ""                  # with secure: `amr keystore init` directory (absolute, or from cwd)
+  ros2:                         # the ROS 2 face (docs/ros2.md); on for the server and every robot together
+    enabled: false              # on: /map as nav_msgs/OccupancyGrid (ours moves to /amr/map), masks, regions
+    namespace: ""               # "" = the root: /map, /keepout_filter_mask, /traffic/regions
+    map_frame: map
 map: ""                         # map_server YAML of the static map
 prohibition_mask: ""            # map_server YAML (8-bit image)
 lane_mask: ""                   # YAML naming a 16-bit PNG (hundredths of a degree)

@@ -335,6 +335,7 @@ core::Result<std::shared_ptr<Participant>> Participant::create(const config::Com
   }
   std::shared_ptr<Participant> owner(new Participant(p, config.domain_id, std::move(tracker)));
   owner->name_ = name;
+  owner->ros2_face_ = config.ros2.enabled;
   owner->publisher_ = p->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
   owner->subscriber_ = p->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
   if (owner->publisher_ == nullptr || owner->subscriber_ == nullptr) {

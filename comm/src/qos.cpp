@@ -54,6 +54,47 @@ TopicQosSpec topic_qos(Topic topic) {
       // Sensor data at 10 Hz: the next sweep replaces a lost one.
       s.reliable = false;
       break;
+    // The ROS 2 face: the QoS the ROS 2 tools and Nav2 use for these topics.
+    case Topic::ros_map:
+    case Topic::ros_keepout_mask:
+    case Topic::ros_lane_mask:
+    case Topic::ros_local_costmap:
+    case Topic::ros_global_costmap:
+      // map_server and Nav2's costmap publisher: reliable, transient local, depth 1.
+      s.transient_local = true;
+      s.large = true;
+      break;
+    case Topic::ros_keepout_info:
+    case Topic::ros_lane_info:
+    case Topic::ros_regions:
+    case Topic::ros_amcl_pose:
+      // Nav2's filter info and amcl_pose: the newest reaches a late rviz2 at once.
+      s.transient_local = true;
+      break;
+    case Topic::ros_odom:
+      s.depth = 10;  // rclcpp's default QoS (reliable, volatile, keep last 10)
+      break;
+    case Topic::ros_tf:
+      s.depth = 100;  // tf2_ros::DynamicBroadcasterQoS / DynamicListenerQoS
+      break;
+    case Topic::ros_tf_static:
+      // tf2_ros::StaticBroadcasterQoS (depth 1) and StaticListenerQoS (depth 100): the reader
+      // keeps every static transform of every broadcaster.
+      s.transient_local = true;
+      s.depth = 100;
+      s.writer_depth = 1;
+      break;
+    case Topic::ros_scan:
+      // rclcpp::SensorDataQoS: best effort, volatile, depth 5 (matches best-effort and
+      // reliable lidar drivers alike).
+      s.reliable = false;
+      s.depth = 5;
+      break;
+    case Topic::ros_goal_pose:
+    case Topic::ros_initialpose:
+      // rviz2's tools publish reliable, volatile; a command must not be dropped.
+      s.depth = 10;
+      break;
   }
   return s;
 }

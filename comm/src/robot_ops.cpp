@@ -377,8 +377,9 @@ class DdsOperatorPort final : public OperatorPort {
       w = std::move(*made);
     }
     if (!w->write(to_msg(scan))) {
-      return core::make_error(core::ErrorCode::io_error,
-                              "write on " + dds_name(Topic::scan, robot_id) + " failed");
+      return core::make_error(
+          core::ErrorCode::io_error,
+          "write on " + participant_->topic_name(Topic::scan, robot_id) + " failed");
     }
     return {};
   }

@@ -13,7 +13,9 @@ namespace {
 
 // Tickets, replies, masks and region state decide who may enter a corridor: encrypted. Poses
 // and the map are not secret on a site, but must not be forged: signed.
-constexpr std::array<TopicSecurity, 11> kTable{{
+// The ROS 2 face (comm.ros2): what a robot or the server publishes there is what its own
+// topics already say (map, costmaps and poses signed; masks and regions encrypted, as ours).
+constexpr std::array<TopicSecurity, 26> kTable{{
     {Topic::map, Protection::sign, TopicWriter::server},
     {Topic::prohibition_mask, Protection::encrypt, TopicWriter::server},
     {Topic::lane_mask, Protection::encrypt, TopicWriter::server},
@@ -25,14 +27,55 @@ constexpr std::array<TopicSecurity, 11> kTable{{
     {Topic::ticket_reply, Protection::encrypt, TopicWriter::server},
     {Topic::own_ticket_reply, Protection::encrypt, TopicWriter::server_to_robot},
     {Topic::region_state, Protection::encrypt, TopicWriter::server},
+    {Topic::ros_map, Protection::sign, TopicWriter::server},
+    {Topic::ros_keepout_mask, Protection::encrypt, TopicWriter::server},
+    {Topic::ros_keepout_info, Protection::encrypt, TopicWriter::server},
+    {Topic::ros_lane_mask, Protection::encrypt, TopicWriter::server},
+    {Topic::ros_lane_info, Protection::encrypt, TopicWriter::server},
+    {Topic::ros_regions, Protection::encrypt, TopicWriter::server},
+    {Topic::ros_local_costmap, Protection::sign, TopicWriter::robot_self},
+    {Topic::ros_global_costmap, Protection::sign, TopicWriter::robot_self},
+    {Topic::ros_amcl_pose, Protection::sign, TopicWriter::robot_self},
+    {Topic::ros_odom, Protection::sign, TopicWriter::robot_self},
+    {Topic::ros_tf, Protection::sign, TopicWriter::any_robot},
+    {Topic::ros_tf_static, Protection::sign, TopicWriter::robot_input},
+    {Topic::ros_scan, Protection::sign, TopicWriter::robot_input},
+    {Topic::ros_goal_pose, Protection::encrypt, TopicWriter::robot_input},
+    {Topic::ros_initialpose, Protection::encrypt, TopicWriter::robot_input},
 }};
 
 constexpr int kMaxDomain = config::kMaxDomainId;
 constexpr const char* kProbePrefix = "rt/amr_latency_probe/";
 
 /// The governance expression of a topic: per-robot topics as a pattern ("rt/*/pose").
-std::string expression(Topic t) {
-  return dds_name(t, per_robot(t) ? "*" : "");
+std::string expression(Topic t, bool ros2_face = false) {
+  return dds_name(t, per_robot(t) ? "*" : "", ros2_face);
+}
+
+/// The names a topic has: its own, and where the ROS 2 face moves it (/amr/map).
+std::vector<std::string> expressions(Topic t) {
+  std::vector<std::string> out{expression(t)};
+  if (moved_by_ros2_face(t)) {
+    out.push_back(expression(t, true));
+  }
+  return out;
+}
+
+std::vector<std::string> names(Topic t, std::string_view robot_id) {
+  std::vector<std::string> out{dds_name(t, robot_id)};
+  if (moved_by_ros2_face(t)) {
+    out.push_back(dds_name(t, robot_id, true));
+  }
+  return out;
+}
+
+/// Appends the names not yet listed: the ROS 2 face's /map is our own /map's name.
+void append(std::vector<std::string>& to, const std::vector<std::string>& more) {
+  for (const auto& name : more) {
+    if (std::find(to.begin(), to.end(), name) == to.end()) {
+      to.push_back(name);
+    }
+  }
 }
 
 std::string short_name(Topic t) {
@@ -153,11 +196,20 @@ std::string governance_xml() {
       "      <liveliness_protection_kind>ENCRYPT</liveliness_protection_kind>\n"
       "      <rtps_protection_kind>NONE</rtps_protection_kind>\n"
       "      <topic_access_rules>\n";
+  std::vector<std::string> ruled;  // one rule per name (first row wins: /map is signed)
   for (const auto& row : kTable) {
-    topic_rule(out, expression(row.topic), kind(row.protection));
+    for (const auto& expr : expressions(row.topic)) {
+      if (std::find(ruled.begin(), ruled.end(), expr) == ruled.end()) {
+        ruled.push_back(expr);
+        topic_rule(out, expr, kind(row.protection));
+      }
+    }
   }
   std::vector<std::string> probes;  // /<robot>/ticket_reply and /ticket_reply share one
   for (const auto& row : kTable) {
+    if (ros2_face_topic(row.topic)) {
+      continue;  // the probes measure the product's own topics
+    }
     const std::string probe = latency_probe_topic(row.topic);
     if (std::find(probes.begin(), probes.end(), probe) == probes.end()) {
       probes.push_back(probe);
@@ -175,18 +227,19 @@ std::string robot_permissions_xml(std::string_view subject, std::string_view rob
   std::vector<std::string> publish;
   std::vector<std::string> subscribe;
   for (const auto& row : kTable) {
+    const std::string_view own = per_robot(row.topic) ? robot_id : std::string_view{};
     switch (row.writer) {
       case TopicWriter::robot_self:
-        publish.push_back(dds_name(row.topic, robot_id));
-        break;
       case TopicWriter::any_robot:
-        publish.push_back(dds_name(row.topic));
+        append(publish, names(row.topic, own));
         break;
       case TopicWriter::server:
-        subscribe.push_back(dds_name(row.topic));
-        break;
       case TopicWriter::server_to_robot:
-        subscribe.push_back(dds_name(row.topic, robot_id));
+        append(subscribe, names(row.topic, own));
+        break;
+      case TopicWriter::robot_input:
+        append(publish, names(row.topic, own));
+        append(subscribe, names(row.topic, own));
         break;
     }
   }
@@ -199,7 +252,10 @@ std::string server_permissions_xml(std::string_view subject, GrantValidity valid
   for (const auto& row : kTable) {
     const bool writes =
         row.writer == TopicWriter::server || row.writer == TopicWriter::server_to_robot;
-    (writes ? publish : subscribe).push_back(expression(row.topic));
+    if (row.writer == TopicWriter::robot_input || (ros2_face_topic(row.topic) && !writes)) {
+      continue;  // a robot's ROS 2 face: for ROS 2 tools, the server reads none of it
+    }
+    append(writes ? publish : subscribe, expressions(row.topic));
   }
   publish.emplace_back(kProbePrefix + std::string("*"));
   subscribe.emplace_back(kProbePrefix + std::string("*"));

@@ -19,7 +19,7 @@ TrafficConfig load_traffic_config(const std::filesystem::path& path) {
   TrafficConfig c;
   {
     config::MapReader comm = r.section("comm");
-    config::read_section(comm, c.comm);
+    config::read_section(comm, c.comm, config::CommSide::server);
   }
   std::string map, prohibition, lane, regions, journal, socket;
   r.field("map", map)

@@ -30,7 +30,18 @@ TEST(SecurityDocuments, GovernanceHasARuleForEveryTopicAndDeniesTheRest) {
     EXPECT_NE(g.find("<topic_expression>" + expr + "</topic_expression>"), std::string::npos)
         << expr;
   }
-  EXPECT_EQ(comm::secure_topic_table().size(), 11U) << "a topic is missing";
+  EXPECT_EQ(comm::secure_topic_table().size(), 26U) << "a topic is missing";
+  // The ROS 2 face: its names, and where our own map moves while it is on.
+  for (const char* expr : {"rt/amr/map", "rt/map", "rt/keepout_filter_mask", "rt/traffic/regions",
+                           "rt/*/local_costmap/costmap", "rt/*/amcl_pose", "rt/*/odom", "rt/tf",
+                           "rt/tf_static", "rt/*/scan", "rt/*/goal_pose", "rt/*/initialpose"}) {
+    EXPECT_EQ(count(g, std::string("<topic_expression>") + expr + "</topic_expression>"), 1U)
+        << expr;
+  }
+  const auto goal_pose = g.find("<topic_expression>rt/*/goal_pose</topic_expression>");
+  EXPECT_NE(g.substr(goal_pose, 600).find("<data_protection_kind>ENCRYPT"), std::string::npos)
+      << "a goal is a command: encrypted";
+  EXPECT_EQ(g.find("amr_latency_probe/odom"), std::string::npos) << "probes: our topics only";
   EXPECT_NE(g.find("<topic_expression>rt/*/fleet</topic_expression>"), std::string::npos);
   const auto own = g.find("<topic_expression>rt/*/ticket_reply</topic_expression>");
   ASSERT_NE(own, std::string::npos);
@@ -54,7 +65,15 @@ TEST(SecurityDocuments, RobotMayWriteOnlyItsPoseAndTicketsServerTheRest) {
   const auto publish = r.substr(r.find("<publish>"), r.find("</publish>") - r.find("<publish>"));
   EXPECT_NE(publish.find("<topic>rt/amr_a/pose</topic>"), std::string::npos) << publish;
   EXPECT_NE(publish.find("<topic>rt/ticket</topic>"), std::string::npos) << publish;
-  EXPECT_EQ(count(publish, "<topic>"), 2U) << publish;
+  // The ROS 2 face: its own costmaps, poses, odometry and /tf; its inputs, which ROS 2 nodes on
+  // the robot write under its identity (lidar driver, static transforms, goals).
+  for (const char* t : {"rt/amr_a/local_costmap/costmap", "rt/amr_a/global_costmap/costmap",
+                        "rt/amr_a/amcl_pose", "rt/amr_a/odom", "rt/tf", "rt/tf_static",
+                        "rt/amr_a/scan", "rt/amr_a/goal_pose", "rt/amr_a/initialpose"}) {
+    EXPECT_NE(publish.find(std::string("<topic>") + t + "</topic>"), std::string::npos) << t;
+  }
+  EXPECT_EQ(count(publish, "<topic>"), 11U) << publish;
+  EXPECT_EQ(publish.find("rt/*"), std::string::npos) << "never another robot's topics";
   EXPECT_NE(r.find("<subject_name>CN=amr_a,O=AMR Site</subject_name>"), std::string::npos);
   EXPECT_NE(r.find("<not_before>2023-11-14T22:13:20</not_before>"), std::string::npos) << r;
   EXPECT_NE(r.find("<default>DENY</default>"), std::string::npos);
@@ -66,16 +85,25 @@ TEST(SecurityDocuments, RobotMayWriteOnlyItsPoseAndTicketsServerTheRest) {
   // And its own replies (ticket_reply_per_robot), no other robot's.
   EXPECT_NE(subscribe.find("<topic>rt/amr_a/ticket_reply</topic>"), std::string::npos) << subscribe;
   EXPECT_EQ(subscribe.find("rt/*/ticket_reply"), std::string::npos) << subscribe;
+  for (const char* t : {"rt/map", "rt/amr/map", "rt/keepout_filter_mask", "rt/lane_filter_info",
+                        "rt/traffic/regions", "rt/amr_a/scan", "rt/tf_static", "rt/amr_a/goal_pose",
+                        "rt/amr_a/initialpose"}) {
+    EXPECT_NE(subscribe.find(std::string("<topic>") + t + "</topic>"), std::string::npos) << t;
+  }
 
   const std::string s = comm::server_permissions_xml("CN=amr_traffic_server,O=AMR Site", v);
   const auto sp = s.substr(s.find("<publish>"), s.find("</publish>") - s.find("<publish>"));
   for (const char* t :
        {"rt/map", "rt/prohibition_mask", "rt/lane_mask", "rt/regions", "rt/multi_robot",
-        "rt/*/fleet", "rt/ticket_reply", "rt/*/ticket_reply", "rt/region_state"}) {
+        "rt/*/fleet", "rt/ticket_reply", "rt/*/ticket_reply", "rt/region_state", "rt/amr/map",
+        "rt/keepout_filter_mask", "rt/keepout_filter_info", "rt/lane_filter_mask",
+        "rt/lane_filter_info", "rt/traffic/regions"}) {
     EXPECT_NE(sp.find(std::string("<topic>") + t + "</topic>"), std::string::npos) << t;
   }
   EXPECT_EQ(sp.find("<topic>rt/ticket</topic>"), std::string::npos);
   EXPECT_EQ(sp.find("pose"), std::string::npos);
+  EXPECT_EQ(s.find("costmap"), std::string::npos) << "a robot's ROS 2 outputs are not the server's";
+  EXPECT_EQ(s.find("scan"), std::string::npos);
   EXPECT_NE(s.find("<subject_name>CN=amr_traffic_server"), std::string::npos);
 }
 

@@ -25,6 +25,58 @@ TEST(Topics, Ros2NameMapping) {
   EXPECT_FALSE(valid_robot_id(""));
 }
 
+TEST(Topics, Ros2FaceNamesFollowDesign) {
+  // Server topics at the namespace given (the root by default), robot topics in its own.
+  EXPECT_EQ(dds_name(Topic::ros_map, ""), "rt/map");
+  EXPECT_EQ(dds_name(Topic::ros_map, "site"), "rt/site/map");
+  EXPECT_EQ(dds_name(Topic::ros_keepout_mask, ""), "rt/keepout_filter_mask");
+  EXPECT_EQ(dds_name(Topic::ros_keepout_info, ""), "rt/keepout_filter_info");
+  EXPECT_EQ(dds_name(Topic::ros_lane_mask, ""), "rt/lane_filter_mask");
+  EXPECT_EQ(dds_name(Topic::ros_lane_info, ""), "rt/lane_filter_info");
+  EXPECT_EQ(dds_name(Topic::ros_regions, ""), "rt/traffic/regions");
+  EXPECT_EQ(dds_name(Topic::ros_local_costmap, "amr_a"), "rt/amr_a/local_costmap/costmap");
+  EXPECT_EQ(dds_name(Topic::ros_global_costmap, "amr_a"), "rt/amr_a/global_costmap/costmap");
+  EXPECT_EQ(dds_name(Topic::ros_amcl_pose, "amr_a"), "rt/amr_a/amcl_pose");
+  EXPECT_EQ(dds_name(Topic::ros_odom, "site/amr_a"), "rt/site/amr_a/odom");
+  EXPECT_EQ(dds_name(Topic::ros_scan, "amr_a"), "rt/amr_a/scan");
+  EXPECT_EQ(dds_name(Topic::ros_goal_pose, "amr_a"), "rt/amr_a/goal_pose");
+  EXPECT_EQ(dds_name(Topic::ros_initialpose, "amr_a"), "rt/amr_a/initialpose");
+  // tf2 and rviz2 look for /tf and /tf_static at the root, whatever the namespace.
+  EXPECT_EQ(dds_name(Topic::ros_tf, "amr_a"), "rt/tf");
+  EXPECT_EQ(dds_name(Topic::ros_tf_static, "amr_a"), "rt/tf_static");
+  // One name never carries two types: with the face on, our own map and scan move.
+  EXPECT_EQ(dds_name(Topic::map, "", true), "rt/amr/map");
+  EXPECT_EQ(dds_name(Topic::scan, "amr_a", true), "rt/amr/amr_a/scan");
+  EXPECT_EQ(dds_name(Topic::pose, "amr_a", true), "rt/amr_a/pose");
+  EXPECT_EQ(dds_name(Topic::map, "", false), "rt/map");
+  EXPECT_EQ(namespace_path("/amr_a/"), "amr_a");
+  EXPECT_EQ(namespace_path("/"), "");
+  EXPECT_TRUE(ros2_face_topic(Topic::ros_tf));
+  EXPECT_FALSE(ros2_face_topic(Topic::plan));
+  EXPECT_TRUE(per_robot(Topic::ros_odom));
+  EXPECT_FALSE(per_robot(Topic::ros_map));
+}
+
+TEST(Qos, Ros2FaceUsesTheQosOfRos2Tools) {
+  for (Topic t : {Topic::ros_map, Topic::ros_keepout_mask, Topic::ros_lane_mask,
+                  Topic::ros_local_costmap, Topic::ros_global_costmap}) {
+    const auto s = topic_qos(t);
+    EXPECT_TRUE(s.reliable && s.transient_local && s.large) << ros_name(t, "r");
+    EXPECT_EQ(s.depth, 1) << ros_name(t, "r");
+  }
+  EXPECT_TRUE(topic_qos(Topic::ros_amcl_pose).transient_local);
+  EXPECT_TRUE(topic_qos(Topic::ros_regions).transient_local);
+  EXPECT_FALSE(topic_qos(Topic::ros_scan).reliable) << "SensorDataQoS";
+  EXPECT_EQ(topic_qos(Topic::ros_scan).depth, 5);
+  EXPECT_EQ(topic_qos(Topic::ros_tf).depth, 100);
+  EXPECT_FALSE(topic_qos(Topic::ros_tf).transient_local);
+  EXPECT_TRUE(topic_qos(Topic::ros_tf_static).transient_local);
+  EXPECT_EQ(writer_qos(Topic::ros_tf_static).history().depth, 1);
+  EXPECT_EQ(reader_qos(Topic::ros_tf_static).history().depth, 100);
+  EXPECT_TRUE(topic_qos(Topic::ros_goal_pose).reliable);
+  EXPECT_FALSE(topic_qos(Topic::ros_goal_pose).transient_local);
+}
+
 TEST(Qos, FollowsTheDesignTable) {
   for (Topic t : {Topic::map, Topic::prohibition_mask, Topic::lane_mask, Topic::regions}) {
     const auto s = topic_qos(t);

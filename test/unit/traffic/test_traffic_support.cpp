@@ -60,6 +60,24 @@ TEST(TrafficConfig, ProblemsNameKeyAndValue) {
   }
 }
 
+TEST(TrafficConfig, Ros2FaceAtTheRootAndNoRobotPlaceholder) {
+  test_support::TempDir dir;
+  const auto c = load_traffic_config(
+      dir.write("traffic.yaml", "comm:\n  ros2: {enabled: true}\nmap: m.yaml\n"));
+  EXPECT_TRUE(c.comm.ros2.enabled);
+  EXPECT_EQ(c.comm.ros2.ros_namespace, "") << "the server's ROS 2 topics sit at the root";
+  EXPECT_EQ(TrafficConfig{}.comm.ros2.ros_namespace, "");
+  try {
+    (void)load_traffic_config(
+        dir.write("traffic.yaml", "comm:\n  ros2: {namespace: \"/{robot}\"}\nmap: m.yaml\n"));
+    ADD_FAILURE() << "{robot} accepted on the server";
+  } catch (const config::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("comm.ros2.namespace: expected no {robot} here"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(TrafficConfig, ShippedDefaultLoads) {
   const auto c = load_traffic_config(test_support::source_dir() / "config/traffic.yaml");
   EXPECT_EQ(c.comm.transport, "local");

@@ -16,6 +16,7 @@
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
 #include "amr/comm/security.hpp"
+#include "amr/comm/topics.hpp"
 #include "amr/config/comm_config.hpp"
 #include "amr/core/result.hpp"
 
@@ -62,6 +63,13 @@ class Participant {
   /// The name given to create() (the participant name other processes discover).
   const std::string& name() const noexcept { return name_; }
 
+  /// True when the process's comm.ros2 is on: the ROS 2 types own /map and /<robot>/scan.
+  bool ros2_face() const noexcept { return ros2_face_; }
+  /// The DDS name of `topic` for this participant (moved under /amr while the ROS 2 face is on).
+  std::string topic_name(Topic topic, std::string_view robot_id = {}) const {
+    return dds_name(topic, robot_id, ros2_face_);
+  }
+
   /// The topic of that name, created (and its type registered) on first use. Start-up only.
   core::Result<eprosima::fastdds::dds::Topic*> topic(const std::string& name,
                                                      eprosima::fastdds::dds::TypeSupport type);
@@ -88,6 +96,7 @@ class Participant {
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
   int domain_id_;
   std::string name_;
+  bool ros2_face_ = false;
   std::mutex mutex_;
   std::map<std::string, eprosima::fastdds::dds::Topic*> topics_;
 };

@@ -26,6 +26,9 @@ enum class TopicWriter : std::uint8_t {
   any_robot,   ///< every robot (`/ticket`: the server checks robot id == identity, see below)
   /// the server, one instance per robot, which only that robot may read (`/<robot>/fleet`)
   server_to_robot,
+  /// the robot's own inputs from ROS 2 nodes on the robot (its lidar driver, a static
+  /// transform publisher; ROS 2 face): written and read under the robot's identity
+  robot_input,
 };
 
 /// One row of the secure topic table: the DESIGN.md topic table plus its protection.
@@ -35,7 +38,8 @@ struct TopicSecurity {
   TopicWriter writer;
 };
 
-/// Every topic of DESIGN.md with its protection and writer; governance and permissions are
+/// Every topic of DESIGN.md and of the ROS 2 face (default names) with its protection and
+/// writer; governance and permissions are
 /// generated from this table, so a new topic cannot be forgotten by a hand-written document.
 std::span<const TopicSecurity> secure_topic_table() noexcept;
 

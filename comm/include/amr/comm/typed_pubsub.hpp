@@ -36,15 +36,15 @@ class Writer {
  public:
   static core::Result<std::unique_ptr<Writer>> create(std::shared_ptr<Participant> participant,
                                                       Topic topic, std::string_view robot_id = {}) {
-    auto t = participant->topic(dds_name(topic, robot_id),
-                                eprosima::fastdds::dds::TypeSupport(new GuardedType<PubSubT>()));
+    const std::string name = participant->topic_name(topic, robot_id);
+    auto t =
+        participant->topic(name, eprosima::fastdds::dds::TypeSupport(new GuardedType<PubSubT>()));
     if (!t) {
       return t.error();
     }
     auto* w = participant->publisher()->create_datawriter(*t, writer_qos(topic));
     if (w == nullptr) {
-      return core::make_error(core::ErrorCode::io_error,
-                              "cannot create a writer on " + dds_name(topic, robot_id));
+      return core::make_error(core::ErrorCode::io_error, "cannot create a writer on " + name);
     }
     return std::unique_ptr<Writer>(new Writer(std::move(participant), w));
   }
@@ -85,7 +85,7 @@ class Reader final : private eprosima::fastdds::dds::DataReaderListener {
                                                       SampleCallback on_sample,
                                                       LivelinessCallback on_liveliness = {},
                                                       MatchedCallback on_matched = {}) {
-    const std::string name = dds_name(topic, robot_id);
+    const std::string name = participant->topic_name(topic, robot_id);
     auto t =
         participant->topic(name, eprosima::fastdds::dds::TypeSupport(new GuardedType<PubSubT>()));
     if (!t) {
@@ -100,8 +100,7 @@ class Reader final : private eprosima::fastdds::dds::DataReaderListener {
     reader->reader_ =
         participant->subscriber()->create_datareader(*t, reader_qos(topic), reader.get(), mask);
     if (reader->reader_ == nullptr) {
-      return core::make_error(core::ErrorCode::io_error,
-                              "cannot create a reader on " + dds_name(topic, robot_id));
+      return core::make_error(core::ErrorCode::io_error, "cannot create a reader on " + name);
     }
     return reader;
   }

@@ -3,6 +3,8 @@
 #include <string>
 #include <vector>
 
+#include "amr/config/ros2_config.hpp"
+
 namespace amr::config {
 
 class MapReader;
@@ -27,9 +29,17 @@ struct CommConfig {
   std::string discovery_server;         ///< "host:port" of a Fast DDS discovery server, or empty
   bool secure = false;                  ///< DDS Security (see the secure-fleet issue)
   std::string keystore;                 ///< keystore directory when secure
+  Ros2Config ros2;                      ///< the ROS 2 face (off by default)
   bool operator==(const CommConfig&) const = default;
 };
 
-void read_section(MapReader& reader, CommConfig& config);
+/// Which process a `comm` section configures: a robot (robot.yaml) or the traffic server
+/// (traffic.yaml: its ROS 2 topics default to the root namespace, no `{robot}`).
+enum class CommSide { robot, server };
+
+void read_section(MapReader& reader, CommConfig& config, CommSide side = CommSide::robot);
+
+/// The traffic server's defaults (the ROS 2 namespace at the root).
+CommConfig server_comm_defaults();
 
 }  // namespace amr::config

@@ -31,7 +31,7 @@ struct DashboardConfig {
 /// `config/traffic.yaml`: what the traffic server publishes and how. Paths in the file are
 /// relative to the file; the loader makes them absolute. An empty path = not published.
 struct TrafficConfig {
-  config::CommConfig comm;
+  config::CommConfig comm = config::server_comm_defaults();
   std::filesystem::path map;               ///< map_server YAML of the static map
   std::filesystem::path prohibition_mask;  ///< map_server YAML (8-bit image)
   std::filesystem::path lane_mask;         ///< YAML naming a 16-bit PNG
