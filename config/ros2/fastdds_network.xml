@@ -32,10 +32,12 @@
         <receiveBufferSize>4194304</receiveBufferSize>
         <maxInitialPeersRange>32</maxInitialPeersRange>
         <interfaceWhiteList>
-          <!-- CHANGE: this machine's address on the site network (the interface that
-               comm.interfaces names on the robots and the server; `ip -4 addr`). Fast DDS 2.9
-               takes an address or an interface name here. -->
-          <address>192.168.10.20</address>
+          <!-- CHANGE: this machine's interface on the site network (`ip -4 addr`), by name
+               as comm.interfaces names it on the robots and the server, or by its IPv4
+               address. Fast DDS 2.9's XML knows only <address> here (no <interface> element:
+               it refuses the whole file), and matches the text against interface names and
+               addresses alike. One <address> per interface. -->
+          <address>eth0</address>
         </interfaceWhiteList>
       </transport_descriptor>
     </transport_descriptors>
