@@ -398,6 +398,56 @@ void check_map(const OccupancyGrid& m) {
   EXPECT_EQ(wrong, 0) << first_wrong;
 }
 
+// What runs without the face: amrd's /amr_a/plan (nav_msgs/Path) reaches a participant made
+// from config/ros2/fastdds_local.xml, so the profile meets our `local` one (discovery, shared
+// memory / loopback, participant ids) and the witness's Path layout is amrd's.
+TEST_F(Ros2Face, PlanOfTodayReachesAParticipantOfTheLocalXmlProfile) {
+  dir_.write("traffic.yaml", "comm: {domain_id: " + std::to_string(domain_) +
+                                 "}\nmap: room.yaml\nregions: regions.yaml\n"
+                                 "control_socket: ctl.sock\n");
+  dir_.write("robot.yaml",
+             "control: {lock_memory: false, rate_hz: 50, tpdo_miss_limit: 25}\n"
+             "costmap: {layers: [static, obstacle, inflation, region]}\n");
+  std::string error;
+  auto witness =
+      w::Witness::create(profile_file("fastdds_local.xml").string(), "amr_local", domain_, error);
+  ASSERT_NE(witness, nullptr) << error;
+  w::Reader<Path, PathType> plan(*witness, "rt/amr_a/plan", {true, true, 1});
+  ASSERT_TRUE(plan.ok());
+  auto server = start_server();
+  auto amrd = std::make_unique<ChildProcess>(
+      std::vector<std::string>{AMR_AMRD, "--config", (dir_.path() / "robot.yaml").string(),
+                               "--robot", "amr_a", "--can", "virtual", "--lidar", "none", "--pose",
+                               "1,1.5,0", "--domain", std::to_string(domain_), "--rt-priority",
+                               "0"},
+      true);
+  ASSERT_TRUE(amrd->wait_line("amrd: ready", 40s, true)) << joined(*amrd);
+  int st = -1;
+  const std::string reply =
+      test_support::run_command(std::string(AMR_TOOL) + " ctl --domain " + std::to_string(domain_) +
+                                    " goto amr_a 8.5 1.5 0 2>&1",
+                                st);
+  ASSERT_EQ(WEXITSTATUS(st), 0) << reply;
+  const auto p = plan.wait_for(15s, [](const Path& x) { return !x.poses().empty(); });
+  ASSERT_TRUE(p) << "no nav_msgs/Path on rt/amr_a/plan through the XML profile\n" << joined(*amrd);
+  EXPECT_EQ(p->header().frame_id(), "map");
+  EXPECT_NEAR(p->poses().back().pose().position().x(), 8.5, 0.1);
+  EXPECT_NEAR(p->poses().back().pose().position().y(), 1.5, 0.1);
+  EXPECT_NEAR(stamp_s(p->header().stamp()), now_s(), 15.0) << "wall-clock stamps";
+  EXPECT_EQ(p->poses().front().header().frame_id(), "map");
+  bool server_seen = false;
+  bool plan_writer = false;
+  for (const auto& e : witness->endpoints()) {
+    server_seen = server_seen || e.participant == "amr_traffic_server";
+    plan_writer = plan_writer || (e.writer && e.topic == "rt/amr_a/plan" &&
+                                  e.type == "nav_msgs::msg::dds_::Path_" &&
+                                  e.participant.find("amr_a") != std::string::npos);
+  }
+  EXPECT_TRUE(server_seen) << "discovery never named the server's participant";
+  EXPECT_TRUE(plan_writer) << "no announced writer of rt/amr_a/plan from amrd";
+  EXPECT_EQ(amrd->signal_and_wait(SIGINT, 20s), 0) << joined(*amrd);
+}
+
 TEST_F(Ros2Face, RvizLidarDriverAndGoalToolsWorkWithServerAndAmrdAndTheTableMatches) {
   const auto t0 = std::chrono::steady_clock::now();
   std::string error;
