@@ -1,4 +1,4 @@
-# The ROS 2 face seen by an independent witness (domains 20-29): the ROS 2 messages compiled
+# The ROS 2 face seen by an independent witness (domains 13-19): the ROS 2 messages compiled
 # from our own rosidl-form IDL (idl/<pkg>/msg/<Type>.idl, written from the public .msg files,
 # not from comm/idl/ros2_msgs.idl), so a layout slip in the product's IDL shows up as a
 # failed deserialization or a wrong field here. The test links no product library but the test

@@ -6,7 +6,8 @@
 // regions, the costmaps, /tf, odom and amcl_pose, ray-casts the robot's LaserScans itself over
 // the received map from the robot's true pose, sets the pose and sends a goal through the
 // gate. docs/ros2.md's topic table is compared with what the two processes announce in DDS
-// discovery. As root the test re-runs itself in a private network namespace. Domains 20-29.
+// discovery. As root the test re-runs itself in a private network namespace. Domains 13-19 (the
+// faces' own tests take 20-27 and 30-39).
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -71,7 +72,7 @@ constexpr int kMarkerDeleteAll = 3;
 
 int unique_domain_id() {
   static int counter = 0;
-  return 20 + (static_cast<int>(::getpid()) * 3 + counter++) % 10;
+  return 13 + (static_cast<int>(::getpid()) * 3 + counter++) % 7;
 }
 
 std::string read_file(const std::filesystem::path& p) {
