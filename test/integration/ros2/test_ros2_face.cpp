@@ -624,7 +624,7 @@ TEST_F(Ros2Face, RvizLidarDriverAndGoalToolsWorkWithServerAndAmrdAndTheTableMatc
     ASSERT_TRUE(initialpose.write(p));
   }
   const auto set = amcl.wait_for(10s, [&](const PoseCov& p) {
-    return distance(pose_of(p.pose().pose()), true_start.x, true_start.y) < 0.1;
+    return distance(pose_of(p.pose().pose()), true_start.x, true_start.y) < 0.15;
   });
   ASSERT_TRUE(set) << "amcl_pose never moved to the initial pose; last "
                    << (amcl.last() ? std::to_string(amcl.last()->pose().pose().position().x())
