@@ -539,26 +539,34 @@ TEST_F(Ros2Face, RvizLidarDriverAndGoalToolsWorkWithServerAndAmrdAndTheTableMatc
   EXPECT_EQ(ra->markers().front().action(), kMarkerDeleteAll) << "DELETEALL first";
   bool strip = false;
   bool label = false;
+  std::string summary;  // what the server sent, for the failure message and the log
+  const std::set<std::pair<long, long>> gate_corners{{40, 3}, {60, 3}, {60, 27}, {40, 27}};
   for (const auto& m : ra->markers()) {
+    summary.append(m.ns()).append("/").append(std::to_string(m.id()));
+    summary.append(" type ").append(std::to_string(m.type())).append(" action ");
+    summary.append(std::to_string(m.action())).append(" points ");
+    summary.append(std::to_string(m.points().size())).append(" \"").append(m.text()).append("\"\n");
     if (m.type() == kMarkerLineStrip && m.action() == 0) {
-      strip = true;
       EXPECT_EQ(m.header().frame_id(), "map");
       EXPECT_GT(m.color().a(), 0.0F);
-      // The gate's four corners, closed: every vertex is one of them.
-      EXPECT_GE(m.points().size(), 4U);
+      // The gate polygon's four corners, closed: every vertex is one of them. (Another strip,
+      // the region's inflation outline, may be there too.)
       std::set<std::pair<long, long>> corners;
       for (const auto& p : m.points()) {
         corners.insert({std::lround(p.x() * 10), std::lround(p.y() * 10)});
       }
-      EXPECT_EQ(corners, (std::set<std::pair<long, long>>{{40, 3}, {60, 3}, {60, 27}, {40, 27}}));
+      strip = strip || (corners == gate_corners && m.points().size() >= 5);
     }
     if (m.type() == kMarkerTextViewFacing) {
       label = true;
       EXPECT_EQ(m.text().rfind("gate: ", 0), 0U) << m.text();
-      EXPECT_NE(m.text().find(" | queue: "), std::string::npos) << m.text();
+      // "<id>: <holder> | queue: ..."; a free region with nobody waiting may say just that.
+      EXPECT_TRUE(m.text().find(" | queue: ") != std::string::npos || m.text() == "gate: free")
+          << m.text();
     }
   }
-  EXPECT_TRUE(strip) << "no LINE_STRIP for gate";
+  std::printf("/traffic/regions at start:\n%s", summary.c_str());
+  EXPECT_TRUE(strip) << "no closed LINE_STRIP through the gate polygon's corners:\n" << summary;
   EXPECT_TRUE(label) << "no TEXT_VIEW_FACING label";
 
   // --- the lidar driver, then amrd ---
@@ -683,12 +691,19 @@ TEST_F(Ros2Face, RvizLidarDriverAndGoalToolsWorkWithServerAndAmrdAndTheTableMatc
     set_yaw(g.pose().orientation(), goal.yaw);
     ASSERT_TRUE(goal_pose.write(g));
   }
+  std::mutex labels_mutex;
+  std::vector<std::string> labels;  // each distinct gate label, in order
   bool held_by_amr_a = false;
-  regions.set_callback([&held_by_amr_a](const MarkerArray& m) {
+  regions.set_callback([&](const MarkerArray& m) {
+    const std::lock_guard l(labels_mutex);
     for (const auto& k : m.markers()) {
-      if (k.type() == kMarkerTextViewFacing && k.text().rfind("gate: amr_a", 0) == 0) {
-        held_by_amr_a = true;
+      if (k.type() != kMarkerTextViewFacing) {
+        continue;
       }
+      if (labels.empty() || labels.back() != k.text()) {
+        labels.push_back(k.text());
+      }
+      held_by_amr_a = held_by_amr_a || k.text().rfind("gate: amr_a", 0) == 0;
     }
   });
   const auto p = plan.wait_for(15s, [](const Path& x) { return !x.poses().empty(); });
@@ -696,16 +711,9 @@ TEST_F(Ros2Face, RvizLidarDriverAndGoalToolsWorkWithServerAndAmrdAndTheTableMatc
   EXPECT_EQ(p->header().frame_id(), "map");
   EXPECT_NEAR(p->poses().back().pose().position().x(), goal.x, 0.1);
   EXPECT_NEAR(p->poses().back().pose().position().y(), goal.y, 0.1);
-  const auto arrived = amcl.wait_for(45s, [&](const PoseCov& x) {
-    return distance(pose_of(x.pose().pose()), goal.x, goal.y) < 0.3;
-  });
-  ASSERT_TRUE(arrived) << "amcl_pose never within 0.3 m of the goal; true pose x="
-                       << lidar.true_pose().x << "\n"
-                       << joined(*amrd);
-  std::this_thread::sleep_for(1s);
-  EXPECT_LT(distance(lidar.true_pose(), goal.x, goal.y), 0.3) << "the true pose is not there";
-  {
-    // map -> odom -> base_link from /tf lands there too.
+  // map -> odom -> base_link from /tf (10 Hz); amcl_pose comes only with a new estimate, and
+  // AMCL, as Nav2's, updates only after some motion, so its last one can be short of the stop.
+  auto tf_pose = [&tf]() -> std::optional<Pose2> {
     std::optional<Pose2> map_odom;
     std::optional<Pose2> odom_base;
     for (const auto& m : tf.all()) {
@@ -720,9 +728,32 @@ TEST_F(Ros2Face, RvizLidarDriverAndGoalToolsWorkWithServerAndAmrdAndTheTableMatc
         }
       }
     }
-    ASSERT_TRUE(map_odom && odom_base);
-    EXPECT_LT(distance(compose(*map_odom, *odom_base), goal.x, goal.y), 0.3);
+    if (!map_odom || !odom_base) {
+      return std::nullopt;
+    }
+    return compose(*map_odom, *odom_base);
+  };
+  bool arrived = false;
+  for (const auto by = std::chrono::steady_clock::now() + 45s;
+       !arrived && std::chrono::steady_clock::now() < by;) {
+    std::this_thread::sleep_for(100ms);
+    const auto q = tf_pose();
+    arrived = q && distance(*q, goal.x, goal.y) < 0.3;
   }
+  ASSERT_TRUE(arrived) << "the /tf pose never within 0.3 m of the goal; true pose x="
+                       << lidar.true_pose().x << "\n"
+                       << joined(*amrd);
+  std::this_thread::sleep_for(1s);
+  EXPECT_LT(distance(lidar.true_pose(), goal.x, goal.y), 0.3) << "the true pose is not there";
+  const auto last_amcl = amcl.last();
+  ASSERT_TRUE(last_amcl);
+  const Pose2 amcl_end = pose_of(last_amcl->pose().pose());
+  EXPECT_LT(distance(amcl_end, goal.x, goal.y), 0.5)
+      << "last amcl_pose (" << amcl_end.x << ", " << amcl_end.y << ")";
+  std::printf(
+      "goal (%.2f, %.2f): /tf (%.3f, %.3f), last amcl_pose (%.3f, %.3f), true (%.3f, %.3f)\n",
+      goal.x, goal.y, tf_pose()->x, tf_pose()->y, amcl_end.x, amcl_end.y, lidar.true_pose().x,
+      lidar.true_pose().y);
   std::this_thread::sleep_for(1s);
   const auto last_regions = regions.last();
   bool free_after = false;
@@ -731,6 +762,12 @@ TEST_F(Ros2Face, RvizLidarDriverAndGoalToolsWorkWithServerAndAmrdAndTheTableMatc
       if (k.type() == kMarkerTextViewFacing && k.text().rfind("gate: ", 0) == 0) {
         free_after = k.text().rfind("gate: amr_a", 0) != 0;
       }
+    }
+  }
+  {
+    const std::lock_guard l(labels_mutex);
+    for (const auto& t : labels) {
+      std::printf("gate label: \"%s\"\n", t.c_str());
     }
   }
   EXPECT_TRUE(held_by_amr_a || free_after)
@@ -775,6 +812,10 @@ TEST_F(Ros2Face, RvizLidarDriverAndGoalToolsWorkWithServerAndAmrdAndTheTableMatc
     if (proc.empty() || !w::is_ros2_type_name(e.type) || e.topic.rfind("rt/", 0) != 0) {
       continue;
     }
+    std::printf("announced: %-6s %-6s %-34s %-46s %s, %s\n", proc.c_str(),
+                e.writer ? "writer" : "reader", e.topic.c_str(), e.type.c_str(),
+                e.reliable ? "reliable" : "best effort",
+                e.transient_local ? "transient local" : "volatile");
     const bool listed = std::any_of(rows.begin(), rows.end(), [&](const w::TableRow& r) {
       return r.dds_topic() == e.topic && r.dds_type() == e.type &&
              r.written_by_process() == e.writer && r.process() == proc;
