@@ -13,10 +13,12 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <map>
 #include <set>
 #include <sstream>
 #include <thread>
@@ -320,11 +322,32 @@ class Lidar {
   std::thread thread_;
 };
 
+/// The PGM value of the gate room (write_gate_room: 200 x 60 at 5 cm, walls on the border cells)
+/// with an unknown patch at x in [9.3, 9.85), y in [2.45, 2.9): rows count from the top.
+int room_cell(int col, int row_from_top) {
+  if (col == 0 || row_from_top == 0 || col == 199 || row_from_top == 59) {
+    return 0;
+  }
+  if (col >= 186 && col < 197 && row_from_top >= 2 && row_from_top < 11) {
+    return 205;
+  }
+  return 254;
+}
+
 class Ros2Face : public ::testing::Test {
  protected:
   void SetUp() override {
     domain_ = unique_domain_id();
     test_support::write_gate_room(dir_);
+    // The same room with a patch of unknown (205, as map_saver writes it) in the upper right
+    // corner, off every path, so -1 shows up in /map and the costmaps.
+    std::string pgm = "P5\n200 60\n255\n";
+    for (int row = 0; row < 60; ++row) {
+      for (int col = 0; col < 200; ++col) {
+        pgm.push_back(static_cast<char>(room_cell(col, row)));
+      }
+    }
+    dir_.write("room.pgm", pgm);
     // A keep-out box in the upper left and an upward lane in the upper right, both off the
     // robot's line y = 1.5 (rendered by `amr mask`, as a site would author them).
     dir_.write("masks.yaml",
@@ -369,11 +392,6 @@ class Ros2Face : public ::testing::Test {
   test_support::TempDir dir_;
 };
 
-/// The gate room's PGM: 200 x 60, walls on the border cells (write_gate_room).
-bool room_wall(int col, int row_from_top) {
-  return col == 0 || row_from_top == 0 || col == 199 || row_from_top == 59;
-}
-
 void check_map(const OccupancyGrid& m) {
   EXPECT_EQ(m.header().frame_id(), "map");
   EXPECT_FLOAT_EQ(m.info().resolution(), 0.05F);
@@ -388,7 +406,8 @@ void check_map(const OccupancyGrid& m) {
   for (int row = 0; row < 60; ++row) {  // OccupancyGrid rows count from the bottom
     for (int col = 0; col < 200; ++col) {
       const int v = m.data()[static_cast<std::size_t>(row * 200 + col)];
-      const int want = room_wall(col, 59 - row) ? 100 : 0;
+      const int pgm = room_cell(col, 59 - row);
+      const int want = pgm == 0 ? 100 : (pgm == 205 ? -1 : 0);
       if (v != want && wrong++ == 0) {
         first_wrong = "cell (" + std::to_string(col);
         first_wrong.append(", ").append(std::to_string(row)).append(") = ");
@@ -532,6 +551,12 @@ TEST_F(Ros2Face, RvizLidarDriverAndGoalToolsWorkWithServerAndAmrdAndTheTableMatc
       << li->filter_mask_topic();
   EXPECT_FLOAT_EQ(li->base(), 0.0F);
   EXPECT_FLOAT_EQ(li->multiplier(), 3.6F);
+  std::printf(
+      "filter infos: keepout type %d mask \"%s\" base %g multiplier %g; lane type %d mask "
+      "\"%s\" base %g multiplier %g\n",
+      ki->type(), ki->filter_mask_topic().c_str(), static_cast<double>(ki->base()),
+      static_cast<double>(ki->multiplier()), li->type(), li->filter_mask_topic().c_str(),
+      static_cast<double>(li->base()), static_cast<double>(li->multiplier()));
 
   const auto ra = regions.wait_for(10s);
   ASSERT_TRUE(ra) << "no /traffic/regions";
@@ -539,6 +564,7 @@ TEST_F(Ros2Face, RvizLidarDriverAndGoalToolsWorkWithServerAndAmrdAndTheTableMatc
   EXPECT_EQ(ra->markers().front().action(), kMarkerDeleteAll) << "DELETEALL first";
   bool strip = false;
   bool label = false;
+  std::string gate_strip_ns;
   std::string summary;  // what the server sent, for the failure message and the log
   const std::set<std::pair<long, long>> gate_corners{{40, 3}, {60, 3}, {60, 27}, {40, 27}};
   for (const auto& m : ra->markers()) {
@@ -555,7 +581,10 @@ TEST_F(Ros2Face, RvizLidarDriverAndGoalToolsWorkWithServerAndAmrdAndTheTableMatc
       for (const auto& p : m.points()) {
         corners.insert({std::lround(p.x() * 10), std::lround(p.y() * 10)});
       }
-      strip = strip || (corners == gate_corners && m.points().size() >= 5);
+      if (corners == gate_corners && m.points().size() >= 5) {
+        strip = true;
+        gate_strip_ns = m.ns();
+      }
     }
     if (m.type() == kMarkerTextViewFacing) {
       label = true;
@@ -617,6 +646,7 @@ TEST_F(Ros2Face, RvizLidarDriverAndGoalToolsWorkWithServerAndAmrdAndTheTableMatc
   EXPECT_GE(cell_at(*gc, 0.12, 1.5), 99) << "inscribed next to it";
   EXPECT_EQ(cell_at(*gc, 2.5, 1.5), 0) << "free space, 1.5 m from the walls";
   EXPECT_EQ(cell_at(*lc, 2.5, 1.5), 0) << "free space in the local window";
+  EXPECT_EQ(cell_at(*gc, 9.6, 2.7), -1) << "the map's unknown patch";
 
   // --- rviz2's "2D Pose Estimate": the true pose, 0.3 m from where amrd was told ---
   {
@@ -693,6 +723,8 @@ TEST_F(Ros2Face, RvizLidarDriverAndGoalToolsWorkWithServerAndAmrdAndTheTableMatc
   }
   std::mutex labels_mutex;
   std::vector<std::string> labels;  // each distinct gate label, in order
+  std::map<std::string, std::array<float, 3>> colour_by_label;  // the gate polygon's colour
+  const std::string ros_ns_of_gate = gate_strip_ns;
   bool held_by_amr_a = false;
   regions.set_callback([&](const MarkerArray& m) {
     const std::lock_guard l(labels_mutex);
@@ -702,6 +734,12 @@ TEST_F(Ros2Face, RvizLidarDriverAndGoalToolsWorkWithServerAndAmrdAndTheTableMatc
       }
       if (labels.empty() || labels.back() != k.text()) {
         labels.push_back(k.text());
+      }
+      for (const auto& strip_marker : m.markers()) {
+        if (strip_marker.type() == kMarkerLineStrip && strip_marker.ns() == ros_ns_of_gate) {
+          const auto& c = strip_marker.color();
+          colour_by_label[k.text()] = {c.r(), c.g(), c.b()};
+        }
       }
       held_by_amr_a = held_by_amr_a || k.text().rfind("gate: amr_a", 0) == 0;
     }
@@ -745,6 +783,10 @@ TEST_F(Ros2Face, RvizLidarDriverAndGoalToolsWorkWithServerAndAmrdAndTheTableMatc
                        << joined(*amrd);
   std::this_thread::sleep_for(1s);
   EXPECT_LT(distance(lidar.true_pose(), goal.x, goal.y), 0.3) << "the true pose is not there";
+  // The scans come from 0.1 m ahead of the base (/tf_static): a localizer that ignored the
+  // mounting would sit about that far off the truth.
+  EXPECT_LT(distance(*tf_pose(), lidar.true_pose().x, lidar.true_pose().y), 0.07)
+      << "/tf pose vs the true pose";
   const auto last_amcl = amcl.last();
   ASSERT_TRUE(last_amcl);
   const Pose2 amcl_end = pose_of(last_amcl->pose().pose());
@@ -767,7 +809,16 @@ TEST_F(Ros2Face, RvizLidarDriverAndGoalToolsWorkWithServerAndAmrdAndTheTableMatc
   {
     const std::lock_guard l(labels_mutex);
     for (const auto& t : labels) {
-      std::printf("gate label: \"%s\"\n", t.c_str());
+      const auto c = colour_by_label[t];
+      std::printf("gate label: \"%s\", polygon colour (%.2f, %.2f, %.2f)\n", t.c_str(), c[0], c[1],
+                  c[2]);
+    }
+    if (colour_by_label.count("gate: free") != 0 && held_by_amr_a) {
+      for (const auto& [t, c] : colour_by_label) {
+        if (t.rfind("gate: amr_a", 0) == 0) {
+          EXPECT_NE(c, colour_by_label["gate: free"]) << "coloured by state: held and free alike";
+        }
+      }
     }
   }
   EXPECT_TRUE(held_by_amr_a || free_after)
