@@ -111,8 +111,10 @@ class Reader final : public eprosima::fastdds::dds::DataReaderListener {
   Reader& operator=(const Reader&) = delete;
 
   bool ok() const { return reader_ != nullptr; }
+  /// Called on Fast DDS's thread for each sample. Returns only when no earlier callback runs
+  /// any more, so set_callback({}) makes what the old one captured safe to destroy.
   void set_callback(std::function<void(const T&)> cb) {
-    std::lock_guard l(mutex_);
+    std::lock_guard l(callback_mutex_);
     callback_ = std::move(cb);
   }
   std::size_t count() const {
@@ -154,7 +156,6 @@ class Reader final : public eprosima::fastdds::dds::DataReaderListener {
       if (!info.valid_data) {
         continue;
       }
-      std::function<void(const T&)> cb;
       {
         std::lock_guard l(mutex_);
         ++count_;
@@ -162,11 +163,11 @@ class Reader final : public eprosima::fastdds::dds::DataReaderListener {
         if (samples_.size() > keep_) {
           samples_.erase(samples_.begin());
         }
-        cb = callback_;
       }
       cv_.notify_all();
-      if (cb) {
-        cb(sample);
+      std::lock_guard l(callback_mutex_);
+      if (callback_) {
+        callback_(sample);
       }
     }
   }
@@ -179,7 +180,22 @@ class Reader final : public eprosima::fastdds::dds::DataReaderListener {
   std::condition_variable cv_;
   std::vector<T> samples_;
   std::size_t count_ = 0;
+  std::mutex callback_mutex_;
   std::function<void(const T&)> callback_;
+};
+
+/// Clears a reader's callback when it goes out of scope: declared after what the callback
+/// captures, it is destroyed before that.
+template <typename R>
+class CallbackReset {
+ public:
+  explicit CallbackReset(R& reader) : reader_(reader) {}
+  ~CallbackReset() { reader_.set_callback({}); }
+  CallbackReset(const CallbackReset&) = delete;
+  CallbackReset& operator=(const CallbackReset&) = delete;
+
+ private:
+  R& reader_;
 };
 
 template <typename T, typename PubSubType>

@@ -603,6 +603,7 @@ TEST_F(Ros2Face, RvizLidarDriverAndGoalToolsWorkWithServerAndAmrdAndTheTableMatc
   Lidar lidar(*witness, grid_of(*got_map), true_start, mount);
   ASSERT_TRUE(lidar.ok());
   odom.set_callback([&lidar](const Odometry& o) { lidar.on_odom(o); });
+  const w::CallbackReset odom_reset(odom);
   lidar.start();
   auto amrd = start_amrd();
   ASSERT_TRUE(amrd->wait_line("amrd: ready", 40s, true)) << joined(*amrd);
@@ -744,6 +745,7 @@ TEST_F(Ros2Face, RvizLidarDriverAndGoalToolsWorkWithServerAndAmrdAndTheTableMatc
       held_by_amr_a = held_by_amr_a || k.text().rfind("gate: amr_a", 0) == 0;
     }
   });
+  const w::CallbackReset regions_reset(regions);
   const auto p = plan.wait_for(15s, [](const Path& x) { return !x.poses().empty(); });
   ASSERT_TRUE(p) << "no Path on /amr_a/plan\n" << joined(*amrd);
   EXPECT_EQ(p->header().frame_id(), "map");
@@ -821,6 +823,7 @@ TEST_F(Ros2Face, RvizLidarDriverAndGoalToolsWorkWithServerAndAmrdAndTheTableMatc
       }
     }
   }
+  regions.set_callback({});
   EXPECT_TRUE(held_by_amr_a || free_after)
       << "the gate's label never named amr_a and does not show it free: "
       << (last_regions && !last_regions->markers().empty() ? last_regions->markers().back().text()
