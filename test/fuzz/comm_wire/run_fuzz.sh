@@ -17,7 +17,9 @@ mkdir -p "$out/corpus" "$out/gen/amr/msg" "$out/obj"
 # The wire types, generated as the comm module's build does (never committed).
 for idl in amr_msgs ros2_msgs; do
   if [[ ! -f "$out/gen/amr/msg/$idl.cxx" || "$src/comm/idl/$idl.idl" -nt "$out/gen/amr/msg/$idl.cxx" ]]; then
-    fastddsgen -replace -d "$out/gen/amr/msg" "$src/comm/idl/$idl.idl" >/dev/null
+    case_flag=()
+    [[ $idl == ros2_msgs ]] && case_flag=(-cs)  # as comm/CMakeLists.txt: the ROS 2 IDL is case-sensitive
+    fastddsgen "${case_flag[@]}" -replace -d "$out/gen/amr/msg" "$src/comm/idl/$idl.idl" >/dev/null
   fi
 done
 bin="$out/fuzz_raw_payloads"
