@@ -9,6 +9,7 @@
 #include "amr/comm/typed_pubsub.hpp"
 #include "amr/msg/amr_msgsPubSubTypes.h"
 #include "amr/traffic/ticket_identity.hpp"
+#include "ros2_site_face.hpp"
 
 namespace amr::comm {
 namespace {
@@ -102,6 +103,10 @@ class DdsServerPort final : public ServerPort {
       return s;
     if (auto s = make(state_, Topic::region_state); !s)
       return s;
+    auto face = make_site_face(participant_, config);
+    if (!face)
+      return face.error();
+    face_ = std::move(*face);
     return {};
   }
 
@@ -214,16 +219,19 @@ class DdsServerPort final : public ServerPort {
   }
 
   core::Status publish_map(const Grid8Sample& g) override {
-    return convert_and_write(map_, g, Topic::map);
+    return also_face(convert_and_write(map_, g, Topic::map), face_, &Ros2SiteFace::publish_map, g);
   }
   core::Status publish_prohibition_mask(const Grid8Sample& g) override {
-    return convert_and_write(prohibition_, g, Topic::prohibition_mask);
+    return also_face(convert_and_write(prohibition_, g, Topic::prohibition_mask), face_,
+                     &Ros2SiteFace::publish_keepout_mask, g);
   }
   core::Status publish_lane_mask(const Grid16Sample& g) override {
-    return convert_and_write(lane_, g, Topic::lane_mask);
+    return also_face(convert_and_write(lane_, g, Topic::lane_mask), face_,
+                     &Ros2SiteFace::publish_lane_mask, g);
   }
   core::Status publish_regions(const RegionsSample& r) override {
-    return convert_and_write(regions_, r, Topic::regions);
+    return also_face(convert_and_write(regions_, r, Topic::regions), face_,
+                     &Ros2SiteFace::publish_regions, r);
   }
   core::Status publish_multi_robot(const std::vector<FleetEntry>& fleet,
                                    std::int64_t stamp_ns) override {
@@ -267,7 +275,8 @@ class DdsServerPort final : public ServerPort {
     if (!m) {
       return m.error();
     }
-    return state_->write(*m) ? core::Status{} : write_failed(Topic::region_state);
+    return also_face(state_->write(*m) ? core::Status{} : write_failed(Topic::region_state), face_,
+                     &Ros2SiteFace::publish_region_state, states);
   }
 
   ~DdsServerPort() override {
@@ -305,6 +314,7 @@ class DdsServerPort final : public ServerPort {
   std::map<std::string, WriterPtr<msg::MultiRobot, msg::MultiRobotPubSubType>> fleets_;
   const bool own_ticket_replies_;  ///< ticket_reply_per_robot: watched robots get own_replies_
   std::map<std::string, WriterPtr<msg::TicketReply, msg::TicketReplyPubSubType>> own_replies_;
+  std::unique_ptr<Ros2SiteFace> face_;  ///< comm.ros2 on: the site's ROS 2 topics
 };
 
 class DdsRobotPort final : public RobotPort {
