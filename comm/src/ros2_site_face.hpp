@@ -82,16 +82,16 @@ class Ros2SiteFace {
 core::Result<std::unique_ptr<Ros2SiteFace>> make_site_face(std::shared_ptr<Participant> participant,
                                                            const config::CommConfig& config);
 
-/// Our own topic is written first (robots depend on it), then the face's when there is one;
-/// the first failure is reported.
+/// Our own topic is written first (robots depend on it), then the face's when there is one.
+/// A sample our own converter refused (bad geometry, bad regions) or could not write is not
+/// shown to ROS 2 tools either: they see what the robots got.
 template <class Sample>
 core::Status also_face(core::Status own, const std::unique_ptr<Ros2SiteFace>& face,
                        core::Status (Ros2SiteFace::*publish)(const Sample&), const Sample& sample) {
-  if (!face) {
+  if (!face || !own) {
     return own;
   }
-  auto s = ((*face).*publish)(sample);
-  return own ? s : own;
+  return ((*face).*publish)(sample);
 }
 
 }  // namespace amr::comm

@@ -596,6 +596,12 @@ TEST(Ros2SiteFaceDds, PlainRosReadersGetTheSiteAndOurOwnMapMovesToAmrMap) {
   ASSERT_TRUE((*server)->publish_region_state(states, 4'000'000'000).ok());
   EXPECT_FALSE(next<MarkerArray>(regions_r, 500ms).has_value()) << "unchanged state redrawn";
 
+  // What our own converter refuses reaches no ROS 2 tool either.
+  auto bad_geometry = site_geometry();
+  bad_geometry.resolution_m = std::nan("");
+  EXPECT_FALSE((*server)->publish_map({core::Grid<std::uint8_t>(bad_geometry), 4, 0}).ok());
+  EXPECT_FALSE(next<OccupancyGrid>(map_r, 300ms).has_value()) << "a map the robots never got";
+
   // Our own map for the robots, now on rt/amr/map.
   EXPECT_TRUE(next<msg::Grid8>(own_moved).has_value());
   EXPECT_EQ(matched_writers(own_on_ros_name), 0);
