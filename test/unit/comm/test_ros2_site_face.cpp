@@ -668,20 +668,33 @@ TEST(Ros2SiteFaceDds, ARobotNamespacePlaceholderOnTheServerIsRefused) {
       << server.error().message;
 }
 
-TEST(Ros2SiteFaceDds, ANamespacePutsTheTopicsAndTheInfosMaskNameUnderIt) {
+TEST(Ros2SiteFaceDds, ANamespaceHoldsTheTopicsAndAStateBeforeTheRegionsIsKept) {
   auto comm = face_config(face_domain(1), true);
   comm.ros2.ros_namespace = "/site_a/";
   comm.ros2.map_frame = "site_map";
   auto server = make_dds_server_port(comm, "amr_traffic_server");
   ASSERT_TRUE(server.ok()) << server.error().message;
   ASSERT_TRUE((*server)->start({}).ok());
-  publish_site(**server);
+  // The state before the regions (the other order than the server's): kept for them.
+  std::vector<traffic::RegionStatus> states{{"gate", "amr_z", false, false, {}}};
+  ASSERT_TRUE((*server)->publish_region_state(states, 1'000'000'000).ok());
+  ASSERT_TRUE((*server)->publish_regions({site_regions(), 1, 2'000'000'000}).ok());
+  ASSERT_TRUE((*server)->publish_map(site_map()).ok());
+  ASSERT_TRUE((*server)->publish_prohibition_mask(site_keepout()).ok());
   RosTool rviz(comm);
   auto* info_r = rviz.reader<nav2_msgs::msg::dds_::CostmapFilterInfo_PubSubType>(
       "rt/site_a/keepout_filter_info");
   auto* map_r = rviz.reader<nav_msgs::msg::dds_::OccupancyGrid_PubSubType>("rt/site_a/map");
+  auto* regions_r = rviz.reader<visualization_msgs::msg::dds_::MarkerArray_PubSubType>(
+      "rt/site_a/traffic/regions");
   ASSERT_NE(info_r, nullptr);
   ASSERT_NE(map_r, nullptr);
+  ASSERT_NE(regions_r, nullptr);
+  const auto markers = next<MarkerArray>(regions_r);
+  ASSERT_TRUE(markers.has_value());
+  ASSERT_NE(find(*markers, kLabelsNs, 0), nullptr);
+  EXPECT_EQ(find(*markers, kLabelsNs, 0)->text(), "gate: amr_z");
+  EXPECT_EQ(find(*markers, kRegionsNs, 0)->header().frame_id(), "site_map");
   const auto info = next<FilterInfo>(info_r);
   ASSERT_TRUE(info.has_value());
   EXPECT_EQ(info->filter_mask_topic(), "/site_a/keepout_filter_mask");
