@@ -495,10 +495,9 @@ struct MapCatcher {
 };
 
 config::CommConfig face_config(int domain, bool on) {
-  config::CommConfig c;
+  config::CommConfig c = config::server_comm_defaults();  // namespace: the root
   c.domain_id = domain;
   c.ros2.enabled = on;
-  c.ros2.ros_namespace = "";  // the server's default (traffic.yaml)
   return c;
 }
 
