@@ -40,10 +40,6 @@ class Ros2SiteFace {
   /// any regions it is kept for them (there is nothing to draw).
   core::Status publish_region_state(const std::vector<traffic::RegionStatus>& states);
 
-  /// ROS 2 names of the face's topics ("/keepout_filter_mask" at the root namespace).
-  const std::string& keepout_mask_name() const noexcept { return keepout_mask_name_; }
-  const std::string& lane_mask_name() const noexcept { return lane_mask_name_; }
-
  private:
   template <class M, class P>
   using WriterPtr = std::unique_ptr<Writer<M, P>>;
@@ -60,7 +56,7 @@ class Ros2SiteFace {
 
   std::string ns_;  ///< the ROS 2 namespace as ros_name() takes it ("" = the root)
   std::string map_frame_;
-  std::string keepout_mask_name_;
+  std::string keepout_mask_name_;  ///< ROS 2 name the keep-out info points to
   std::string lane_mask_name_;
   GridWriter map_;
   GridWriter keepout_mask_;
