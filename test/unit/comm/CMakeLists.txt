@@ -20,8 +20,8 @@ amr_add_test(test_comm_raw_latency SOURCES test_raw_latency.cpp ${AMR_FASTDDS_SA
 amr_add_test(test_comm_operator_port SOURCES test_operator_port.cpp ${AMR_FASTDDS_SANITIZER_OPTIONS}
              LIBS amr_comm LABELS unit TIMEOUT 60)
 # The traffic server's ROS 2 face: converter values (map_server, Nav2 filters, rviz2 markers)
-# and plain Fast DDS readers of the ROS 2 types (domain ids 30..39, see the file).
-amr_add_test(test_comm_ros2_site_face SOURCES test_ros2_site_face.cpp
+# and plain Fast DDS readers of the ROS 2 types (domain ids 30..39: test_ros2_site_face_dds.cpp).
+amr_add_test(test_comm_ros2_site_face SOURCES test_ros2_site_face.cpp test_ros2_site_face_dds.cpp
              ${AMR_FASTDDS_SANITIZER_OPTIONS}
              LIBS amr_comm amr_costmap amr_test_support LABELS unit THREADED TIMEOUT 120)
 if(TARGET test_comm_ros2_site_face)
