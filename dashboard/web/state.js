@@ -64,8 +64,10 @@
   function regionStatus(id) {
     const r = S.regionLive.get(id);
     if (!r || !r.holder) return 'free';
-    if (r.holder_lost) return 'lost';
+    // A holder restored from the journal is also "lost" until its pose is heard again, so
+    // unconfirmed is asked first or it could never show.
     if (r.holder_unconfirmed) return 'unconfirmed';
+    if (r.holder_lost) return 'lost';
     return 'held';
   }
 
