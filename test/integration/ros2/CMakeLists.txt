@@ -38,7 +38,7 @@ target_include_directories(amr_ros2_witness_msgs SYSTEM PUBLIC ${gen_dir})
 target_link_libraries(amr_ros2_witness_msgs PUBLIC fastrtps fastcdr)
 
 if(TARGET amrd AND TARGET amr-traffic-server AND TARGET amr)
-  amr_add_test(test_integration_ros2_face SOURCES test_ros2_face.cpp ros2_witness.cpp
+  amr_add_test(test_integration_ros2_face SOURCES test_ros2_face.cpp ros2_witness.cpp ros2_site.cpp
                ${AMR_FASTDDS_SANITIZER_OPTIONS}
                LIBS amr_ros2_witness_msgs amr_test_support LABELS integration TIMEOUT 180
                NO_GTEST_MAIN)

@@ -26,7 +26,6 @@
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 
-#include "amr/test_support/gate_room.hpp"
 #include "amr/test_support/netns.hpp"
 #include "amr/test_support/run_command.hpp"
 #include "amr/test_support/temp_dir.hpp"
@@ -37,6 +36,7 @@
 #include "nav_msgs/msg/OccupancyGridPubSubTypes.h"
 #include "nav_msgs/msg/OdometryPubSubTypes.h"
 #include "nav_msgs/msg/PathPubSubTypes.h"
+#include "ros2_site.hpp"
 #include "ros2_witness.hpp"
 #include "sensor_msgs/msg/LaserScanPubSubTypes.h"
 #include "tf2_msgs/msg/TFMessagePubSubTypes.h"
@@ -46,6 +46,7 @@ namespace amr {
 namespace {
 
 using namespace std::chrono_literals;
+using ros2_site::joined;
 using test::ChildProcess;
 namespace w = ros2_witness;
 
@@ -71,11 +72,6 @@ using LaserScanType = sensor_msgs::msg::dds_::LaserScan_PubSubType;
 constexpr int kMarkerLineStrip = 4;
 constexpr int kMarkerTextViewFacing = 9;
 constexpr int kMarkerDeleteAll = 3;
-
-int unique_domain_id() {
-  static int counter = 0;
-  return 13 + (static_cast<int>(::getpid()) * 3 + counter++) % 7;
-}
 
 std::string read_file(const std::filesystem::path& p) {
   std::ifstream in(p, std::ios::binary);
@@ -163,20 +159,12 @@ int cell_at(const OccupancyGrid& g, double x, double y) {
   return g.data()[static_cast<std::size_t>(cy) * g.info().width() + static_cast<std::size_t>(cx)];
 }
 
-std::string joined(const ChildProcess& p) {
-  std::string out;
-  for (const auto& l : p.lines()) {
-    out.append(l).append("\n");
-  }
-  return out;
-}
-
 // --- no processes: the shipped files -------------------------------------------------------
 
 TEST(Ros2Profiles, LocalProfileMakesAParticipantAndNetworkTemplateParses) {
   std::string error;
   auto witness = w::Witness::create(profile_file("fastdds_local.xml").string(), "amr_local",
-                                    unique_domain_id(), error);
+                                    13 + ::getpid() % 7, error);
   ASSERT_NE(witness, nullptr) << error;
   auto* factory = eprosima::fastdds::dds::DomainParticipantFactory::get_instance();
   ASSERT_EQ(factory->load_XML_profiles_file(profile_file("fastdds_network.xml").string()),
@@ -322,74 +310,10 @@ class Lidar {
   std::thread thread_;
 };
 
-/// The PGM value of the gate room (write_gate_room: 200 x 60 at 5 cm, walls on the border cells)
-/// with an unknown patch at x in [9.3, 9.85), y in [2.45, 2.9): rows count from the top.
-int room_cell(int col, int row_from_top) {
-  if (col == 0 || row_from_top == 0 || col == 199 || row_from_top == 59) {
-    return 0;
-  }
-  if (col >= 186 && col < 197 && row_from_top >= 2 && row_from_top < 11) {
-    return 205;
-  }
-  return 254;
-}
-
-class Ros2Face : public ::testing::Test {
+class Ros2Face : public ros2_site::Site {
  protected:
-  void SetUp() override {
-    domain_ = unique_domain_id();
-    test_support::write_gate_room(dir_);
-    // The same room with a patch of unknown (205, as map_saver writes it) in the upper right
-    // corner, off every path, so -1 shows up in /map and the costmaps.
-    std::string pgm = "P5\n200 60\n255\n";
-    for (int row = 0; row < 60; ++row) {
-      for (int col = 0; col < 200; ++col) {
-        pgm.push_back(static_cast<char>(room_cell(col, row)));
-      }
-    }
-    dir_.write("room.pgm", pgm);
-    // A keep-out box in the upper left and an upward lane in the upper right, both off the
-    // robot's line y = 1.5 (rendered by `amr mask`, as a site would author them).
-    dir_.write("masks.yaml",
-               "map: room.yaml\n"
-               "prohibition:\n  - polygon: [[2.0, 2.2], [3.0, 2.2], [3.0, 2.8], [2.0, 2.8]]\n"
-               "lanes:\n  - polygon: [[7.0, 2.2], [9.0, 2.2], [9.0, 2.8], [7.0, 2.8]]\n"
-               "    direction_deg: 90\n");
-    int st = -1;
-    const std::string out = test_support::run_command(
-        std::string(AMR_TOOL) + " mask --spec " + (dir_.path() / "masks.yaml").string() +
-            " --prohibition " + (dir_.path() / "keepout.yaml").string() + " --lane " +
-            (dir_.path() / "lanes.yaml").string() + " 2>&1",
-        st);
-    ASSERT_EQ(WEXITSTATUS(st), 0) << out;
-    dir_.write("traffic.yaml", "comm: {domain_id: " + std::to_string(domain_) +
-                                   ", ros2: {enabled: true}}\nmap: room.yaml\n"
-                                   "prohibition_mask: keepout.yaml\nlane_mask: lanes.yaml\n"
-                                   "regions: regions.yaml\ncontrol_socket: ctl.sock\n");
-    dir_.write("robot.yaml",
-               "comm: {ros2: {enabled: true}}\n"
-               "control: {lock_memory: false, rate_hz: 50, tpdo_miss_limit: 25}\n"
-               "costmap: {layers: [static, obstacle, inflation, region]}\n"
-               "amcl: {min_particles: 100, max_particles: 300}\n");
-  }
-
-  std::unique_ptr<ChildProcess> start_server() {
-    return std::make_unique<ChildProcess>(
-        std::vector<std::string>{AMR_TRAFFIC_SERVER, "--config",
-                                 (dir_.path() / "traffic.yaml").string()},
-        true);
-  }
-  std::unique_ptr<ChildProcess> start_amrd() {
-    return std::make_unique<ChildProcess>(
-        std::vector<std::string>{AMR_AMRD, "--config", (dir_.path() / "robot.yaml").string(),
-                                 "--robot", "amr_a", "--can", "virtual", "--lidar", "topic",
-                                 "--pose", "1,1.5,0", "--domain", std::to_string(domain_),
-                                 "--rt-priority", "0"},
-        true);
-  }
-
-  int domain_ = 0;
-  test_support::TempDir dir_;
+  Ros2Face() : Site(13, 7) {}
+  std::unique_ptr<ChildProcess> start_amrd() const { return Site::start_amrd("topic"); }
 };
 
 void check_map(const OccupancyGrid& m) {
@@ -406,8 +330,7 @@ void check_map(const OccupancyGrid& m) {
   for (int row = 0; row < 60; ++row) {  // OccupancyGrid rows count from the bottom
     for (int col = 0; col < 200; ++col) {
       const int v = m.data()[static_cast<std::size_t>(row * 200 + col)];
-      const int pgm = room_cell(col, 59 - row);
-      const int want = pgm == 0 ? 100 : (pgm == 205 ? -1 : 0);
+      const int want = ros2_site::occupancy_of(ros2_site::room_cell(col, 59 - row));
       if (v != want && wrong++ == 0) {
         first_wrong = "cell (" + std::to_string(col);
         first_wrong.append(", ").append(std::to_string(row)).append(") = ");
