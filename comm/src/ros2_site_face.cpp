@@ -69,7 +69,18 @@ core::Result<std::unique_ptr<Ros2SiteFace>> make_site_face(std::shared_ptr<Parti
   if (!config.ros2.enabled) {
     return std::unique_ptr<Ros2SiteFace>();
   }
-  return Ros2SiteFace::create(std::move(participant), config.ros2);
+  const bool secure = participant->secure();
+  auto face = Ros2SiteFace::create(std::move(participant), config.ros2);
+  if (!face && secure) {
+    // Refused by access control: say what the permissions cover and how to get them.
+    std::string what = face.error().message;
+    what.append(
+        " (DDS Security: the permissions cover the ROS 2 face at the root namespace "
+        "only; a keystore made before the face needs `amr keystore init DIR` and "
+        "`amr keystore add-server DIR` again, docs/ros2.md)");
+    return core::make_error(face.error().code, what);
+  }
+  return face;
 }
 
 core::Status Ros2SiteFace::publish_map(const Grid8Sample& map) {
