@@ -11,6 +11,7 @@
 #include "amr/msg/ros2_msgsPubSubTypes.h"
 #include "field_checks.hpp"
 #include "plan_wire.hpp"
+#include "ros2_robot_face.hpp"
 
 namespace amr::comm {
 namespace {
@@ -157,6 +158,13 @@ class DdsDaemonPort final : public DaemonPort {
       return plan.error();
     }
     plan_ = std::move(*plan);
+    if (config.ros2.enabled) {
+      auto face = Ros2RobotFace::create(participant_, config.ros2, robot_id_);
+      if (!face) {
+        return face.error();
+      }
+      face_ = std::move(*face);
+    }
     return {};
   }
 
@@ -212,6 +220,9 @@ class DdsDaemonPort final : public DaemonPort {
       }
       scan_ = std::move(*scans);
     }
+    if (face_) {
+      return face_->start(h_, with_scans);
+    }
     return {};
   }
 
@@ -243,10 +254,26 @@ class DdsDaemonPort final : public DaemonPort {
     return {};
   }
 
+  bool ros2_face() const noexcept override { return face_ != nullptr; }
+
+  core::Status publish_ros_amcl_pose(const AmclPoseSample& estimate) override {
+    return face_ ? face_->publish_amcl_pose(estimate) : core::Status{};
+  }
+
+  core::Status publish_ros_odometry(const OdometryTfSample& odometry) override {
+    return face_ ? face_->publish_odometry(odometry) : core::Status{};
+  }
+
+  core::Status publish_ros_costmap(RosCostmap which, const core::Grid<std::uint8_t>& costs,
+                                   std::int64_t stamp_ns) override {
+    return face_ ? face_->publish_costmap(which, costs, stamp_ns) : core::Status{};
+  }
+
   ~DdsDaemonPort() override {
     // Readers first: their listeners use h_.
     goal_.reset();
     scan_.reset();
+    face_.reset();
   }
 
  private:
@@ -257,6 +284,7 @@ class DdsDaemonPort final : public DaemonPort {
   std::unique_ptr<PlanWriter> plan_;
   ReaderPtr<msg::Goal, msg::GoalPubSubType> goal_;
   ReaderPtr<msg::LaserScan, msg::LaserScanPubSubType> scan_;
+  std::unique_ptr<Ros2RobotFace> face_;  ///< comm.ros2.enabled only
 };
 
 class DdsOperatorPort final : public OperatorPort {

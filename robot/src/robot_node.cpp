@@ -96,7 +96,16 @@ RobotNode::RobotNode(RobotNodeOptions options, firmware_if::WheelModuleDriver& d
   (void)amcl_->set_initial_pose(options_.initial_pose, initial_covariance(options_));
   health_.write(amcl_->health());
   // Odometry starts at the origin: the map frame is the start pose until AMCL corrects it.
-  estimate_.write({options_.initial_pose, true});
+  Estimate start;
+  start.map_from_odom = options_.initial_pose;
+  start.valid = true;
+  start.pose = options_.initial_pose;
+  const Eigen::Matrix3d cov = initial_covariance(options_);
+  for (int i = 0; i < 9; ++i) {
+    start.covariance[static_cast<std::size_t>(i)] = cov(i / 3, i % 3);
+  }
+  start.updates = 1;
+  estimate_.write(start);
   planner_.reserve(map.grid.size());
   const double radius = padded_radius(options_.config);
   (void)global_.costmap->set_robot_pose(options_.initial_pose, radius, core::Nanoseconds{0});
@@ -116,6 +125,7 @@ core::Pose2 RobotNode::pose() const noexcept {
 
 void RobotNode::on_scan(const localization::LaserScan& scan, core::Nanoseconds now) {
   const core::Pose2 odom = controller_.outputs().odometry.pose;
+  take_initial_pose(odom, now);
   // The other robots where they were when the scan was taken: each sent pose moved on by its
   // speed over the time since its stamp (both stamps on the clock publish_pose uses),
   // limited to half a second so a stale or skewed stamp cannot throw a disc across the map.
@@ -132,9 +142,7 @@ void RobotNode::on_scan(const localization::LaserScan& scan, core::Nanoseconds n
   health_.write(amcl_->health());
   Estimate e = estimate_.read();
   if (result.updated() && amcl_->estimate().valid) {
-    e.map_from_odom = core::compose(amcl_->estimate().pose, core::inverse(odom));
-    e.valid = true;
-    estimate_.write(e);
+    publish_estimate(e, odom, now);
   }
   const core::Pose2 pose = core::compose(e.map_from_odom, odom);
 
@@ -159,6 +167,7 @@ void RobotNode::on_scan(const localization::LaserScan& scan, core::Nanoseconds n
 }
 
 void RobotNode::on_no_scan(core::Nanoseconds now) {
+  take_initial_pose(controller_.outputs().odometry.pose, now);
   const core::Pose2 p = pose();
   const double radius = padded_radius(options_.config);
   for (auto* built : {&global_, &local_}) {

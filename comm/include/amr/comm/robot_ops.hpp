@@ -1,5 +1,6 @@
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -8,6 +9,7 @@
 
 #include "amr/comm/ports.hpp"
 #include "amr/config/comm_config.hpp"
+#include "amr/core/grid.hpp"
 #include "amr/core/pose.hpp"
 #include "amr/core/result.hpp"
 
@@ -76,24 +78,77 @@ struct ScanSample {
 /// [beams] the most a scan may have on the wire; more is rejected as oversized.
 inline constexpr std::size_t kMaxScanBeams = 100'000;
 
+/// [seq] Goals from the ROS 2 face's `<ns>/goal_pose` (rviz2's "2D Goal Pose") get seqs
+/// kRosGoalSeqBase + 1, + 2, ... from the port (per port, from its start). Operators' seqs
+/// (`amr ctl goto`, the dashboard: wall-clock microseconds, about 2^51 in 2026) stay far
+/// below 2^63, so the two never collide and the status's goal_seq says where a goal came from.
+inline constexpr std::uint64_t kRosGoalSeqBase = std::uint64_t{1} << 63;
+
+/// A covariance of (x [m], y [m], yaw [rad]) as a 3x3 row-major matrix: xx at 0, xy at 1,
+/// x-yaw at 2, yy at 4, y-yaw at 5, yaw-yaw at 8.
+using PlanarCovariance = std::array<double, 9>;
+
+/// AMCL's estimate for `<ns>/amcl_pose` (ROS 2 face, map frame).
+struct AmclPoseSample {
+  std::int64_t stamp_ns = 0;  ///< [ns] CLOCK_REALTIME of the filter update
+  core::Pose2 pose{};         ///< [m, m, rad] robot base in the map frame
+  PlanarCovariance covariance{};
+};
+
+/// Odometry and the frames of `/tf` (ROS 2 face): map -> odom -> base.
+struct OdometryTfSample {
+  std::int64_t stamp_ns = 0;    ///< [ns] CLOCK_REALTIME
+  core::Pose2 odom_pose{};      ///< [m, m, rad] the base in the odom frame (wheel odometry)
+  core::Twist2 twist{};         ///< [m/s, rad/s] in the base frame
+  core::Pose2 map_from_odom{};  ///< [m, m, rad] the odom frame in the map frame (AMCL)
+};
+
+/// Which of a robot's costmaps (`<ns>/local_costmap/costmap`, `<ns>/global_costmap/costmap`).
+enum class RosCostmap { local, global };
+
 struct DaemonHandlers {
   std::function<void(const GoalSample&)> on_goal;
   /// A goal that failed validation on arrival (NaN, wrong robot, seq 0): `seq` as received.
   std::function<void(std::uint64_t seq, const std::string& reason)> on_bad_goal;
   std::function<void(const ScanSample&)> on_scan;
   std::function<void(const Rejection&)> on_rejected;  ///< any other dropped message (scans)
+  /// ROS 2 face: `<ns>/initialpose` (rviz2's "2D Pose Estimate") in the map frame, with a
+  /// finite pose and positive variances; the robot re-initialises AMCL around it. Refused
+  /// ones (another frame, NaN, a variance <= 0) go to on_rejected with the reason.
+  std::function<void(const core::Pose2& pose, const PlanarCovariance& covariance)> on_initial_pose;
 };
 
 /// The robot daemon's operator side: goals and scans in, status out. Handlers run on Fast DDS
 /// listener threads and must not block.
+///
+/// With `comm.ros2.enabled` (the ROS 2 face, docs/amrd.md) the same participant also reads
+/// `<ns>/goal_pose` (into on_goal), `<ns>/initialpose` (on_initial_pose) and, with scans,
+/// `<ns>/scan` (sensor_msgs/LaserScan into on_scan, mounted by `/tf_static` or
+/// comm.ros2.scan_mount), and writes what the publish_ros_* calls hand it. With the face off
+/// none of those readers or writers exists and the publish_ros_* calls do nothing.
 class DaemonPort {
  public:
   virtual ~DaemonPort() = default;
-  /// `with_scans`: also subscribe to `/<robot>/scan`.
+  /// `with_scans`: also subscribe to `/<robot>/scan` (and, face on, the ROS 2 `<ns>/scan`).
   virtual core::Status start(DaemonHandlers handlers, bool with_scans) = 0;
   virtual core::Status publish_status(const RobotStatusSample& status) = 0;
   /// `/<robot>/plan`: the robot's newest global plan (on change; transient local).
   virtual core::Status publish_plan(const PlanSample& plan) = 0;
+
+  /// True when the ROS 2 face is on (comm.ros2.enabled).
+  virtual bool ros2_face() const noexcept { return false; }
+  /// `<ns>/amcl_pose`: geometry_msgs/PoseWithCovarianceStamped in map_frame.
+  virtual core::Status publish_ros_amcl_pose(const AmclPoseSample& /*estimate*/) { return {}; }
+  /// `<ns>/odom` (nav_msgs/Odometry, odom_frame -> base_frame) and `/tf` (map_frame ->
+  /// odom_frame, odom_frame -> base_frame) from one sample.
+  virtual core::Status publish_ros_odometry(const OdometryTfSample& /*odometry*/) { return {}; }
+  /// `<ns>/local_costmap/costmap` or `<ns>/global_costmap/costmap`: nav_msgs/OccupancyGrid
+  /// in map_frame with Nav2's cost translation (the message buffer is reused per costmap).
+  virtual core::Status publish_ros_costmap(RosCostmap /*which*/,
+                                           const core::Grid<std::uint8_t>& /*costs*/,
+                                           std::int64_t /*stamp_ns*/) {
+    return {};
+  }
 };
 
 /// An operator's side (`amr ctl goto`, `amr ctl robots`, tests): goals out, status in.

@@ -68,6 +68,21 @@ struct RobotStatus {
   localization::LocalizationHealth localization{};  ///< AMCL's health after its last update
 };
 
+/// AMCL's newest estimate as the localization thread hands it on (RobotNode::estimate()).
+struct LocalizationEstimate {
+  core::Pose2 map_from_odom{};  ///< [m, m, rad] the odom frame in the map frame
+  bool valid = false;
+  core::Pose2 pose{};  ///< [m, m, rad] AMCL's pose of the base at that update, map frame
+  /// Of (x [m], y [m], yaw [rad]), row-major 3x3: AMCL's full covariance of `pose`.
+  std::array<double, 9> covariance{};
+  std::uint64_t updates = 0;   ///< +1 per new estimate (filter update or re-initialisation)
+  core::Nanoseconds stamp{0};  ///< the step clock's `now` of that estimate
+  /// The newest request_initial_pose() the localization thread took (0: none), and whether
+  /// AMCL accepted it.
+  std::uint64_t initial_pose_seq = 0;
+  bool initial_pose_ok = false;
+};
+
 /// One robot, wired: wheel modules (through `driver`), control loop, odometry, AMCL, global and
 /// local layered costmaps, region client and entry guard, A* and DWA, recovery, comm port.
 ///
@@ -107,6 +122,14 @@ class RobotNode {
   /// odometry since into both costmaps, so their windows follow the robot.
   void on_no_scan(core::Nanoseconds now);
 
+  /// Any thread (a Fast DDS listener: rviz2's "2D Pose Estimate"): re-initialise AMCL around
+  /// `pose` (map frame) with `covariance` (x, y, yaw, row-major). The localization thread
+  /// takes the newest request at its next on_scan() / on_no_scan() (a SeqLock: lock-free and
+  /// allocation-free on that thread; callers serialise on a mutex of their own); estimate()
+  /// then says whether AMCL took it. Returns the request's number (> 0).
+  std::uint64_t request_initial_pose(const core::Pose2& pose,
+                                     const std::array<double, 9>& covariance);
+
   // ---- costmap thread ---------------------------------------------------------------------
   void compose(core::Nanoseconds now);
 
@@ -138,6 +161,10 @@ class RobotNode {
   const std::string& id() const noexcept { return options_.robot_id; }
   /// Localized pose (map frame), from the newest estimate and odometry since.
   core::Pose2 pose() const noexcept;
+  /// AMCL's newest estimate with its covariance (lock-free, no allocation).
+  LocalizationEstimate estimate() const noexcept { return estimate_.read(); }
+  /// [ns] what amrd adds to the step clock for wall-clock stamps (RobotNodeOptions).
+  std::int64_t stamp_offset_ns() const noexcept { return options_.stamp_offset_ns; }
   /// AMCL's health after its newest update (covariance, explained beams, beams excluded as
   /// other robots, `uncertain`). Lock-free, no allocation: the planning thread may poll it
   /// every cycle to slow down or hold before a region while uncertain.
@@ -155,10 +182,16 @@ class RobotNode {
  private:
   class ListenerFeed;
 
-  struct Estimate {
-    core::Pose2 map_from_odom{};
-    bool valid = false;
+  using Estimate = LocalizationEstimate;
+  struct InitialPoseRequest {
+    core::Pose2 pose{};
+    std::array<double, 9> covariance{};
+    std::uint64_t seq = 0;  ///< 0: none
   };
+  /// Localization thread: applies a new request_initial_pose() (ros2_feed.cpp).
+  void take_initial_pose(const core::Pose2& odom, core::Nanoseconds now) noexcept;
+  /// Localization thread: AMCL's valid estimate after an update, as estimate_ holds it.
+  void publish_estimate(Estimate& e, const core::Pose2& odom, core::Nanoseconds now) noexcept;
   /// Another robot from /multi_robot, as sent: pose and velocity at its stamp.
   struct FleetDisc {
     core::Pose2 pose{};         ///< [m, m, rad] map frame
@@ -283,6 +316,10 @@ class RobotNode {
   planning::RegionEntryGuard guard_;
   planning::RecoverySupervisor recovery_;
   core::SeqLock<Estimate> estimate_;
+  std::mutex initial_pose_mutex_;  // request_initial_pose() callers only: one SeqLock writer
+  std::uint64_t initial_pose_requests_ = 0;         // under initial_pose_mutex_
+  core::SeqLock<InitialPoseRequest> initial_pose_;  // any thread -> localization thread
+  std::uint64_t initial_pose_taken_ = 0;            // localization thread
   core::SeqLock<FleetDiscs> fleet_discs_;  // comm or planning thread -> localization thread
   core::SeqLock<localization::LocalizationHealth> health_;             // localization -> any thread
   std::array<localization::RobotDisc, kMaxFleetDiscs> disc_buffer_{};  // localization thread
