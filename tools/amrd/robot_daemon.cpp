@@ -1,6 +1,7 @@
 #include "robot_daemon.hpp"
 
 #include <atomic>
+#include <cmath>
 #include <ctime>
 #include <iostream>
 #include <optional>
@@ -16,6 +17,7 @@
 #include "amr/robot/operator_feed.hpp"
 #include "amr/robot/operator_link.hpp"
 #include "amr/robot/robot_threads.hpp"
+#include "amr/robot/ros2_feed.hpp"
 #include "costmap_probe.hpp"
 #include "daemon_log.hpp"
 #include "shutdown.hpp"
@@ -40,8 +42,17 @@ int fail(const std::string& what) {
 class OperatorDesk {
  public:
   OperatorDesk(robot::RobotNode& node, robot::RobotInbox& inbox, robot::GoalIntake& goals,
-               comm::DaemonPort& port, std::int64_t wall_offset_ns)
-      : node_(node), inbox_(inbox), goals_(goals), feed_(port), wall_offset_ns_(wall_offset_ns) {}
+               comm::DaemonPort& port, std::int64_t wall_offset_ns, const config::Ros2Config& ros2)
+      : node_(node),
+        inbox_(inbox),
+        goals_(goals),
+        port_(port),
+        feed_(port),
+        wall_offset_ns_(wall_offset_ns) {
+    if (port.ros2_face()) {
+      ros2_.emplace(ros2);
+    }
+  }
 
   void before_plan(core::Nanoseconds /*now*/) {
     if (!goals_.pending()) {
@@ -73,6 +84,9 @@ class OperatorDesk {
     if (!problem.empty()) {
       daemon_log("%s", problem.c_str());
     }
+    if (ros2_) {
+      publish_ros2(now);
+    }
   }
 
  private:
@@ -100,10 +114,33 @@ class OperatorDesk {
     }
   }
 
+  /// The ROS 2 face's outputs (amcl_pose, odom, /tf, costmaps) and the initial pose's fate.
+  void publish_ros2(core::Nanoseconds now) {
+    if (auto done = ros2_->initial_pose_outcome(node_)) {
+      if (done->accepted) {
+        daemon_log("initialpose %llu: AMCL re-initialised at (%.3f, %.3f, %.3f)",
+                   static_cast<unsigned long long>(done->seq), done->pose.x, done->pose.y,
+                   done->pose.yaw);
+      } else {
+        daemon_log("initialpose %llu: AMCL refused its covariance, estimate unchanged",
+                   static_cast<unsigned long long>(done->seq));
+      }
+    }
+    std::string problem = ros2_->publish(node_, port_, now);
+    // A failing write repeats every cycle: log a change only.
+    if (problem != ros2_problem_ && !problem.empty()) {
+      daemon_log("ROS 2 face: %s", problem.c_str());
+    }
+    ros2_problem_ = std::move(problem);
+  }
+
   robot::RobotNode& node_;
   robot::RobotInbox& inbox_;
   robot::GoalIntake& goals_;
+  comm::DaemonPort& port_;
   robot::OperatorFeed feed_;
+  std::optional<robot::Ros2Feed> ros2_;  ///< comm.ros2.enabled only
+  std::string ros2_problem_;
   std::int64_t wall_offset_ns_;
   std::optional<robot::GoalDecision> last_goal_;
 };
@@ -148,9 +185,21 @@ int run_robot_daemon(const DaemonOptions& o, const std::atomic<bool>& stop,
   if (!daemon_port) {
     return fail("DDS: " + daemon_port.error().message);
   }
-  daemon_log("%s: domain %d, transport %s, CAN %s, lidar %s; waiting for /map", o.robot_id.c_str(),
-             cfg.comm.domain_id, cfg.comm.transport.c_str(), o.can.c_str(),
-             o.lidar == LidarSource::topic ? ("/" + o.robot_id + "/scan").c_str() : "none");
+  std::string lidar = "none";
+  if (o.lidar == LidarSource::topic) {
+    lidar = comm::ros_name(comm::Topic::scan, o.robot_id);
+    if (cfg.comm.ros2.enabled) {  // our own scan moved; the ROS 2 one took its name
+      lidar = std::string(comm::kMovedOwnTopicPrefix);
+      lidar.append(comm::ros_name(comm::Topic::scan, o.robot_id));
+      lidar.append(" and ");
+      lidar.append(comm::ros_name(
+          comm::Topic::ros_scan,
+          comm::namespace_path(config::expand_robot(cfg.comm.ros2.ros_namespace, o.robot_id))));
+    }
+  }
+  daemon_log("%s: domain %d, transport %s, CAN %s, lidar %s%s; waiting for /map",
+             o.robot_id.c_str(), cfg.comm.domain_id, cfg.comm.transport.c_str(), o.can.c_str(),
+             lidar.c_str(), cfg.comm.ros2.enabled ? ", ROS 2 face on" : "");
   const auto map_deadline = std::chrono::steady_clock::now() + core::from_seconds(o.map_timeout_s);
   std::optional<comm::Grid8Sample> map;
   while (!(map = inbox.latest_map())) {
@@ -205,7 +254,7 @@ int run_robot_daemon(const DaemonOptions& o, const std::atomic<bool>& stop,
     dwa->start(500ms);
   }
 
-  OperatorDesk desk(node, inbox, goals, **daemon_port, wall_offset_ns);
+  OperatorDesk desk(node, inbox, goals, **daemon_port, wall_offset_ns, cfg.comm.ros2);
   robot::RobotThreads::Options to;
   to.control_rate_hz = cfg.control.rate_hz;
   to.compose_max_rate_hz = cfg.costmap.max_compose_rate_hz;
@@ -226,6 +275,12 @@ int run_robot_daemon(const DaemonOptions& o, const std::atomic<bool>& stop,
     localization::LaserScan scan;
     robot::to_laser_scan(s, scan);
     threads.post_scan(scan);
+  };
+  h.on_initial_pose = [&node](const core::Pose2& pose, const comm::PlanarCovariance& cov) {
+    const std::uint64_t seq = node.request_initial_pose(pose, cov);
+    daemon_log("initialpose %llu: (%.3f, %.3f, %.3f), sigma xy %.3f m, yaw %.3f rad",
+               static_cast<unsigned long long>(seq), pose.x, pose.y, pose.yaw,
+               std::sqrt(0.5 * (cov[0] + cov[4])), std::sqrt(cov[8]));
   };
   // A broken sensor would send a bad scan 10 times a second: the first few and every 100th.
   std::atomic<std::uint64_t> dropped{0};
