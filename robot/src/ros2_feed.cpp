@@ -94,10 +94,11 @@ std::string Ros2Feed::publish(RobotNode& node, comm::DaemonPort& port, core::Nan
     }
     ++counts_.amcl_pose;
   }
-  // An absolute schedule (next += period) with a tenth of a period of slack: the planning
-  // thread wakes a little late by varying amounts, and at tf_rate_hz = the planning rate a
-  // strict `now >= next` would skip every other cycle. A thread slower than the rate resyncs.
-  if (tf_period_.count() > 0 && (!tf_started_ || now + tf_period_ / 10 >= next_tf_)) {
+  // An absolute schedule (next += period) with a twentieth of a period of slack (5 ms at
+  // 10 Hz): the planning thread wakes a little late by varying amounts, and at tf_rate_hz =
+  // the planning rate a strict `now >= next` would skip every other cycle. The schedule never
+  // runs ahead, so the mean rate stays tf_rate_hz; a thread slower than the rate resyncs.
+  if (tf_period_.count() > 0 && (!tf_started_ || now + tf_period_ / 20 >= next_tf_)) {
     next_tf_ =
         tf_started_ && next_tf_ + tf_period_ > now ? next_tf_ + tf_period_ : now + tf_period_;
     tf_started_ = true;
