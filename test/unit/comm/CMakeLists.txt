@@ -19,3 +19,12 @@ amr_add_test(test_comm_raw_latency SOURCES test_raw_latency.cpp ${AMR_FASTDDS_SA
              LIBS amr_comm LABELS unit TIMEOUT 60)
 amr_add_test(test_comm_operator_port SOURCES test_operator_port.cpp ${AMR_FASTDDS_SANITIZER_OPTIONS}
              LIBS amr_comm LABELS unit TIMEOUT 60)
+# The robot's ROS 2 face: its messages (comm/src/ros2_robot_convert.hpp, private), then the
+# port with the face on against a plain eProsima participant (domain ids 20..27).
+amr_add_test(test_comm_ros2_robot_convert SOURCES test_ros2_robot_convert.cpp LIBS amr_comm
+             LABELS unit)
+if(TARGET test_comm_ros2_robot_convert)
+  target_include_directories(test_comm_ros2_robot_convert PRIVATE ${CMAKE_SOURCE_DIR}/comm/src)
+endif()
+amr_add_test(test_comm_ros2_robot_face SOURCES test_ros2_robot_face.cpp
+             ${AMR_FASTDDS_SANITIZER_OPTIONS} LIBS amr_comm LABELS unit THREADED TIMEOUT 90)
