@@ -3,7 +3,8 @@
 # children use the uninstrumented libfastrtps (see comm_traffic); RobotThreads itself is
 # covered under TSan by test_robot_threads.
 if(TARGET amr AND TARGET amrd)
-  amr_add_test(test_integration_amrd SOURCES test_amrd.cpp ${AMR_FASTDDS_SANITIZER_OPTIONS}
+  amr_add_test(test_integration_amrd SOURCES test_amrd.cpp test_amrd_ros2.cpp
+               ${AMR_FASTDDS_SANITIZER_OPTIONS}
                LIBS amr_comm amr_traffic amr_test_support LABELS integration TIMEOUT 400
                NO_GTEST_MAIN)
   if(TARGET test_integration_amrd)
