@@ -177,5 +177,5 @@ comm:
     odom_frame: "{robot}/odom"
     base_frame: "{robot}/base_link"
     costmap_rate_hz: 1.0        # local and global costmap, each only when it changed; 0 = never
-    tf_rate_hz: 10.0            # odom and /tf (map -> odom -> base_link)
+    tf_rate_hz: 10.0            # odom and /tf (map -> odom -> base_link); sent by the 10 Hz planning thread: more is 10 Hz
     scan_mount: [0.0, 0.0, 0.0] # [m, m, rad] lidar on the base, unless /tf_static names its frame

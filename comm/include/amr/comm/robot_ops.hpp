@@ -79,10 +79,11 @@ struct ScanSample {
 inline constexpr std::size_t kMaxScanBeams = 100'000;
 
 /// [seq] Goals from the ROS 2 face's `<ns>/goal_pose` (rviz2's "2D Goal Pose") get seqs
-/// kRosGoalSeqBase + 1, + 2, ... from the port (per port, from its start). Operators' seqs
-/// (`amr ctl goto`, the dashboard: wall-clock microseconds, about 2^51 in 2026) stay far
-/// below 2^63, so the two never collide and the status's goal_seq says where a goal came from.
-inline constexpr std::uint64_t kRosGoalSeqBase = std::uint64_t{1} << 63;
+/// kRosGoalSeqBase + 1, + 2, ... from the port (per port, from its start), in [2^52, 2^53).
+/// Operators' seqs (`amr ctl goto`, the dashboard) are wall-clock microseconds, about 1.8e15
+/// in 2026, and reach 2^52 (4.5e15) only in 2112, so the two never meet; below 2^53 a seq is
+/// still exact as a JSON / JavaScript number (the dashboard's goal_seq).
+inline constexpr std::uint64_t kRosGoalSeqBase = std::uint64_t{1} << 52;
 
 /// A covariance of (x [m], y [m], yaw [rad]) as a 3x3 row-major matrix: xx at 0, xy at 1,
 /// x-yaw at 2, yy at 4, y-yaw at 5, yaw-yaw at 8.

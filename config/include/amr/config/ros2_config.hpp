@@ -28,6 +28,8 @@ struct Ros2Config {
   /// [Hz] the most often a costmap is published (only when it changed); 0 = never.
   double costmap_rate_hz = 1.0;
   /// [Hz] odom and /tf (map -> odom -> base_link); amcl_pose goes out on each new estimate.
+  /// amrd sends them from its planning thread (10 Hz): above that rate, the planning rate is
+  /// the effective one.
   double tf_rate_hz = 10.0;
   /// [m, m, rad] the lidar's mounting pose on the base, for a ROS 2 `scan` whose frame
   /// `/tf_static` does not name (a transform base_frame -> the scan's frame_id wins).
