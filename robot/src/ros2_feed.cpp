@@ -86,7 +86,8 @@ std::string Ros2Feed::publish(RobotNode& node, comm::DaemonPort& port, core::Nan
   if (e.valid && e.updates != amcl_seen_) {
     amcl_seen_ = e.updates;
     comm::AmclPoseSample s;
-    s.stamp_ns = e.stamp.count() + node.stamp_offset_ns();
+    // The start pose has no update time (step clock 0): it is stamped when it goes out.
+    s.stamp_ns = e.stamp.count() > 0 ? e.stamp.count() + node.stamp_offset_ns() : stamp_ns;
     s.pose = e.pose;
     s.covariance = e.covariance;
     if (auto ok = port.publish_ros_amcl_pose(s); !ok) {

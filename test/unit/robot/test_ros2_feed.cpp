@@ -76,6 +76,7 @@ TEST(Ros2Feed, AmclPoseCarriesAmclsFullCovarianceOncePerEstimate) {
   (void)feed.publish(node, port, t0);
   ASSERT_EQ(port.amcl.size(), 1U);  // the start pose, so a late rviz2 sees the robot at once
   EXPECT_DOUBLE_EQ(port.amcl[0].pose.x, 1.0);
+  EXPECT_EQ(port.amcl[0].stamp_ns, t0.count());        // no update time yet: when it went out
   EXPECT_DOUBLE_EQ(port.amcl[0].covariance[0], 0.01);  // initial_sigma_xy_m 0.1 squared
 
   node.on_scan(room_scan(rig.map, {1.0, 2.0, 0.0}), t0 + 50ms);
