@@ -18,7 +18,8 @@ std::uint64_t RobotNode::request_initial_pose(const core::Pose2& pose,
 /// Localization thread, at the start of on_scan() / on_no_scan(). Lock-free and no
 /// allocation: a SeqLock read, Amcl::set_initial_pose (sized at construction) and a SeqLock
 /// write. The request's covariance was checked on arrival; should AMCL still refuse it (not
-/// positive semi-definite after rounding), its state stays and the estimate says so.
+/// positive semi-definite after rounding), its state stays and the estimate says so (that
+/// refusal's error message is then the one allocation).
 void RobotNode::take_initial_pose(const core::Pose2& odom, core::Nanoseconds now) noexcept {
   const InitialPoseRequest r = initial_pose_.read();
   if (r.seq == initial_pose_taken_) {
