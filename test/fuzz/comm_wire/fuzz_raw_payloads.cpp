@@ -2,8 +2,9 @@
 // the wire, through each topic's deserializer (GuardedType, the one place every reader of the
 // project decodes with) and on into what the reader does with the message: the converters,
 // the traffic server node (tickets, poses), the robot's region client (replies, region state,
-// regions), amrd's goal / scan checks, the operator's status check and the plan (a ROS 2
-// nav_msgs/Path) as the operator port converts and checks it.
+// regions), amrd's goal / scan checks, the operator's status check, the plan (a ROS 2
+// nav_msgs/Path) as the operator port converts and checks it, and what amrd's ROS 2 face reads
+// (comm.ros2: sensor_msgs/LaserScan, goal_pose, initialpose, /tf_static) through its converters.
 //
 // Input: byte 0 picks the topic, byte 1 how the payload is made from the rest:
 //   0: the rest as it is (random bytes);
@@ -18,6 +19,7 @@
 // Built and run for a fixed number of inputs by run_fuzz.sh (clang, libFuzzer).
 #include <fuzzer/FuzzedDataProvider.h>
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -34,6 +36,8 @@
 #include "amr/msg/ros2_msgsPubSubTypes.h"
 #include "amr/traffic/region_client.hpp"
 #include "plan_wire.hpp"
+#include "ros2_robot_convert.hpp"
+#include "ros2_wire.hpp"
 #include "server_node.hpp"
 
 namespace {
@@ -239,6 +243,44 @@ nav_msgs::msg::dds_::Path_ valid_plan() {
   p.stamp_ns = 1'766'000'000'000'000'000;
   p.poses = {{1.0, 2.0, 0.0}, {1.5, 2.0, 0.5}, {2.0, 2.5, 1.0}};
   return comm::to_ros_path(p);
+}
+
+// The ROS 2 face's inputs, as rviz2 and a ROS 2 lidar driver send them.
+sensor_msgs::msg::dds_::LaserScan_ valid_ros_scan() {
+  sensor_msgs::msg::dds_::LaserScan_ m;
+  m.header().frame_id("amr_a/laser");
+  m.angle_min(-1.0F);
+  m.angle_max(1.0F);
+  m.angle_increment(0.5F);
+  m.range_min(0.1F);
+  m.range_max(10.0F);
+  m.ranges({1.0F, 2.0F, 3.0F, 4.0F, 5.0F});
+  return m;
+}
+geometry_msgs::msg::dds_::PoseStamped_ valid_goal_pose() {
+  geometry_msgs::msg::dds_::PoseStamped_ m;
+  m.header().frame_id("map");
+  m.pose(comm::ros_pose({2.0, 1.0, 0.5}));
+  return m;
+}
+geometry_msgs::msg::dds_::PoseWithCovarianceStamped_ valid_initial_pose() {
+  geometry_msgs::msg::dds_::PoseWithCovarianceStamped_ m;
+  m.header().frame_id("map");
+  m.pose().pose(comm::ros_pose({1.0, 1.5, 0.0}));
+  m.pose().covariance()[0] = 0.25;
+  m.pose().covariance()[7] = 0.25;
+  m.pose().covariance()[35] = 0.07;
+  return m;
+}
+tf2_msgs::msg::dds_::TFMessage_ valid_tf_static() {
+  tf2_msgs::msg::dds_::TFMessage_ m;
+  geometry_msgs::msg::dds_::TransformStamped_ t;
+  t.header().frame_id("amr_a/base_link");
+  t.child_frame_id("amr_a/laser");
+  t.transform().translation().x(0.1);
+  t.transform().rotation().w(1.0);
+  m.transforms().push_back(t);
+  return m;
 }
 
 template <class PubSubT>
@@ -480,6 +522,35 @@ void handle(int topic, const Payload& p) {
         }
       }
       break;
+    case 11:
+      if (auto m = decode<sensor_msgs::msg::dds_::LaserScan_PubSubType>(p, "ros scan")) {
+        auto v = comm::ros2::scan_of(std::move(*m), {0.1, 0.0, 0.0});
+        expect(v || !v.error().message.empty(), "ROS 2 scan rejected without a reason");
+      }
+      break;
+    case 12:
+      if (auto m = decode<geometry_msgs::msg::dds_::PoseStamped_PubSubType>(p, "goal_pose")) {
+        auto v = comm::ros2::goal_of(*m, "map");
+        expect(v || !v.error().message.empty(), "goal_pose rejected without a reason");
+        expect(!v || (std::isfinite(v->x) && std::isfinite(v->y) && std::isfinite(v->yaw)),
+               "goal_pose accepted with a non-finite pose");
+      }
+      break;
+    case 13:
+      if (auto m = decode<geometry_msgs::msg::dds_::PoseWithCovarianceStamped_PubSubType>(
+              p, "initpose")) {
+        auto v = comm::ros2::initial_pose_of(*m, "map");
+        expect(v || !v.error().message.empty(), "initialpose rejected without a reason");
+      }
+      break;
+    case 14:
+      if (auto m = decode<tf2_msgs::msg::dds_::TFMessage_PubSubType>(p, "tf_static")) {
+        static comm::ros2::StaticTransforms seen;  // grows like the face's, bounded by kMaxFrames
+        seen.add(*m);
+        expect(seen.size() <= comm::ros2::StaticTransforms::kMaxFrames, "tf_static unbounded");
+        (void)seen.pose_in("amr_a/base_link", "amr_a/laser");
+      }
+      break;
     default:
       if (auto m = decode<msg::RobotStatusPubSubType>(p, "status")) {
         (void)m->state().size();
@@ -512,12 +583,21 @@ std::vector<std::uint8_t> valid_sample(int topic) {
       return serialize<msg::LaserScanPubSubType>(valid_scan());
     case 10:
       return serialize<nav_msgs::msg::dds_::Path_PubSubType>(valid_plan());
+    case 11:
+      return serialize<sensor_msgs::msg::dds_::LaserScan_PubSubType>(valid_ros_scan());
+    case 12:
+      return serialize<geometry_msgs::msg::dds_::PoseStamped_PubSubType>(valid_goal_pose());
+    case 13:
+      return serialize<geometry_msgs::msg::dds_::PoseWithCovarianceStamped_PubSubType>(
+          valid_initial_pose());
+    case 14:
+      return serialize<tf2_msgs::msg::dds_::TFMessage_PubSubType>(valid_tf_static());
     default:
       return serialize<msg::RobotStatusPubSubType>(valid_status());
   }
 }
 
-constexpr int kTopics = 12;
+constexpr int kTopics = 16;
 
 }  // namespace
 

@@ -56,15 +56,20 @@ std::vector<std::string> split_row(const std::string& line) {
   if (!t.empty() && t.back() == '|') {
     t.pop_back();
   }
-  std::size_t start = 0;
-  for (;;) {
-    const auto bar = t.find('|', start);
-    cells.push_back(t.substr(start, bar == std::string::npos ? std::string::npos : bar - start));
-    if (bar == std::string::npos) {
-      break;
+  // "\|" is a literal bar inside a cell (GitHub markdown), not a column break.
+  std::string cell;
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    if (t[i] == '\\' && i + 1 < t.size() && t[i + 1] == '|') {
+      cell.push_back('|');
+      ++i;
+    } else if (t[i] == '|') {
+      cells.push_back(cell);
+      cell.clear();
+    } else {
+      cell.push_back(t[i]);
     }
-    start = bar + 1;
   }
+  cells.push_back(cell);
   return cells;
 }
 

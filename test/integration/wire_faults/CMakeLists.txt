@@ -7,6 +7,7 @@ if(NOT TARGET amrd OR NOT TARGET amr-traffic-server)
   return()
 endif()
 amr_add_test(test_integration_malformed_flood SOURCES test_malformed_flood.cpp
+             test_malformed_flood_ros2.cpp
              ${AMR_FASTDDS_SANITIZER_OPTIONS}
              LIBS amr_comm amr_traffic amr_test_support LABELS integration faults TIMEOUT 400
              NO_GTEST_MAIN)

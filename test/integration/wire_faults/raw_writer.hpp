@@ -63,7 +63,7 @@ class RawWriter {
  public:
   RawWriter(std::shared_ptr<comm::Participant> participant, comm::Topic topic,
             const std::string& type_name, const std::string& robot_id = {})
-      : participant_(std::move(participant)), name_(comm::dds_name(topic, robot_id)) {
+      : participant_(std::move(participant)), name_(participant_->topic_name(topic, robot_id)) {
     auto t =
         participant_->topic(name_, eprosima::fastdds::dds::TypeSupport(new RawType(type_name)));
     if (t) {

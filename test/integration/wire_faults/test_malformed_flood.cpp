@@ -20,50 +20,14 @@
 #include "amr/test_support/netns.hpp"
 #include "amr/test_support/temp_dir.hpp"
 #include "child_process.hpp"
-#include "malformed.hpp"
-#include "raw_writer.hpp"
+#include "flood_fixture.hpp"
 #include "server_process.hpp"
 
 namespace amr {
 namespace {
 
 using namespace std::chrono_literals;
-using test::ChildProcess;
-
-constexpr std::size_t kSamplesPerTopic = 10'000;
-
-int unique_domain_id() {
-  static int counter = 0;
-  return 220 + (static_cast<int>(::getpid()) * 5 + counter++) % 12;
-}
-
-template <class Pred>
-bool eventually(Pred pred, std::chrono::milliseconds timeout) {
-  const auto deadline = std::chrono::steady_clock::now() + timeout;
-  while (std::chrono::steady_clock::now() < deadline) {
-    if (pred()) {
-      return true;
-    }
-    std::this_thread::sleep_for(50ms);
-  }
-  return pred();
-}
-
-std::string joined(const ChildProcess& p) {
-  std::string out;
-  for (const auto& l : p.lines()) {
-    out += l + "\n";
-  }
-  return out;
-}
-
-/// One flooded topic: its valid sample (to damage) and its type name.
-struct Target {
-  comm::Topic topic;
-  std::string robot;  ///< for the per-robot topics
-  std::string type_name;
-  std::vector<std::uint8_t> valid;
-};
+using namespace flood;
 
 std::vector<Target> server_targets() {
   msg::Ticket t;
@@ -131,108 +95,6 @@ std::vector<Target> amrd_targets() {
       {comm::Topic::scan, "amr_a", "amr::msg::LaserScan",
        test::serialized<msg::LaserScanPubSubType>(scan)}};
 }
-
-// Plain string search, not std::regex: GCC 12 reports -Wmaybe-uninitialized inside <regex>
-// in the sanitizer build (-O2), an error with -Werror.
-
-/// The decimal number at `pos` in `text`, or -1 when there is none.
-long long number_at(const std::string& text, std::size_t pos) {
-  std::size_t end = pos;
-  while (end < text.size() && std::isdigit(static_cast<unsigned char>(text[end])) != 0) {
-    ++end;
-  }
-  return end == pos ? -1 : std::stoll(text.substr(pos, end - pos));
-}
-
-/// "rt/ticket  reader=amr_traffic_server  malformed=N" in the server's status: N, or -1.
-long long server_malformed(const std::string& status, const std::string& topic) {
-  const std::string head = topic + "  reader=";
-  for (std::size_t at = status.find(head); at != std::string::npos;
-       at = status.find(head, at + 1)) {
-    const std::size_t reader_end = status.find_first_of(" \n", at + head.size());
-    if (reader_end == std::string::npos || reader_end == at + head.size()) {
-      continue;
-    }
-    const std::string tail = "  malformed=";
-    if (status.compare(reader_end, tail.size(), tail) == 0) {
-      return number_at(status, reader_end + tail.size());
-    }
-  }
-  return -1;
-}
-
-/// "rt/map 123, rt/lane_mask 4" (RobotStatus::malformed): the count of `topic`, or -1.
-long long status_malformed(const std::string& summary, const std::string& topic) {
-  const std::string item = topic + " ";
-  for (std::size_t at = summary.find(item); at != std::string::npos;
-       at = summary.find(item, at + 1)) {
-    if (at == 0 || summary.compare(at - 2, 2, ", ") == 0) {
-      return number_at(summary, at + item.size());
-    }
-  }
-  return -1;
-}
-
-class MalformedFlood : public ::testing::Test {
- protected:
-  void SetUp() override {
-    domain_ = unique_domain_id();
-    comm_.domain_id = domain_;
-    test_support::write_gate_room(dir_);
-    socket_ = (dir_.path() / "ctl.sock").string();
-    dir_.write("traffic.yaml", "comm: {domain_id: " + std::to_string(domain_) +
-                                   "}\nmap: room.yaml\nregions: regions.yaml\nrobots: [amr_a]\n"
-                                   "control_socket: ctl.sock\n");
-    dir_.write("robot.yaml",
-               "control: {lock_memory: false, rate_hz: 50, tpdo_miss_limit: 25}\n"
-               "costmap: {layers: [static, obstacle, inflation, region]}\n"
-               "amcl: {min_particles: 100, max_particles: 300}\n");
-  }
-
-  /// Writes kSamplesPerTopic malformed samples on each target; returns how many were written.
-  std::map<std::string, std::size_t> flood(const std::vector<Target>& targets) {
-    auto raw = comm::Participant::create(comm_, "malformed_writer").value();
-    std::vector<std::unique_ptr<test::RawWriter>> writers;
-    for (const auto& t : targets) {
-      writers.push_back(std::make_unique<test::RawWriter>(raw, t.topic, t.type_name, t.robot));
-      EXPECT_TRUE(writers.back()->ok()) << writers.back()->name();
-    }
-    for (const auto& w : writers) {
-      EXPECT_TRUE(eventually([&] { return w->matched() > 0; }, 15s))
-          << w->name() << ": no reader matched";
-    }
-    std::mt19937 rng(17);
-    std::map<std::string, std::size_t> written;
-    for (std::size_t k = 0; k < targets.size(); ++k) {
-      auto& w = *writers[k];
-      const bool reliable = comm::topic_qos(targets[k].topic).reliable;
-      for (std::size_t i = 0; i < kSamplesPerTopic; ++i) {
-        if (w.write(test::malformed(targets[k].valid, i, rng))) {
-          ++written[w.name()];
-        }
-        // Paced, so that the readers see the flood rather than a history dropping it:
-        // reliable topics wait for the acknowledgements every 50 samples (the readers keep
-        // the last 64), best-effort ones yield.
-        if (i % 50 == 49) {
-          if (reliable) {
-            w.wait_acknowledged(2000ms);
-          } else {
-            std::this_thread::sleep_for(2ms);
-          }
-        }
-      }
-      if (reliable) {
-        w.wait_acknowledged(5000ms);
-      }
-    }
-    return written;
-  }
-
-  int domain_ = 0;
-  config::CommConfig comm_;
-  test_support::TempDir dir_;
-  std::string socket_;
-};
 
 TEST_F(MalformedFlood, ServerAndAmrdDropEveryMalformedSampleAndStillAnswer) {
   auto server =
