@@ -208,9 +208,20 @@ int run_robot_daemon(const DaemonOptions& o, const std::atomic<bool>& stop,
       return 0;
     }
     if (std::chrono::steady_clock::now() > map_deadline) {
-      return fail("no /map from the traffic server within " + std::to_string(o.map_timeout_s) +
-                  " s (domain " + std::to_string(cfg.comm.domain_id) + ", transport " +
-                  cfg.comm.transport + ")");
+      std::string why = "no /map from the traffic server within ";
+      why.append(std::to_string(o.map_timeout_s))
+          .append(" s (domain ")
+          .append(std::to_string(cfg.comm.domain_id))
+          .append(", transport ")
+          .append(cfg.comm.transport)
+          .append(")");
+      if (cfg.comm.ros2.enabled) {
+        // The face moves our map to /amr/map: a server without it publishes where we don't read.
+        why.append(
+            "; comm.ros2 is on, so the map is read from /amr/map: the traffic server "
+            "needs comm.ros2.enabled too");
+      }
+      return fail(why);
     }
     std::this_thread::sleep_for(20ms);
   }

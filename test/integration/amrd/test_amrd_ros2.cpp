@@ -143,5 +143,18 @@ TEST_F(AmrdFixture, Ros2FacePublishesOdomAndTfAndTakesAnInitialPose) {
   EXPECT_EQ(amrd->signal_and_wait(SIGINT, 20s), 0) << joined(*amrd);
 }
 
+// A robot with the face on and a server without it: the robot reads our map on /amr/map, where
+// nobody writes, and says so when it gives up.
+TEST_F(AmrdFixture, Ros2FaceOnlyOnTheRobotNamesTheServersMissingFace) {
+  auto server = start_server();  // traffic.yaml without comm.ros2
+  std::ofstream(dir_.path() / "robot.yaml", std::ios::app) << "comm: {ros2: {enabled: true}}\n";
+  auto argv = amrd_argv();
+  argv.insert(argv.end(), {"--map-timeout-s", "3"});
+  ChildProcess amrd(argv, true);
+  EXPECT_EQ(amrd.wait_exit(30s), 1 << 8) << joined(amrd);
+  EXPECT_TRUE(has_line_containing(amrd, "the traffic server needs comm.ros2.enabled too"))
+      << joined(amrd);
+}
+
 }  // namespace
 }  // namespace amr
