@@ -15,7 +15,9 @@ namespace {
 // and the map are not secret on a site, but must not be forged: signed.
 // The ROS 2 face (comm.ros2): what a robot or the server publishes there is what its own
 // topics already say (map, costmaps and poses signed; masks and regions encrypted, as ours).
-constexpr std::array<TopicSecurity, 26> kTable{{
+// amrd's operator side (goal, status, plan, scan) is the robot's own: a goal is a command
+// (encrypted), written under the robot's identity by what runs on the robot, like its lidar.
+constexpr std::array<TopicSecurity, 30> kTable{{
     {Topic::map, Protection::sign, TopicWriter::server},
     {Topic::prohibition_mask, Protection::encrypt, TopicWriter::server},
     {Topic::lane_mask, Protection::encrypt, TopicWriter::server},
@@ -27,6 +29,10 @@ constexpr std::array<TopicSecurity, 26> kTable{{
     {Topic::ticket_reply, Protection::encrypt, TopicWriter::server},
     {Topic::own_ticket_reply, Protection::encrypt, TopicWriter::server_to_robot},
     {Topic::region_state, Protection::encrypt, TopicWriter::server},
+    {Topic::status, Protection::sign, TopicWriter::robot_self},
+    {Topic::plan, Protection::sign, TopicWriter::robot_self},
+    {Topic::goal, Protection::encrypt, TopicWriter::robot_input},
+    {Topic::scan, Protection::sign, TopicWriter::robot_input},
     {Topic::ros_map, Protection::sign, TopicWriter::server},
     {Topic::ros_keepout_mask, Protection::encrypt, TopicWriter::server},
     {Topic::ros_keepout_info, Protection::encrypt, TopicWriter::server},
@@ -252,8 +258,10 @@ std::string server_permissions_xml(std::string_view subject, GrantValidity valid
   for (const auto& row : kTable) {
     const bool writes =
         row.writer == TopicWriter::server || row.writer == TopicWriter::server_to_robot;
-    if (row.writer == TopicWriter::robot_input || (ros2_face_topic(row.topic) && !writes)) {
-      continue;  // a robot's ROS 2 face: for ROS 2 tools, the server reads none of it
+    // Of what robots write the server reads poses and tickets only (status, plan and the ROS 2
+    // face are for operators and ROS 2 tools); a robot's inputs are its own.
+    if (!writes && row.topic != Topic::pose && row.topic != Topic::ticket) {
+      continue;
     }
     append(writes ? publish : subscribe, expressions(row.topic));
   }

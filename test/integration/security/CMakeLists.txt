@@ -28,8 +28,9 @@ if(TARGET test_integration_security)
   target_include_directories(test_integration_security PRIVATE
                              ${CMAKE_SOURCE_DIR}/test/integration/comm_traffic)
   add_dependencies(test_integration_security security_secure_peer security_keystore_cli
-                   amr-traffic-server)
+                   amr-traffic-server amrd)
   target_compile_definitions(test_integration_security PRIVATE
+    AMR_AMRD="$<TARGET_FILE:amrd>"
     AMR_SECURE_PEER="$<TARGET_FILE:security_secure_peer>"
     AMR_TOOL="$<TARGET_FILE:security_keystore_cli>"
     AMR_TRAFFIC_SERVER="$<TARGET_FILE:amr-traffic-server>")

@@ -9,6 +9,7 @@
 #include <sstream>
 #include <thread>
 
+#include "amr/test_support/gate_room.hpp"
 #include "amr/test_support/temp_dir.hpp"
 #include "amr/traffic/control_channel.hpp"
 #include "child_process.hpp"
@@ -148,6 +149,39 @@ TEST_F(SecureSite, KeystoreIsPrivateAndRerunningKeepsKeys) {
   EXPECT_NE(
       run(amr_tool() + " keystore add " + (dir_->path() / "none").string() + " amr_a 2>/dev/null"),
       0);
+}
+
+// amrd on a secure site, with the ROS 2 face on: every topic it writes or reads (pose, tickets,
+// its operator side: status, plan, goal, scan; the ROS 2 face: costmaps, amcl_pose, odom, /tf,
+// scan, goal_pose, initialpose, /tf_static) is in its permissions, so it starts, authenticates
+// and gets the map from a secure server whose face is on too.
+TEST_F(SecureSite, AmrdWithTheRos2FaceStartsAndAuthenticatesOnASecureSite) {
+  constexpr int kDomain = 54;
+  test_support::write_gate_room(work_);
+  socket_ = (work_.path() / "ctl.sock").string();
+  const std::string comm = "comm: {domain_id: " + std::to_string(kDomain) +
+                           ", secure: true, keystore: " + site_ + ", ros2: {enabled: true}}\n";
+  const auto traffic = work_.write(
+      "traffic.yaml", comm + "map: room.yaml\nregions: regions.yaml\ncontrol_socket: ctl.sock\n");
+  const auto robot = work_.write(
+      "robot.yaml", comm +
+                        "control: {lock_memory: false, rate_hz: 50, tpdo_miss_limit: 25}\n"
+                        "amcl: {min_particles: 100, max_particles: 300}\n");
+  ChildProcess server(std::vector<std::string>{
+      "/bin/sh", "-c",
+      std::string("exec '") + AMR_TRAFFIC_SERVER + "' --config '" + traffic.string() + "' 2>&1"});
+  ChildProcess amrd(std::vector<std::string>{
+      "/bin/sh", "-c",
+      std::string("exec '") + AMR_AMRD + "' --config '" + robot.string() +
+          "' --robot amr_a --can virtual --lidar topic --pose 1,1.5,0 --rt-priority 0 2>&1"});
+  ASSERT_TRUE(amrd.wait_line("amrd: ready", 60s, true)) << joined(amrd) << joined(server);
+  EXPECT_TRUE(status_eventually("amr_a_daemon", 10s)) << status();
+  const std::string log = joined(amrd);
+  EXPECT_EQ(log.find("cannot create"), std::string::npos) << log;
+  EXPECT_EQ(log.find("not found in allow rule"), std::string::npos) << log;
+  EXPECT_EQ(joined(server).find("not found in allow rule"), std::string::npos) << joined(server);
+  EXPECT_EQ(amrd.signal_and_wait(SIGINT, 20s), 0) << joined(amrd);
+  EXPECT_EQ(server.signal_and_wait(SIGINT, 10s), 0) << joined(server);
 }
 
 TEST_F(SecureSite, ParticipantWithoutCertificateDiscoversAndReceivesNothing) {

@@ -30,7 +30,7 @@ TEST(SecurityDocuments, GovernanceHasARuleForEveryTopicAndDeniesTheRest) {
     EXPECT_NE(g.find("<topic_expression>" + expr + "</topic_expression>"), std::string::npos)
         << expr;
   }
-  EXPECT_EQ(comm::secure_topic_table().size(), 26U) << "a topic is missing";
+  EXPECT_EQ(comm::secure_topic_table().size(), 30U) << "a topic is missing";
   // The ROS 2 face: its names, and where our own map moves while it is on.
   for (const char* expr : {"rt/amr/map", "rt/map", "rt/keepout_filter_mask", "rt/traffic/regions",
                            "rt/*/local_costmap/costmap", "rt/*/amcl_pose", "rt/*/odom", "rt/tf",
@@ -72,7 +72,12 @@ TEST(SecurityDocuments, RobotMayWriteOnlyItsPoseAndTicketsServerTheRest) {
                         "rt/amr_a/scan", "rt/amr_a/goal_pose", "rt/amr_a/initialpose"}) {
     EXPECT_NE(publish.find(std::string("<topic>") + t + "</topic>"), std::string::npos) << t;
   }
-  EXPECT_EQ(count(publish, "<topic>"), 11U) << publish;
+  // amrd's operator side: its status and plan; its goal and our own scan (both names: the face
+  // moves the scan) from what runs on the robot under its identity.
+  for (const char* t : {"rt/amr_a/status", "rt/amr_a/plan", "rt/amr_a/goal", "rt/amr/amr_a/scan"}) {
+    EXPECT_NE(publish.find(std::string("<topic>") + t + "</topic>"), std::string::npos) << t;
+  }
+  EXPECT_EQ(count(publish, "<topic>"), 15U) << publish;
   EXPECT_EQ(publish.find("rt/*"), std::string::npos) << "never another robot's topics";
   EXPECT_NE(r.find("<subject_name>CN=amr_a,O=AMR Site</subject_name>"), std::string::npos);
   EXPECT_NE(r.find("<not_before>2023-11-14T22:13:20</not_before>"), std::string::npos) << r;
@@ -103,6 +108,7 @@ TEST(SecurityDocuments, RobotMayWriteOnlyItsPoseAndTicketsServerTheRest) {
   EXPECT_EQ(sp.find("<topic>rt/ticket</topic>"), std::string::npos);
   EXPECT_EQ(sp.find("pose"), std::string::npos);
   EXPECT_EQ(s.find("costmap"), std::string::npos) << "a robot's ROS 2 outputs are not the server's";
+  EXPECT_EQ(s.find("status"), std::string::npos) << "operators read status, not the server";
   EXPECT_EQ(s.find("scan"), std::string::npos);
   EXPECT_NE(s.find("<subject_name>CN=amr_traffic_server"), std::string::npos);
 }
