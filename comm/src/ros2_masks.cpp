@@ -27,8 +27,8 @@ constexpr std::uint32_t kLaneStep = 360;
 }  // namespace
 
 const OccupancyTable& keepout_translation() {
-  static const OccupancyTable table = make_keepout_table();
-  return table;
+  static const OccupancyTable kTable = make_keepout_table();
+  return kTable;
 }
 
 std::int8_t lane_filter_value(std::uint16_t pixel) noexcept {

@@ -64,13 +64,13 @@ OccupancyTable make_occupancy_table() {
 }  // namespace
 
 const OccupancyTable& nav2_cost_translation() {
-  static const OccupancyTable table = make_nav2_table();
-  return table;
+  static const OccupancyTable kTable = make_nav2_table();
+  return kTable;
 }
 
 const OccupancyTable& occupancy_translation() {
-  static const OccupancyTable table = make_occupancy_table();
-  return table;
+  static const OccupancyTable kTable = make_occupancy_table();
+  return kTable;
 }
 
 void to_occupancy_grid(const core::Grid<std::uint8_t>& grid, const OccupancyTable& table,
