@@ -7,11 +7,14 @@
 #include <cctype>
 #include <chrono>
 #include <map>
+#include <mutex>
+#include <optional>
 #include <random>
 #include <thread>
 
 #include "amr/comm/participant.hpp"
 #include "amr/comm/qos.hpp"
+#include "amr/comm/robot_ops.hpp"
 #include "amr/test_support/gate_room.hpp"
 #include "amr/test_support/temp_dir.hpp"
 #include "child_process.hpp"
@@ -133,6 +136,35 @@ class MalformedFlood : public ::testing::Test {
   /// The DDS name a target has for this test's participants.
   std::string name_of(const Target& t) const {
     return comm::dds_name(t.topic, t.robot, comm_.ros2.enabled);
+  }
+
+  /// amrd is alive after a flood: it accepts goal `seq` and reports its pose. Returns what its
+  /// status says it dropped ("rt/map 10000, ..."), "" after a failure (reported).
+  std::string amrd_alive_and_dropped(const ChildProcess& amrd, std::uint64_t seq) {
+    auto op = std::move(comm::make_dds_operator_port(comm_, "flood_operator").value());
+    std::mutex m;
+    std::optional<comm::RobotStatusSample> last;
+    int poses = 0;
+    EXPECT_TRUE(op->watch_status("amr_a", [&](const comm::RobotStatusSample& s) {
+                    std::lock_guard lock(m);
+                    last = s;
+                  }).ok());
+    EXPECT_TRUE(op->watch_pose("amr_a", [&](const comm::RobotPoseSample&) {
+                    std::lock_guard lock(m);
+                    ++poses;
+                  }).ok());
+    EXPECT_TRUE(eventually([&] { return op->goal_readers("amr_a") > 0; }, 15s));
+    comm::GoalSample goal{"amr_a", seq, 0, {2.0, 1.5, 0.0}};
+    EXPECT_TRUE(op->send_goal(goal).ok());
+    const bool alive = eventually(
+        [&] {
+          std::lock_guard lock(m);
+          return last && last->goal_seq == seq && last->goal_result == "accepted" && poses > 3;
+        },
+        20s);
+    EXPECT_TRUE(alive) << joined(amrd);
+    std::lock_guard lock(m);
+    return alive ? last->malformed : std::string();
   }
 
   /// Writes kSamplesPerTopic malformed samples on each target; returns how many were written.

@@ -175,32 +175,8 @@ TEST_F(MalformedFlood, ServerAndAmrdDropEveryMalformedSampleAndStillAnswer) {
       << test::control_status(socket_);
 
   // amrd is alive: it takes a goal and reports its pose, and its status names what it dropped.
-  auto op = std::move(comm::make_dds_operator_port(comm_, "flood_operator").value());
-  std::optional<comm::RobotStatusSample> last;
-  int poses = 0;
-  ASSERT_TRUE(op->watch_status("amr_a", [&](const comm::RobotStatusSample& s) {
-                  std::lock_guard lock(m);
-                  last = s;
-                }).ok());
-  ASSERT_TRUE(op->watch_pose("amr_a", [&](const comm::RobotPoseSample&) {
-                  std::lock_guard lock(m);
-                  ++poses;
-                }).ok());
-  ASSERT_TRUE(eventually([&] { return op->goal_readers("amr_a") > 0; }, 15s));
-  comm::GoalSample goal{"amr_a", 77, 0, {2.0, 1.5, 0.0}};
-  ASSERT_TRUE(op->send_goal(goal).ok());
-  ASSERT_TRUE(eventually(
-      [&] {
-        std::lock_guard lock(m);
-        return last && last->goal_seq == 77 && last->goal_result == "accepted" && poses > 3;
-      },
-      20s))
-      << joined(*amrd);
-  std::string summary;
-  {
-    std::lock_guard lock(m);
-    summary = last->malformed;
-  }
+  const std::string summary = amrd_alive_and_dropped(*amrd, 77);
+  ASSERT_FALSE(summary.empty());
   std::printf("amrd status malformed: %s\n", summary.c_str());
   for (const auto& t : amrd_targets()) {
     const std::string name = comm::dds_name(t.topic, t.robot);
