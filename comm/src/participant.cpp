@@ -347,10 +347,20 @@ core::Result<std::shared_ptr<Participant>> Participant::create(const config::Com
 
 core::Result<dds::Topic*> Participant::topic(const std::string& name, dds::TypeSupport type) {
   std::lock_guard lock(mutex_);
+  const std::string type_name = type.get_type_name();
   if (const auto it = topics_.find(name); it != topics_.end()) {
+    // One name never carries two types: a sample would be decoded as the other one.
+    if (it->second->get_type_name() != type_name) {
+      std::string what = "topic ";
+      what.append(name)
+          .append(" already carries ")
+          .append(it->second->get_type_name())
+          .append(" in this participant; refused for ")
+          .append(type_name);
+      return core::make_error(core::ErrorCode::invalid_argument, what);
+    }
     return it->second;
   }
-  const std::string type_name = type.get_type_name();
   if (participant_->find_type(type_name).empty() &&
       type.register_type(participant_) != ReturnCode_t::RETCODE_OK) {
     return core::make_error(core::ErrorCode::io_error, "cannot register type " + type_name);

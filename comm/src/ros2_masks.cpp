@@ -7,18 +7,6 @@
 namespace amr::comm {
 namespace {
 
-OccupancyTable make_keepout_table() {
-  OccupancyTable t{};
-  for (int v = 0; v < core::kInscribedCost; ++v) {
-    t[static_cast<std::size_t>(v)] =
-        static_cast<std::int8_t>(std::lround(100.0 * static_cast<double>(v) / 254.0));
-  }
-  t[core::kInscribedCost] = 100;
-  t[core::kLethalCost] = 100;
-  t[core::kUnknownCost] = -1;
-  return t;
-}
-
 constexpr std::uint16_t kNoLane = 65535;
 constexpr std::uint16_t kFullCircle = 36000;  ///< [0.01 deg]
 /// [0.01 deg] one lane filter step: 3.6 deg.
@@ -27,8 +15,8 @@ constexpr std::uint32_t kLaneStep = 360;
 }  // namespace
 
 const OccupancyTable& keepout_translation() {
-  static const OccupancyTable kTable = make_keepout_table();
-  return kTable;
+  // The same scale as the static map's: forbidden 100, graded round(100 v / 254), unknown -1.
+  return occupancy_translation();
 }
 
 std::int8_t lane_filter_value(std::uint16_t pixel) noexcept {

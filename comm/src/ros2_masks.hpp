@@ -14,8 +14,9 @@ namespace amr::comm {
 /// CostmapFilterInfo.type of Nav2's KeepoutFilter (nav2_costmap_2d/cost_values.hpp).
 inline constexpr std::uint8_t kKeepoutFilterType = 0;
 /// CostmapFilterInfo.type of our lane mask. Nav2 knows 0 (keepout), 1 and 2 (speed), 3
-/// (binary): 100 is none of them, so a Nav2 costmap filter pointed at /lane_filter_info
-/// refuses it instead of reading lane directions as keep-out or speed values.
+/// (binary): 100 is none of them, so Nav2's SpeedFilter and BinaryFilter refuse it. Its
+/// KeepoutFilter does not look at the type (it only warns about base and multiplier): pointed
+/// at /lane_filter_info it would read directions as costs, so a site must not do that.
 inline constexpr std::uint8_t kLaneFilterType = 100;
 /// [deg per cell value] lane mask: direction = base + multiplier * cell (0..99 -> 0..356.4).
 inline constexpr float kLaneFilterMultiplierDeg = 3.6F;

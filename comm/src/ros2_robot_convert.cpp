@@ -1,6 +1,7 @@
 #include "ros2_robot_convert.hpp"
 
 #include <cmath>
+#include <tuple>
 
 #include "field_checks.hpp"
 #include "ros2_wire.hpp"
@@ -164,13 +165,19 @@ core::Result<InitialPose> initial_pose_of(
       return invalid("initialpose.pose.covariance: expected finite x, y, yaw entries");
     }
   }
-  for (const auto& [i, name] :
-       {std::pair{0, "xx [0]"}, std::pair{4, "yy [7]"}, std::pair{8, "yaw-yaw [35]"}}) {
-    if (!(c[static_cast<std::size_t>(i)] > 0.0)) {
+  // Bounded as well as positive: a huge variance would spread AMCL's particles kilometres off
+  // the map (and its minors overflow to inf, which no comparison below would catch).
+  for (const auto& [i, name, max] : {std::tuple{0, "xx [0]", kMaxInitialVarianceXy},
+                                     std::tuple{4, "yy [7]", kMaxInitialVarianceXy},
+                                     std::tuple{8, "yaw-yaw [35]", kMaxInitialVarianceYaw}}) {
+    const double v = c[static_cast<std::size_t>(i)];
+    if (!(v > 0.0) || v > max) {
       std::string what = "initialpose.pose.covariance ";
       what.append(name);
-      what.append(": expected a variance > 0, got ");
-      what.append(number(c[static_cast<std::size_t>(i)]));
+      what.append(": expected a variance in (0, ");
+      what.append(number(max));
+      what.append("], got ");
+      what.append(number(v));
       return invalid(what);
     }
   }
@@ -187,7 +194,10 @@ core::Result<InitialPose> initial_pose_of(
   const double det =
       c[0] * m12 - c[1] * (c[1] * c[8] - c[5] * c[2]) + c[2] * (c[1] * c[5] - c[4] * c[2]);
   const double slack = -1e-12 * (c[0] + c[4] + c[8]) * (c[0] + c[4] + c[8]);
-  if (m01 < slack || m02 < slack || m12 < slack || det < slack * (c[0] + c[4] + c[8])) {
+  const bool finite_minors =
+      std::isfinite(m01) && std::isfinite(m02) && std::isfinite(m12) && std::isfinite(det);
+  if (!finite_minors || m01 < slack || m02 < slack || m12 < slack ||
+      det < slack * (c[0] + c[4] + c[8])) {
     return invalid(
         "initialpose.pose.covariance: the x, y, yaw block is not positive semi-definite");
   }

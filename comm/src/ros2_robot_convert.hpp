@@ -44,6 +44,12 @@ core::Result<ScanSample> scan_of(sensor_msgs::msg::dds_::LaserScan_&& in, const 
 /// rviz2's goal: a finite pose with a non-zero quaternion in `map_frame`.
 core::Result<core::Pose2> goal_of(const geometry_msgs::msg::dds_::PoseStamped_& in,
                                   const std::string& map_frame);
+/// [m^2] the largest x / y variance of an initial pose (a 100 m standard deviation: a whole site).
+inline constexpr double kMaxInitialVarianceXy = 1e4;
+/// [rad^2] the largest yaw variance ((2 pi)^2: any heading).
+inline constexpr double kMaxInitialVarianceYaw =
+    4.0 * 3.14159265358979323846 * 3.14159265358979323846;
+
 struct InitialPose {
   core::Pose2 pose{};
   PlanarCovariance covariance{};

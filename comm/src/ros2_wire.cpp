@@ -27,8 +27,10 @@ geometry_msgs::msg::dds_::Pose_ ros_pose(const core::Pose2& pose) {
 }
 
 double yaw_of(const geometry_msgs::msg::dds_::Quaternion_& q) {
+  // w^2 + x^2 - y^2 - z^2 rather than 1 - 2 (y^2 + z^2): right for a quaternion that is not of
+  // unit length too (`ros2 topic pub ... orientation: {z: 1, w: 1}` is 90 degrees).
   return std::atan2(2.0 * (q.w() * q.z() + q.x() * q.y()),
-                    1.0 - 2.0 * (q.y() * q.y() + q.z() * q.z()));
+                    q.w() * q.w() + q.x() * q.x() - q.y() * q.y() - q.z() * q.z());
 }
 
 core::Pose2 pose_of(const geometry_msgs::msg::dds_::Pose_& pose) {

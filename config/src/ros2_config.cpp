@@ -44,6 +44,14 @@ bool valid_namespace(std::string_view ns) {
   return valid_tokens(ns);
 }
 
+/// "/amr" and below: the face moves our own map and scan there (comm kMovedOwnTopicPrefix).
+bool reserved_namespace(std::string_view ns) {
+  if (!ns.empty() && ns.front() == '/') {
+    ns.remove_prefix(1);
+  }
+  return ns == "amr" || ns.rfind("amr/", 0) == 0;
+}
+
 }  // namespace
 
 std::string expand_robot(const std::string& text, const std::string& robot_id) {
@@ -81,8 +89,13 @@ void read_section(MapReader& r, Ros2Config& c, bool robot_placeholder_allowed) {
     }
     return false;
   };
-  if (!placeholder("namespace", c.ros_namespace) &&
-      !valid_namespace(expand_robot(c.ros_namespace, "robot"))) {
+  const std::string ns = expand_robot(c.ros_namespace, "robot");
+  if (!placeholder("namespace", c.ros_namespace) && reserved_namespace(ns)) {
+    r.report("namespace",
+             "expected a namespace outside /amr (where the product's own map and scan go while "
+             "the ROS 2 face is on), got \"" +
+                 c.ros_namespace + "\"");
+  } else if (!placeholder("namespace", c.ros_namespace) && !valid_namespace(ns)) {
     r.report("namespace",
              "expected a ROS 2 namespace (\"\", \"/\" or /name/name, names of letters, digits "
              "and '_', not starting with a digit; {robot} for the robot's id), got \"" +

@@ -96,6 +96,14 @@ core::Status check_loads(const std::filesystem::path& file, Load load) {
   return {};
 }
 
+bool ros2_face_on(const YAML::Node& robot_yaml) {
+  if (!robot_yaml.IsMap() || !robot_yaml["comm"].IsMap() || !robot_yaml["comm"]["ros2"].IsMap()) {
+    return false;
+  }
+  const YAML::Node on = robot_yaml["comm"]["ros2"]["enabled"];
+  return on.IsScalar() && on.as<bool>(false);
+}
+
 // The comm section a process's YAML gets: the domain, the profile, and for "network" its
 // addresses as a list.
 void write_comm(YAML::Node node, int domain_id, const config::CommConfig& comm) {
@@ -268,6 +276,13 @@ core::Result<Launch> write_launch_files(const Scenario& scenario, const LaunchOp
     }
     if (overlay.IsMap()) {
       merge_over(cfg, overlay);
+    }
+    // The world and the server written here speak our own map and scan names only: a robot
+    // with the ROS 2 face would look for them under /amr and never start.
+    if (ros2_face_on(cfg)) {
+      return io_error(ros2_face_on(overlay) ? options.robot_overlay : r.config,
+                      "comm.ros2.enabled: the world-only simulator runs without the ROS 2 face "
+                      "(turn it off for `amr sim --world-only`)");
     }
     cfg["can"]["interface"] = can->second;
     write_comm(cfg["comm"], options.domain_id, *robot_comm);

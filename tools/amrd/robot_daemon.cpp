@@ -215,12 +215,11 @@ int run_robot_daemon(const DaemonOptions& o, const std::atomic<bool>& stop,
           .append(", transport ")
           .append(cfg.comm.transport)
           .append(")");
-      if (cfg.comm.ros2.enabled) {
-        // The face moves our map to /amr/map: a server without it publishes where we don't read.
-        why.append(
-            "; comm.ros2 is on, so the map is read from /amr/map: the traffic server "
-            "needs comm.ros2.enabled too");
-      }
+      // The face moves our map to /amr/map: a server and a robot that disagree on it never meet.
+      why.append(cfg.comm.ros2.enabled
+                     ? "; comm.ros2 is on, so the map is read from /amr/map: the traffic server "
+                       "needs comm.ros2.enabled too"
+                     : "; if the traffic server has comm.ros2 on, this robot needs it too");
       return fail(why);
     }
     std::this_thread::sleep_for(20ms);
@@ -287,11 +286,25 @@ int run_robot_daemon(const DaemonOptions& o, const std::atomic<bool>& stop,
     robot::to_laser_scan(s, scan);
     threads.post_scan(scan);
   };
-  h.on_initial_pose = [&node](const core::Pose2& pose, const comm::PlanarCovariance& cov) {
+  // A pose off the map would move the costmap windows and AMCL's particles there; goals are
+  // checked against the map the same way. Logged like rejections: a flood stays a few lines.
+  std::atomic<std::uint64_t> initial_poses{0};
+  h.on_initial_pose = [&node, &initial_poses, geometry = map->grid.geometry()](
+                          const core::Pose2& pose, const comm::PlanarCovariance& cov) {
+    const std::uint64_t n = initial_poses.fetch_add(1) + 1;
+    const bool log = n <= 10 || n % 100 == 0;
+    if (!geometry.world_to_cell({pose.x, pose.y})) {
+      if (log) {
+        daemon_log("initialpose refused: (%.3f, %.3f) is outside the map", pose.x, pose.y);
+      }
+      return;
+    }
     const std::uint64_t seq = node.request_initial_pose(pose, cov);
-    daemon_log("initialpose %llu: (%.3f, %.3f, %.3f), sigma xy %.3f m, yaw %.3f rad",
-               static_cast<unsigned long long>(seq), pose.x, pose.y, pose.yaw,
-               std::sqrt(0.5 * (cov[0] + cov[4])), std::sqrt(cov[8]));
+    if (log) {
+      daemon_log("initialpose %llu: (%.3f, %.3f, %.3f), sigma xy %.3f m, yaw %.3f rad",
+                 static_cast<unsigned long long>(seq), pose.x, pose.y, pose.yaw,
+                 std::sqrt(0.5 * (cov[0] + cov[4])), std::sqrt(cov[8]));
+    }
   };
   // A broken sensor would send a bad scan 10 times a second: the first few and every 100th.
   std::atomic<std::uint64_t> dropped{0};

@@ -747,8 +747,10 @@ TEST_F(Ros2Face, RvizLidarDriverAndGoalToolsWorkWithServerAndAmrdAndTheTableMatc
     }
   }
   regions.set_callback({});
-  EXPECT_TRUE(held_by_amr_a || free_after)
-      << "the gate's label never named amr_a and does not show it free: "
+  // The route from (1, 1.5) to (8.5, 1.5) crosses the gate: its label must have named amr_a,
+  // in the held colour, and shown it free again afterwards.
+  EXPECT_TRUE(held_by_amr_a && free_after)
+      << "the gate's label did not go amr_a, then free: "
       << (last_regions && !last_regions->markers().empty() ? last_regions->markers().back().text()
                                                            : std::string("none"));
 

@@ -263,6 +263,40 @@ TEST(Ros2RobotConvert, InitialPoseChecksFrameNumbersAndVariances) {
   indefinite.pose().covariance()[1] = 1.0;
   indefinite.pose().covariance()[6] = 1.0;
   EXPECT_FALSE(initial_pose_of(indefinite, "map").ok());
+  // Huge variances are finite but would scatter AMCL's particles off the site.
+  auto huge = initial("map");
+  huge.pose().covariance()[0] = 1e200;
+  const auto too_wide = initial_pose_of(huge, "map");
+  ASSERT_FALSE(too_wide.ok());
+  EXPECT_NE(too_wide.error().message.find("xx [0]: expected a variance in (0, "), std::string::npos)
+      << too_wide.error().message;
+  auto wide_yaw = initial("map");
+  wide_yaw.pose().covariance()[35] = 100.0;
+  EXPECT_FALSE(initial_pose_of(wide_yaw, "map").ok());
+}
+
+// The quaternion convention against literal numbers, not against our own inverse: yaw about
+// +z is (0, 0, sin(yaw / 2), cos(yaw / 2)), and a quaternion of any length means its direction.
+TEST(Ros2RobotConvert, QuaternionsAreRos2sForLiteralValues) {
+  const auto p = ros_pose({1.0, 2.0, 0.25});
+  EXPECT_DOUBLE_EQ(p.orientation().x(), 0.0);
+  EXPECT_DOUBLE_EQ(p.orientation().y(), 0.0);
+  EXPECT_DOUBLE_EQ(p.orientation().z(), std::sin(0.125));
+  EXPECT_DOUBLE_EQ(p.orientation().w(), std::cos(0.125));
+  geometry_msgs::msg::dds_::Quaternion_ q;
+  q.z(1.0);
+  q.w(1.0);  // |q| = sqrt(2): `ros2 topic pub` users write this for 90 degrees
+  EXPECT_NEAR(yaw_of(q), M_PI / 2.0, 1e-12);
+  q.z(-3.0);
+  q.w(0.0);
+  EXPECT_NEAR(std::abs(yaw_of(q)), M_PI, 1e-12);
+  auto goal = geometry_msgs::msg::dds_::PoseStamped_();
+  goal.header().frame_id("map");
+  goal.pose().orientation().z(2.0);
+  goal.pose().orientation().w(2.0);
+  const auto g = goal_of(goal, "map");
+  ASSERT_TRUE(g.ok());
+  EXPECT_NEAR(g->yaw, M_PI / 2.0, 1e-12);
 }
 
 }  // namespace

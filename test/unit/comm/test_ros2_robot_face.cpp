@@ -434,7 +434,7 @@ TEST(Ros2RobotFace, Ros2ToolsDriveTheRobotScanGoalPoseInitialPoseAndTfStatic) {
     const Rejection& variance = seen.rejected.back();
     EXPECT_EQ(frame.topic, Topic::ros_initialpose);
     EXPECT_NE(frame.reason.find("expected frame \"map\""), std::string::npos);
-    EXPECT_NE(variance.reason.find("variance > 0"), std::string::npos);
+    EXPECT_NE(variance.reason.find("expected a variance in (0, "), std::string::npos);
   });
 }
 

@@ -7,6 +7,8 @@
 #include "amr/comm/participant.hpp"
 #include "amr/comm/qos.hpp"
 #include "amr/comm/topics.hpp"
+#include "amr/msg/amr_msgsPubSubTypes.h"
+#include "amr/msg/ros2_msgsPubSubTypes.h"
 
 namespace amr::comm {
 namespace {
@@ -55,6 +57,20 @@ TEST(Topics, Ros2FaceNamesFollowDesign) {
   EXPECT_FALSE(ros2_face_topic(Topic::plan));
   EXPECT_TRUE(per_robot(Topic::ros_odom));
   EXPECT_FALSE(per_robot(Topic::ros_map));
+}
+
+TEST(Participant, OneNameNeverCarriesTwoTypes) {
+  config::CommConfig c;
+  c.domain_id = 12;
+  auto p = Participant::create(c, "two_types").value();
+  using eprosima::fastdds::dds::TypeSupport;
+  ASSERT_TRUE(p->topic("rt/amr/map", TypeSupport(new msg::Grid8PubSubType())).ok());
+  EXPECT_TRUE(p->topic("rt/amr/map", TypeSupport(new msg::Grid8PubSubType())).ok());
+  const auto clash =
+      p->topic("rt/amr/map", TypeSupport(new nav_msgs::msg::dds_::OccupancyGrid_PubSubType()));
+  ASSERT_FALSE(clash.ok()) << "a second type on one name would decode samples as the wrong one";
+  EXPECT_NE(clash.error().message.find("already carries amr::msg::Grid8"), std::string::npos)
+      << clash.error().message;
 }
 
 TEST(Qos, Ros2FaceUsesTheQosOfRos2Tools) {

@@ -70,6 +70,17 @@ TEST(Ros2Config, BadNamesAndRatesNameTheField) {
   EXPECT_THAT(message, HasSubstr("comm.ros2.colour"));
 }
 
+TEST(Ros2Config, TheMovedTopicsNamespaceIsRefused) {
+  TempDir dir;
+  for (const char* ns : {"/amr", "amr", "\"/amr/{robot}\"", "/amr/x"}) {
+    EXPECT_THAT(
+        error_of(dir.write("r.yaml", std::string("comm:\n  ros2: {namespace: ") + ns + "}\n")),
+        HasSubstr("comm.ros2.namespace: expected a namespace outside /amr"))
+        << ns;
+  }
+  EXPECT_EQ(error_of(dir.write("r.yaml", "comm:\n  ros2: {namespace: /amrs}\n")), "");
+}
+
 TEST(Ros2Config, RootAndRelativeNamespacesAreAccepted) {
   TempDir dir;
   for (const char* ns : {"\"\"", "/", "fleet", "\"/fleet/{robot}\"", "\"{robot}\""}) {

@@ -122,6 +122,11 @@ TEST(LaunchFiles, AnOverlayChangesEveryRobotButNotWhatTheScenarioSays) {
   const auto unknown = write_launch_files(s, o);
   ASSERT_FALSE(unknown);
   EXPECT_THAT(unknown.error().message, HasSubstr("rate_hertz"));
+  // The world and server written here have no ROS 2 face: a robot with it would never start.
+  o.robot_overlay = dir.write("ros2.yaml", "comm: {ros2: {enabled: true}}\n");
+  const auto ros2 = write_launch_files(s, o);
+  ASSERT_FALSE(ros2);
+  EXPECT_THAT(ros2.error().message, HasSubstr("ros2.yaml: comm.ros2.enabled: the world-only"));
 }
 
 TEST(LaunchFiles, AMissingInterfaceIsAnError) {

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <atomic>
+#include <exception>
 #include <functional>
 #include <memory>
 #include <string>
@@ -155,7 +156,15 @@ class Reader final : private eprosima::fastdds::dds::DataReaderListener {
         meta.writer_participant[i] = info.publication_handle.value[i];
       }
       if (on_sample_) {
-        on_sample_(std::move(msg), meta);
+        // A handler that throws (bad_alloc on a huge but well-formed sample) would end the
+        // process from a Fast DDS thread: the sample is dropped and counted like an
+        // undecodable one instead.
+        try {
+          on_sample_(std::move(msg), meta);
+        } catch (const std::exception& e) {
+          std::string why = "its handler threw: ";
+          health_->note_malformed(why.append(e.what()));
+        }
       }
       msg = MsgT{};
     }
