@@ -1,5 +1,6 @@
 #include "ros2_robot_convert.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <tuple>
 
@@ -116,8 +117,8 @@ void to_tf(const OdometryTfSample& in, const std::string& map_frame, const std::
   transforms[1].transform(ros_transform(in.odom_pose));
 }
 
-core::Result<ScanSample> scan_of(sensor_msgs::msg::dds_::LaserScan_&& in,
-                                 const core::Pose2& mount) {
+core::Result<ScanSample> scan_of(sensor_msgs::msg::dds_::LaserScan_&& in, const core::Pose2& mount,
+                                 bool mirrored) {
   if (in.ranges().size() > kMaxScanBeams) {
     std::string what = "scan.ranges: ";
     what.append(std::to_string(in.ranges().size()));
@@ -133,6 +134,11 @@ core::Result<ScanSample> scan_of(sensor_msgs::msg::dds_::LaserScan_&& in,
   s.range_max_m = in.range_max();
   s.sensor_pose = mount;
   s.ranges_m = std::move(in.ranges());
+  if (mirrored && !s.ranges_m.empty()) {
+    const auto last = static_cast<float>(s.ranges_m.size() - 1);
+    s.angle_min_rad = -(s.angle_min_rad + last * s.angle_increment_rad);
+    std::reverse(s.ranges_m.begin(), s.ranges_m.end());
+  }
   if (auto ok = check_scan(s); !ok) {
     return ok.error();
   }
@@ -214,7 +220,7 @@ void StaticTransforms::add(const tf2_msgs::msg::dds_::TFMessage_& msg) {
     const std::string_view child = bare_frame(t.child_frame_id());
     const std::string_view parent = bare_frame(t.header().frame_id());
     if (!finite || zero_quaternion(tr.rotation()) || child.empty() || parent.empty() ||
-        child == parent) {
+        child == parent || child.size() > kMaxFrameIdLength || parent.size() > kMaxFrameIdLength) {
       continue;
     }
     const std::string key(child);
@@ -228,26 +234,40 @@ void StaticTransforms::add(const tf2_msgs::msg::dds_::TFMessage_& msg) {
     it->second.parent = std::string(parent);
     it->second.parent_from_child = {tr.translation().x(), tr.translation().y(),
                                     yaw_of(tr.rotation())};
+    // R_zz of the rotation (any length): below 0 the child's z axis points down.
+    const auto& q = tr.rotation();
+    it->second.flipped = q.w() * q.w() + q.z() * q.z() - q.x() * q.x() - q.y() * q.y() < 0.0;
   }
 }
 
 std::optional<core::Pose2> StaticTransforms::pose_in(std::string_view base_frame,
                                                      std::string_view frame) const {
+  const auto m = mount_in(base_frame, frame);
+  return m ? std::optional<core::Pose2>(m->pose) : std::nullopt;
+}
+
+std::optional<StaticTransforms::Mount> StaticTransforms::mount_in(std::string_view base_frame,
+                                                                  std::string_view frame) const {
   base_frame = bare_frame(base_frame);
   std::string at(bare_frame(frame));
-  core::Pose2 base_from_frame{};  // accumulated from the frame up: parent_from_child ∘ ...
-  for (int hop = 0; hop < kMaxHops; ++hop) {
+  Mount m;  // accumulated from the frame up: parent_from_child ∘ ...
+  for (int hop = 0; hop <= kMaxHops; ++hop) {
     if (at == base_frame) {
-      return base_from_frame;  // a scan in the base frame itself: mounted at the origin
+      return m;  // a scan in the base frame itself: mounted at the origin
     }
     const auto it = parents_.find(at);
-    if (it == parents_.end()) {
+    if (it == parents_.end() || hop == kMaxHops) {
       return std::nullopt;
     }
-    base_from_frame = core::compose(it->second.parent_from_child, base_from_frame);
+    if (it->second.flipped) {
+      // Upside down: what lies below this link is mirrored across its x axis in the parent.
+      m.pose = {m.pose.x, -m.pose.y, -m.pose.yaw};
+      m.mirrored = !m.mirrored;
+    }
+    m.pose = core::compose(it->second.parent_from_child, m.pose);
     at = it->second.parent;
   }
-  return at == base_frame ? std::optional<core::Pose2>(base_from_frame) : std::nullopt;
+  return std::nullopt;
 }
 
 }  // namespace amr::comm::ros2

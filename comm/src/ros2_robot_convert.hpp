@@ -40,7 +40,11 @@ void to_tf(const OdometryTfSample& in, const std::string& map_frame, const std::
 /// A ROS 2 LaserScan as our scan, mounted at `mount`: angle_min, angle_increment, range_min,
 /// range_max and ranges as sent (NaN and +-inf kept: no measurement / no return, as
 /// ScanSample means them), header.stamp as stamp_ns; then check_scan(). `in.ranges` is moved.
-core::Result<ScanSample> scan_of(sensor_msgs::msg::dds_::LaserScan_&& in, const core::Pose2& mount);
+/// `mirrored`: the lidar is mounted upside down (a /tf_static mounting tilted past 90 degrees):
+/// its beams sweep the other way round in the base frame, so the ranges are reversed and
+/// angle_min becomes -(angle_min + (n - 1) increment).
+core::Result<ScanSample> scan_of(sensor_msgs::msg::dds_::LaserScan_&& in, const core::Pose2& mount,
+                                 bool mirrored = false);
 /// rviz2's goal: a finite pose with a non-zero quaternion in `map_frame`.
 core::Result<core::Pose2> goal_of(const geometry_msgs::msg::dds_::PoseStamped_& in,
                                   const std::string& map_frame);
@@ -70,12 +74,22 @@ class StaticTransforms {
   void add(const tf2_msgs::msg::dds_::TFMessage_& msg);
   /// The pose of `frame` in `base_frame`, when a chain of static transforms links them.
   std::optional<core::Pose2> pose_in(std::string_view base_frame, std::string_view frame) const;
+  /// A lidar's mounting: its planar pose in the base, and whether the chain turns it upside down
+  /// (an odd number of links tilted past 90 degrees: roll or pitch of pi under an AMR's deck).
+  struct Mount {
+    core::Pose2 pose{};
+    bool mirrored = false;
+  };
+  std::optional<Mount> mount_in(std::string_view base_frame, std::string_view frame) const;
+  /// [chars] longer frame ids are not kept (a frame id is a short name).
+  static constexpr std::size_t kMaxFrameIdLength = 256;
   std::size_t size() const noexcept { return parents_.size(); }
 
  private:
   struct Link {
     std::string parent;
     core::Pose2 parent_from_child{};
+    bool flipped = false;  ///< tilted past 90 degrees: the child's xy plane is mirrored
   };
   std::unordered_map<std::string, Link> parents_;  ///< by child frame
 };

@@ -129,14 +129,14 @@ void Ros2RobotFace::on_initial_pose(const PoseCov& m) {
 }
 
 void Ros2RobotFace::on_scan(Scan&& m) {
-  core::Pose2 mount = scan_mount_;
+  ros2::StaticTransforms::Mount mount{scan_mount_, false};
   {
     const std::lock_guard lock(statics_mutex_);
-    if (auto from_tf = statics_.pose_in(base_frame_, m.header().frame_id())) {
+    if (auto from_tf = statics_.mount_in(base_frame_, m.header().frame_id())) {
       mount = *from_tf;
     }
   }
-  auto scan = ros2::scan_of(std::move(m), mount);
+  auto scan = ros2::scan_of(std::move(m), mount.pose, mount.mirrored);
   if (!scan) {
     reject(Topic::ros_scan, scan.error().message);
     return;

@@ -193,6 +193,52 @@ TEST(Ros2RobotConvert, StaticTransformsMountTheScanAlongAChain) {
   EXPECT_FALSE(st.pose_in("amr_a/base_link", "nan_laser"));
 }
 
+// A lidar under the deck (roll pi) sweeps the other way round: its scan is mirrored into the
+// base frame, not silently taken as upright. Checked on one beam's end point in the base frame.
+TEST(Ros2RobotConvert, AnUpsideDownLidarIsMirroredIntoTheBaseFrame) {
+  tf2_msgs::msg::dds_::TFMessage_ tf;
+  tf.transforms().resize(1);
+  tf.transforms()[0].header().frame_id("amr_a/base_link");
+  tf.transforms()[0].child_frame_id("amr_a/laser");
+  tf.transforms()[0].transform().translation().x(0.2);
+  tf.transforms()[0].transform().rotation().x(1.0);  // roll pi
+  tf.transforms()[0].transform().rotation().w(0.0);
+  StaticTransforms st;
+  st.add(tf);
+  const auto m = st.mount_in("amr_a/base_link", "amr_a/laser");
+  ASSERT_TRUE(m);
+  EXPECT_TRUE(m->mirrored);
+  EXPECT_NEAR(m->pose.x, 0.2, 1e-12);
+  EXPECT_NEAR(m->pose.yaw, 0.0, 1e-12);
+  // Beam 0 of the lidar at +0.5 rad in its own frame (range 1) is at -0.5 rad in the base.
+  sensor_msgs::msg::dds_::LaserScan_ in;
+  in.angle_min(0.5F);
+  in.angle_max(1.0F);
+  in.angle_increment(0.25F);
+  in.range_min(0.1F);
+  in.range_max(10.0F);
+  in.ranges({1.0F, 2.0F, 3.0F});
+  const auto s = scan_of(std::move(in), m->pose, m->mirrored);
+  ASSERT_TRUE(s.ok()) << s.error().message;
+  EXPECT_FLOAT_EQ(s->angle_min_rad, -1.0F);
+  EXPECT_FLOAT_EQ(s->angle_increment_rad, 0.25F);
+  ASSERT_EQ(s->ranges_m.size(), 3U);
+  EXPECT_FLOAT_EQ(s->ranges_m[2], 1.0F) << "beam 0 (range 1) now sweeps last, at -0.5 rad";
+  EXPECT_FLOAT_EQ(s->ranges_m[0], 3.0F);
+  // Upright mounts stay as they are.
+  tf.transforms()[0].transform().rotation().x(0.0);
+  tf.transforms()[0].transform().rotation().w(1.0);
+  st.add(tf);
+  const auto upright = st.mount_in("amr_a/base_link", "amr_a/laser");
+  ASSERT_TRUE(upright);
+  EXPECT_FALSE(upright->mirrored);
+  // A frame id far longer than any name is not kept.
+  tf.transforms()[0].child_frame_id(std::string(StaticTransforms::kMaxFrameIdLength + 1, 'x'));
+  const std::size_t before = st.size();
+  st.add(tf);
+  EXPECT_EQ(st.size(), before);
+}
+
 geometry_msgs::msg::dds_::PoseStamped_ goal(const std::string& frame, double x) {
   geometry_msgs::msg::dds_::PoseStamped_ m;
   m.header().frame_id(frame);
