@@ -125,8 +125,9 @@ class RobotNode {
   /// Any thread (a Fast DDS listener: rviz2's "2D Pose Estimate"): re-initialise AMCL around
   /// `pose` (map frame) with `covariance` (x, y, yaw, row-major). The localization thread
   /// takes the newest request at its next on_scan() / on_no_scan() (a SeqLock: lock-free and
-  /// allocation-free on that thread; callers serialise on a mutex of their own); estimate()
-  /// then says whether AMCL took it. Returns the request's number (> 0).
+  /// allocation-free on that thread; callers serialise on the node's initial_pose_mutex_, never
+  /// taken by the localization thread); estimate() then says whether AMCL took it. Returns the
+  /// request's number (> 0).
   std::uint64_t request_initial_pose(const core::Pose2& pose,
                                      const std::array<double, 9>& covariance);
 
