@@ -1,5 +1,6 @@
+# test_topics_qos.cpp creates a participant: the Fast DDS sanitizer defaults apply.
 amr_add_test(test_comm_converters SOURCES test_converters.cpp test_topics_qos.cpp
-             test_robot_ops.cpp test_guarded_type.cpp
+             test_robot_ops.cpp test_guarded_type.cpp ${AMR_FASTDDS_SANITIZER_OPTIONS}
              LIBS amr_comm LABELS unit)
 # Raw bytes under the real type names (test/integration/wire_faults/raw_writer.hpp).
 amr_add_test(test_comm_malformed_reader SOURCES test_malformed_reader.cpp
