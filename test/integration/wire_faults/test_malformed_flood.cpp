@@ -29,6 +29,9 @@ namespace {
 using namespace std::chrono_literals;
 using namespace flood;
 
+/// Well-formed tickets with an unknown action, decoded and then rejected by the converter.
+constexpr int kBadEnumTickets = 50;
+
 std::vector<Target> server_targets() {
   msg::Ticket t;
   t.robot_id("probe");
@@ -125,7 +128,9 @@ TEST_F(MalformedFlood, ServerAndAmrdDropEveryMalformedSampleAndStillAnswer) {
     t.robot_id("probe");
     t.region_ids({"gate"});
     t.action(static_cast<msg::TicketAction>(7));
-    for (int i = 0; i < 100; ++i) {
+    // Fewer than the reader's keep-last depth (64): a burst beyond it is replaced in the
+    // history before a server busy with the flood (ASan, a loaded host) takes it.
+    for (int i = 0; i < kBadEnumTickets; ++i) {
       t.seq(static_cast<std::uint64_t>(i + 1));
       ASSERT_TRUE(w.write(test::serialized<msg::TicketPubSubType>(t)));
     }
@@ -133,15 +138,17 @@ TEST_F(MalformedFlood, ServerAndAmrdDropEveryMalformedSampleAndStillAnswer) {
   }
 
   // The server is alive, counted per topic what it dropped, and still grants a valid ticket.
+  std::string rejected = "/ticket  rejected=";
+  rejected.append(std::to_string(kBadEnumTickets));
   std::string status;
   ASSERT_TRUE(eventually(
       [&] {
         status = test::control_status(socket_);
         return server_malformed(status, "rt/ticket") > 0 &&
                server_malformed(status, "rt/amr_a/pose") > 0 &&
-               status.find("/ticket  rejected=100") != std::string::npos;
+               status.find(rejected) != std::string::npos;
       },
-      10s))
+      30s))
       << status << joined(*server);
   std::printf("server: rt/ticket malformed=%lld, rt/amr_a/pose malformed=%lld (of %zu each)\n",
               server_malformed(status, "rt/ticket"), server_malformed(status, "rt/amr_a/pose"),
