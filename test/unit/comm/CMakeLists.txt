@@ -22,12 +22,19 @@ amr_add_test(test_comm_operator_port SOURCES test_operator_port.cpp ${AMR_FASTDD
              LIBS amr_comm LABELS unit TIMEOUT 60)
 # The traffic server's ROS 2 face: converter values (map_server, Nav2 filters, rviz2 markers)
 # and plain Fast DDS readers of the ROS 2 types (domain ids 30..39: test_ros2_site_face_dds.cpp).
-amr_add_test(test_comm_ros2_site_face SOURCES test_ros2_site_face.cpp test_ros2_site_face_dds.cpp
+# Two binaries: the converters read real map files through OpenCV (GDAL's own locks inside,
+# which ThreadSanitizer reports as an inversion in that uninstrumented library) and have no
+# threads of ours; the DDS half is the threaded one.
+amr_add_test(test_comm_ros2_site_face SOURCES test_ros2_site_face.cpp
+             LIBS amr_comm amr_costmap amr_test_support LABELS unit)
+amr_add_test(test_comm_ros2_site_face_dds SOURCES test_ros2_site_face_dds.cpp
              ${AMR_FASTDDS_SANITIZER_OPTIONS}
              LIBS amr_comm amr_costmap amr_test_support LABELS unit THREADED TIMEOUT 120)
-if(TARGET test_comm_ros2_site_face)
-  target_include_directories(test_comm_ros2_site_face PRIVATE ${CMAKE_SOURCE_DIR}/comm/src)
-endif()
+foreach(face_test test_comm_ros2_site_face test_comm_ros2_site_face_dds)
+  if(TARGET ${face_test})
+    target_include_directories(${face_test} PRIVATE ${CMAKE_SOURCE_DIR}/comm/src)
+  endif()
+endforeach()
 # The robot's ROS 2 face: its messages (comm/src/ros2_robot_convert.hpp, private), then the
 # port with the face on against a plain eProsima participant (domain ids 20..27).
 amr_add_test(test_comm_ros2_robot_convert SOURCES test_ros2_robot_convert.cpp LIBS amr_comm
