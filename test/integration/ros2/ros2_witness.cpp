@@ -77,6 +77,18 @@ bool contains(const std::string& s, const char* what) {
   return s.find(what) != std::string::npos;
 }
 
+/// What discovery says of a remote reader or writer (ReaderProxyData / WriterProxyData).
+template <class Proxy>
+Endpoint endpoint_of(const Proxy& p, bool writer) {
+  Endpoint e;
+  e.topic = p.topicName().to_string();
+  e.type = p.typeName().to_string();
+  e.writer = writer;
+  e.reliable = p.m_qos.m_reliability.kind == dds::RELIABLE_RELIABILITY_QOS;
+  e.transient_local = p.m_qos.m_durability.kind == dds::TRANSIENT_LOCAL_DURABILITY_QOS;
+  return e;
+}
+
 }  // namespace
 
 std::unique_ptr<Witness> Witness::create(const std::string& xml_file, const std::string& profile,
@@ -152,14 +164,7 @@ void Witness::on_subscriber_discovery(dds::DomainParticipant* /*self*/,
       info.status != rtps::ReaderDiscoveryInfo::CHANGED_QOS_READER) {
     return;
   }
-  Record r;
-  r.endpoint.topic = info.info.topicName().to_string();
-  r.endpoint.type = info.info.typeName().to_string();
-  r.endpoint.writer = false;
-  r.endpoint.reliable = info.info.m_qos.m_reliability.kind == dds::RELIABLE_RELIABILITY_QOS;
-  r.endpoint.transient_local =
-      info.info.m_qos.m_durability.kind == dds::TRANSIENT_LOCAL_DURABILITY_QOS;
-  r.prefix = text_of(info.info.guid().guidPrefix);
+  const Record r{endpoint_of(info.info, false), text_of(info.info.guid().guidPrefix)};
   std::lock_guard l(mutex_);
   endpoints_[text_of(info.info.guid())] = r;
 }
@@ -170,14 +175,7 @@ void Witness::on_publisher_discovery(dds::DomainParticipant* /*self*/,
       info.status != rtps::WriterDiscoveryInfo::CHANGED_QOS_WRITER) {
     return;
   }
-  Record r;
-  r.endpoint.topic = info.info.topicName().to_string();
-  r.endpoint.type = info.info.typeName().to_string();
-  r.endpoint.writer = true;
-  r.endpoint.reliable = info.info.m_qos.m_reliability.kind == dds::RELIABLE_RELIABILITY_QOS;
-  r.endpoint.transient_local =
-      info.info.m_qos.m_durability.kind == dds::TRANSIENT_LOCAL_DURABILITY_QOS;
-  r.prefix = text_of(info.info.guid().guidPrefix);
+  const Record r{endpoint_of(info.info, true), text_of(info.info.guid().guidPrefix)};
   std::lock_guard l(mutex_);
   endpoints_[text_of(info.info.guid())] = r;
 }

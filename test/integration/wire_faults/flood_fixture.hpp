@@ -133,6 +133,18 @@ class MalformedFlood : public ::testing::Test {
                "amcl: {min_particles: 100, max_particles: 300}\n");
   }
 
+  /// amrd of amr_a on emulated wheel modules, reading scans, once it says it is ready.
+  std::unique_ptr<ChildProcess> start_amrd() const {
+    auto amrd = std::make_unique<ChildProcess>(
+        std::vector<std::string>{AMR_AMRD, "--config", (dir_.path() / "robot.yaml").string(),
+                                 "--robot", "amr_a", "--can", "virtual", "--lidar", "topic",
+                                 "--pose", "1,1.5,0", "--domain", std::to_string(domain_),
+                                 "--rt-priority", "0"},
+        true);
+    EXPECT_TRUE(amrd->wait_line("amrd: ready", 40s, true)) << joined(*amrd);
+    return amrd;
+  }
+
   /// The DDS name a target has for this test's participants.
   std::string name_of(const Target& t) const {
     return comm::dds_name(t.topic, t.robot, comm_.ros2.enabled);

@@ -64,13 +64,8 @@ TEST_F(MalformedFlood, WithTheRos2FaceAmrdDropsEveryMalformedSampleOnItsRos2Inpu
   enable_ros2_face();
   auto server =
       test::start_traffic_server(AMR_TRAFFIC_SERVER, dir_.path() / "traffic.yaml", socket_, 15s);
-  auto amrd = std::make_unique<ChildProcess>(
-      std::vector<std::string>{AMR_AMRD, "--config", (dir_.path() / "robot.yaml").string(),
-                               "--robot", "amr_a", "--can", "virtual", "--lidar", "topic", "--pose",
-                               "1,1.5,0", "--domain", std::to_string(domain_), "--rt-priority",
-                               "0"},
-      true);
-  ASSERT_TRUE(amrd->wait_line("amrd: ready", 40s, true)) << joined(*amrd);
+  auto amrd = start_amrd();
+  ASSERT_FALSE(HasFailure());
 
   const auto targets = ros2_face_targets();
   const auto written = flood(targets);
