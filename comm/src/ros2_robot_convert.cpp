@@ -62,7 +62,8 @@ std::array<double, 36> covariance6(const PlanarCovariance& c) {
   std::array<double, 36> out{};
   for (std::size_t i = 0; i < 3; ++i) {
     for (std::size_t j = 0; j < 3; ++j) {
-      out[kPlanarAxes[i] * 6 + kPlanarAxes[j]] = c[i * 3 + j];
+      // Exactly symmetric on the wire: AMCL's sums for (i, j) and (j, i) round differently.
+      out[kPlanarAxes[i] * 6 + kPlanarAxes[j]] = 0.5 * (c[i * 3 + j] + c[j * 3 + i]);
     }
   }
   return out;
